@@ -1,0 +1,51 @@
+#!/usr/bin/env bash
+# One-time (idempotent) set-up for dexgrasp on a Debian machine with Rust and pip:
+#   1. Debian packages: libclang-dev (bindgen for the qhull crate) and Mesa's EGL
+#      (offscreen rendering without a GPU);
+#   2. MuJoCo 3.17.0's C library, taken from the PyPI wheel `mujoco==3.17.0`,
+#      extracted into .mujoco/lib (git-ignored) with the `libmujoco.so` link.
+# .cargo/config.toml points MUJOCO_DYNAMIC_LINK_DIR at .mujoco/lib; build.rs
+# adds an rpath, so binaries and tests run without LD_LIBRARY_PATH.
+# Set MUJOCO_DYNAMIC_LINK_DIR yourself to use a MuJoCo 3.17.0 of your own.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+MUJOCO_VERSION=3.17.0
+LIB_DIR="$PWD/.mujoco/lib"
+say() { printf 'setup: %s\n' "$*"; }
+
+need_pkgs=()
+for p in libclang-dev libegl1 libegl-mesa0 libgl1-mesa-dri unzip; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "ok installed" || need_pkgs+=("$p")
+done
+if [ ${#need_pkgs[@]} -gt 0 ]; then
+  say "installing Debian packages: ${need_pkgs[*]}"
+  SUDO=""; [ "$(id -u)" -ne 0 ] && SUDO="sudo"
+  $SUDO apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq "${need_pkgs[@]}" >/dev/null
+else
+  say "Debian packages present (libclang-dev, EGL/Mesa, unzip)"
+fi
+
+if [ -n "${MUJOCO_DYNAMIC_LINK_DIR:-}" ] && [ "$MUJOCO_DYNAMIC_LINK_DIR" != "$LIB_DIR" ]; then
+  say "using your MuJoCo from MUJOCO_DYNAMIC_LINK_DIR=$MUJOCO_DYNAMIC_LINK_DIR"
+  [ -e "$MUJOCO_DYNAMIC_LINK_DIR/libmujoco.so" ] || { echo "setup: error: $MUJOCO_DYNAMIC_LINK_DIR has no libmujoco.so" >&2; exit 1; }
+  exit 0
+fi
+
+if [ -e "$LIB_DIR/libmujoco.so.$MUJOCO_VERSION" ] && [ -L "$LIB_DIR/libmujoco.so" ]; then
+  say "MuJoCo $MUJOCO_VERSION present in $LIB_DIR"
+else
+  say "downloading the mujoco==$MUJOCO_VERSION wheel from PyPI (pip, no dependencies)"
+  tmp=$(mktemp -d)
+  trap 'rm -rf "$tmp"' EXIT
+  python3 -m pip download --quiet --no-deps --only-binary=:all: \
+    --platform manylinux_2_28_x86_64 --platform manylinux_2_27_x86_64 \
+    --python-version 3.12 --implementation cp --abi cp312 \
+    "mujoco==$MUJOCO_VERSION" -d "$tmp"
+  whl=$(ls "$tmp"/mujoco-"$MUJOCO_VERSION"-*.whl)
+  say "extracting mujoco/libmujoco.so.$MUJOCO_VERSION into $LIB_DIR"
+  mkdir -p "$LIB_DIR"
+  unzip -q -o -j "$whl" "mujoco/libmujoco.so.$MUJOCO_VERSION" -d "$LIB_DIR"
+  ln -sf "libmujoco.so.$MUJOCO_VERSION" "$LIB_DIR/libmujoco.so"
+fi
+say "MUJOCO_DYNAMIC_LINK_DIR=$LIB_DIR (set by .cargo/config.toml)"

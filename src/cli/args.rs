@@ -1,0 +1,75 @@
+//! The command line: subcommands and their raw arguments.
+
+use std::path::PathBuf;
+
+use clap::{Args, Parser, Subcommand};
+
+/// Multi-fingered grasping in MuJoCo: an Allegro hand on a Sawyer arm.
+#[derive(Debug, Parser)]
+#[command(name = "dexgrasp", version, about)]
+pub struct Cli {
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Build the scene, print a summary, optionally export it as MJCF.
+    Scene {
+        #[command(flatten)]
+        scene: SceneArgs,
+        /// Write the composed scene as self-contained MJCF (with keyframe `start`).
+        #[arg(long, value_name = "FILE.xml")]
+        export: Option<PathBuf>,
+        /// Print the summary as JSON.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Render a picture of the scene offscreen (EGL).
+    Render {
+        #[command(flatten)]
+        scene: SceneArgs,
+        /// Camera name (composed scenes have front, side, top).
+        #[arg(long, default_value = "front")]
+        camera: String,
+        /// Output PNG file.
+        #[arg(long, value_name = "FILE.png")]
+        out: PathBuf,
+        /// Joint values to show, as JSON: {"joint name": value, "object": [x,y,z,qw,qx,qy,qz]}.
+        #[arg(long, value_name = "FILE.json")]
+        qpos: Option<PathBuf>,
+        /// Picture width [px], at most 1280.
+        #[arg(long, default_value_t = 640)]
+        width: u32,
+        /// Picture height [px], at most 960.
+        #[arg(long, default_value_t = 480)]
+        height: u32,
+    },
+    /// Run the demo: every built-in object, hold in physics, pictures, report.md.
+    Demo {
+        /// Output folder.
+        #[arg(long, default_value = "out")]
+        out: PathBuf,
+    },
+}
+
+/// Which scene: ours with an object, or a user's MJCF.
+#[derive(Debug, Args)]
+pub struct SceneArgs {
+    /// The object: ball or cube.
+    #[arg(long, default_value = "ball")]
+    pub object: String,
+    /// Object mass [kg].
+    #[arg(long, allow_hyphen_values = true)]
+    pub mass: Option<f64>,
+    /// Object sliding friction coefficient.
+    #[arg(long, allow_hyphen_values = true)]
+    pub friction: Option<f64>,
+    /// Object pose: x,y,z[,qw,qx,qy,qz] in the world frame [m].
+    #[arg(long, value_delimiter = ',', num_args = 1.., allow_hyphen_values = true)]
+    pub pose: Option<Vec<f64>>,
+    /// Load this MJCF scene instead of composing ours (it must have the sites
+    /// palm, ff_tip, mf_tip, rf_tip, th_tip).
+    #[arg(long, value_name = "FILE.xml", conflicts_with_all = ["object", "mass", "friction", "pose"])]
+    pub model: Option<PathBuf>,
+}

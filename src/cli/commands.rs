@@ -1,0 +1,153 @@
+//! The subcommands: resolve arguments, call the library, print.
+
+use anyhow::{Context, bail};
+use serde_json::json;
+
+use dexgrasp::experiments::{DemoOptions, run_demo};
+use dexgrasp::scene::{JointValues, ObjectSpec, Renderer, Scene};
+
+use super::args::{Command, SceneArgs};
+
+pub fn dispatch(command: Command) -> anyhow::Result<()> {
+    match command {
+        Command::Scene {
+            scene,
+            export,
+            json,
+        } => scene_cmd(&scene, export.as_deref(), json),
+        Command::Render {
+            scene,
+            camera,
+            out,
+            qpos,
+            width,
+            height,
+        } => render_cmd(&scene, &camera, &out, qpos.as_deref(), (width, height)),
+        Command::Demo { out } => demo_cmd(out),
+    }
+}
+
+/// The object the arguments describe.
+fn object_spec(args: &SceneArgs) -> anyhow::Result<ObjectSpec> {
+    let mut spec = ObjectSpec::builtin(&args.object)?;
+    if let Some(m) = args.mass {
+        spec = spec.with_mass(m)?;
+    }
+    if let Some(mu) = args.friction {
+        spec = spec.with_friction(mu)?;
+    }
+    if let Some(p) = &args.pose {
+        let (position, quaternion) = match p.len() {
+            3 => ([p[0], p[1], p[2]], None),
+            7 => ([p[0], p[1], p[2]], Some([p[3], p[4], p[5], p[6]])),
+            n => bail!("--pose takes 3 numbers (x,y,z) or 7 (x,y,z,qw,qx,qy,qz), got {n}"),
+        };
+        spec = spec.with_pose(position, quaternion)?;
+    }
+    Ok(spec)
+}
+
+/// The scene the arguments describe.
+fn scene(args: &SceneArgs) -> anyhow::Result<Scene> {
+    Ok(match &args.model {
+        Some(path) => Scene::load(path)?,
+        None => Scene::build(&object_spec(args)?)?,
+    })
+}
+
+fn scene_cmd(
+    args: &SceneArgs,
+    export: Option<&std::path::Path>,
+    as_json: bool,
+) -> anyhow::Result<()> {
+    let scene = scene(args)?;
+    if let Some(path) = export {
+        scene.export(path)?;
+    }
+    let m = scene.model().ffi();
+    let h = scene.handles();
+    let data = scene.start_data();
+    let object = h.object.as_ref().map(|o| data.xpos()[o.body.0]);
+    let summary = json!({
+        "object": scene.object().map(|o| o.label.clone()),
+        "nq": m.nq, "nv": m.nv, "nu": m.nu, "nbody": m.nbody, "ngeom": m.ngeom,
+        "arm_joints": h.arm_joints.iter().map(|j| &j.name).collect::<Vec<_>>(),
+        "hand_joints": h.hand_joints.iter().map(|j| &j.name).collect::<Vec<_>>(),
+        "palm": data.site_xpos()[h.palm.0],
+        "object_position": object,
+        "container": h.container.is_some(),
+        "cameras": scene.camera_names(),
+        "exported": export.map(|p| p.display().to_string()),
+    });
+    if as_json {
+        println!("{}", serde_json::to_string_pretty(&summary)?);
+    } else {
+        println!(
+            "scene: {} joints in the arm, {} in the hand; nq {}, nu {}, {} bodies, {} geoms",
+            h.arm_joints.len(),
+            h.hand_joints.len(),
+            m.nq,
+            m.nu,
+            m.nbody,
+            m.ngeom
+        );
+        let p = data.site_xpos()[h.palm.0];
+        println!("palm site at ({:.3}, {:.3}, {:.3}) m", p[0], p[1], p[2]);
+        if let Some(o) = object {
+            println!("object at ({:.3}, {:.3}, {:.3}) m", o[0], o[1], o[2]);
+        }
+        println!("cameras: {}", scene.camera_names().join(", "));
+        if let Some(path) = export {
+            println!("exported {}", path.display());
+        }
+    }
+    Ok(())
+}
+
+fn render_cmd(
+    args: &SceneArgs,
+    camera: &str,
+    out: &std::path::Path,
+    qpos: Option<&std::path::Path>,
+    (width, height): (u32, u32),
+) -> anyhow::Result<()> {
+    let scene = scene(args)?;
+    let mut data = scene.start_data();
+    if let Some(path) = qpos {
+        let q = JointValues::read(path)?.apply(&scene, &scene.start().qpos)?;
+        scene.reset(&mut data, &q);
+    }
+    let mut renderer = Renderer::new(&scene, width, height)?;
+    renderer
+        .render(&mut data, camera)?
+        .save_png(out)
+        .with_context(|| format!("writing {}", out.display()))?;
+    println!(
+        "wrote {} ({width}×{height}, camera {camera})",
+        out.display()
+    );
+    Ok(())
+}
+
+fn demo_cmd(out: std::path::PathBuf) -> anyhow::Result<()> {
+    let options = DemoOptions {
+        out,
+        ..DemoOptions::default()
+    };
+    let summary = run_demo(&options)?;
+    for o in &summary.objects {
+        println!(
+            "{:>5}: held {:.1} s, max palm drift {:.3} mm, object moved {:.3} mm",
+            o.object,
+            o.hold.seconds,
+            o.hold.palm_drift_max * 1000.0,
+            o.hold.object_displacement * 1000.0
+        );
+    }
+    println!(
+        "wrote {} ({:.1} s)",
+        options.out.join("report.md").display(),
+        summary.seconds
+    );
+    Ok(())
+}

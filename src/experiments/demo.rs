@@ -1,0 +1,198 @@
+//! `dexgrasp demo`: the main job. Builds the scene for every built-in object,
+//! holds the start posture in physics, renders pictures and writes `report.md`
+//! and `demo.json` into one folder.
+
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use serde::Serialize;
+
+use super::{ExperimentError, Report, progress_bar};
+use crate::scene::{BUILTIN_OBJECTS, ObjectSpec, Renderer, Scene};
+use crate::validate::{HoldReport, hold_start};
+
+/// Settings of the demo.
+#[derive(Debug, Clone)]
+pub struct DemoOptions {
+    /// Output folder (created if missing).
+    pub out: PathBuf,
+    /// Picture size [px].
+    pub width: u32,
+    /// Picture size [px].
+    pub height: u32,
+    /// Simulated hold time [s].
+    pub hold_seconds: f64,
+}
+
+impl Default for DemoOptions {
+    fn default() -> Self {
+        Self {
+            out: PathBuf::from("out"),
+            width: 640,
+            height: 480,
+            hold_seconds: 2.0,
+        }
+    }
+}
+
+/// One object's part of the demo.
+#[derive(Debug, Clone, Serialize)]
+pub struct ObjectDemo {
+    /// The object's name.
+    pub object: String,
+    /// The exported scene (relative to the output folder).
+    pub scene_file: String,
+    /// The hold of the start posture.
+    pub hold: HoldReport,
+    /// Picture files (relative to the output folder).
+    pub pictures: Vec<String>,
+}
+
+/// Everything the demo measured, as written to `demo.json`.
+#[derive(Debug, Clone, Serialize)]
+pub struct DemoSummary {
+    /// The machine it ran on.
+    pub machine: String,
+    /// Per-object results.
+    pub objects: Vec<ObjectDemo>,
+    /// Why pictures are missing, when they are.
+    pub pictures_skipped: Option<String>,
+    /// Wall-clock time of the whole demo [s].
+    pub seconds: f64,
+}
+
+/// Runs the demo and writes `report.md`, `demo.json`, scenes and pictures into `options.out`.
+pub fn run_demo(options: &DemoOptions) -> Result<DemoSummary, ExperimentError> {
+    let started = Instant::now();
+    std::fs::create_dir_all(&options.out).map_err(|e| ExperimentError::io(&options.out, e))?;
+    let bar = progress_bar(BUILTIN_OBJECTS.len() as u64, "demo");
+    let mut objects = Vec::new();
+    let mut pictures_skipped = None;
+    for name in BUILTIN_OBJECTS {
+        bar.set_message(format!("{name}: scene, hold, pictures"));
+        let scene = Scene::build(&ObjectSpec::builtin(name)?)?;
+        let scene_file = format!("scene_{name}.xml");
+        scene.export(&options.out.join(&scene_file))?;
+        let hold = hold_start(&scene, options.hold_seconds)?;
+        let pictures = match render_start(&scene, name, options) {
+            Ok(files) => files,
+            Err(e) => {
+                bar.println(format!("warning: pictures skipped: {e}"));
+                pictures_skipped = Some(e.to_string());
+                Vec::new()
+            }
+        };
+        objects.push(ObjectDemo {
+            object: name.to_string(),
+            scene_file,
+            hold,
+            pictures,
+        });
+        bar.inc(1);
+    }
+    bar.finish_and_clear();
+    let summary = DemoSummary {
+        machine: machine(),
+        objects,
+        pictures_skipped,
+        seconds: started.elapsed().as_secs_f64(),
+    };
+    write_outputs(&summary, &options.out)?;
+    Ok(summary)
+}
+
+/// Front and side pictures of the start state.
+fn render_start(
+    scene: &Scene,
+    name: &str,
+    options: &DemoOptions,
+) -> Result<Vec<String>, ExperimentError> {
+    let mut renderer = Renderer::new(scene, options.width, options.height)?;
+    let mut data = scene.start_data();
+    let mut files = Vec::new();
+    for camera in ["front", "side"] {
+        let file = format!("{name}_{camera}.png");
+        renderer
+            .render(&mut data, camera)?
+            .save_png(&options.out.join(&file))?;
+        files.push(file);
+    }
+    Ok(files)
+}
+
+fn write_outputs(summary: &DemoSummary, out: &Path) -> Result<(), ExperimentError> {
+    let json = serde_json::to_string_pretty(summary).map_err(|e| ExperimentError::Io {
+        path: "demo.json".into(),
+        source: e.into(),
+    })?;
+    let json_path = out.join("demo.json");
+    std::fs::write(&json_path, json).map_err(|e| ExperimentError::io(&json_path, e))?;
+    report(summary).write(&out.join("report.md"))
+}
+
+fn report(summary: &DemoSummary) -> Report {
+    let mut r = Report::new("dexgrasp demo");
+    r.paragraph(&format!(
+        "Machine: {}. Wall-clock time: {:.1} s.",
+        summary.machine, summary.seconds
+    ));
+    r.section("Holding the start posture");
+    r.paragraph(
+        "The Sawyer arm with the Allegro hand at the course's start posture, position servos \
+         holding it; the object rests on the table. Drift is the palm site's distance from \
+         where it started.",
+    );
+    let rows: Vec<Vec<String>> = summary
+        .objects
+        .iter()
+        .map(|o| {
+            vec![
+                o.object.clone(),
+                format!("{:.1}", o.hold.seconds),
+                format!("{:.3}", o.hold.palm_drift_max * 1000.0),
+                format!("{:.3}", o.hold.object_displacement * 1000.0),
+                format!("[{}]({})", o.scene_file, o.scene_file),
+            ]
+        })
+        .collect();
+    r.table(
+        &[
+            "object",
+            "hold [s]",
+            "max palm drift [mm]",
+            "object moved [mm]",
+            "scene (MJCF)",
+        ],
+        &rows,
+    );
+    r.section("Pictures");
+    match &summary.pictures_skipped {
+        Some(reason) => r.paragraph(&format!("Pictures were skipped: {reason}")),
+        None => {
+            for o in &summary.objects {
+                let pics: Vec<(&str, &str)> = o
+                    .pictures
+                    .iter()
+                    .map(|p| (o.object.as_str(), p.as_str()))
+                    .collect();
+                r.pictures(&pics);
+            }
+        }
+    }
+    r
+}
+
+/// A one-line description of this machine: CPU model and core count.
+pub fn machine() -> String {
+    let cpu = std::fs::read_to_string("/proc/cpuinfo")
+        .ok()
+        .and_then(|s| {
+            s.lines()
+                .find(|l| l.starts_with("model name"))
+                .and_then(|l| l.split(':').nth(1))
+                .map(|m| m.trim().to_string())
+        })
+        .unwrap_or_else(|| "unknown CPU".to_string());
+    let cores = std::thread::available_parallelism().map_or(0, |n| n.get());
+    format!("{cpu}, {cores} cores")
+}

@@ -1,0 +1,37 @@
+//! Experiments and reports: seeded runs that produce tables, pictures and JSON.
+
+mod demo;
+mod progress;
+mod report;
+
+pub use demo::{DemoOptions, DemoSummary, ObjectDemo, machine, run_demo};
+pub use progress::progress_bar;
+pub use report::Report;
+
+/// What can go wrong while running an experiment.
+#[derive(Debug, thiserror::Error)]
+pub enum ExperimentError {
+    /// Building, loading or rendering a scene failed.
+    #[error(transparent)]
+    Scene(#[from] crate::scene::SceneError),
+    /// The simulation failed.
+    #[error(transparent)]
+    Simulation(#[from] crate::validate::SimulationError),
+    /// Writing an output file failed.
+    #[error("{path}: {source}")]
+    Io {
+        /// The file or folder.
+        path: String,
+        /// The cause.
+        source: std::io::Error,
+    },
+}
+
+impl ExperimentError {
+    pub(crate) fn io(path: &std::path::Path, source: std::io::Error) -> Self {
+        Self::Io {
+            path: path.display().to_string(),
+            source,
+        }
+    }
+}

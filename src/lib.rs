@@ -1,0 +1,20 @@
+//! # dexgrasp
+//!
+//! Multi-fingered grasping in MuJoCo: an Allegro hand on a Sawyer arm.
+//!
+//! Data flows one way, and the modules follow it:
+//!
+//! | module | holds | uses |
+//! |---|---|---|
+//! | [`math`] | rotations, rotation vectors, small helpers | nalgebra |
+//! | [`scene`] | the only MuJoCo user: robot and object models, composition, named handles, simulation state, export, rendering | math, mujoco-rs |
+//! | [`validate`] | stepping the servos in physics, holding, (later) lifting and disturbing | scene |
+//! | [`experiments`] | the demo and its report | everything above |
+//!
+//! The command-line program `dexgrasp` is a thin layer over this library.
+#![warn(missing_docs)]
+
+pub mod experiments;
+pub mod math;
+pub mod scene;
+pub mod validate;

@@ -1,0 +1,181 @@
+//! Composition of the grasping scene with MjSpec: a world (floor, pedestal, table,
+//! container, object, lights, cameras) into which the Sawyer arm is attached at
+//! the pedestal's `arm_mount` site, and the Allegro hand at the arm's
+//! `hand_mount` site. The composed spec gets a keyframe `start` and is compiled.
+
+use mujoco_rs::prelude::{Attach, MjModel, MjSpec, SpecItem};
+
+use super::container::ContainerSpec;
+use super::handles::Handles;
+use super::object::{ObjectSpec, fmt_list};
+use super::{SceneError, Start};
+
+/// The Sawyer arm (MJCF, ours), embedded in the binary.
+pub const SAWYER_MJCF: &str = include_str!("../../assets/models/sawyer.xml");
+/// The right Allegro hand (MJCF, ours), embedded in the binary.
+pub const ALLEGRO_MJCF: &str = include_str!("../../assets/models/allegro_right.xml");
+
+/// World position of the Sawyer base [m] (the course's scene).
+pub const ARM_BASE: [f64; 3] = [0.34, -0.26, 0.91];
+/// The course's start posture of the arm, joints `right_j0` … `right_j6` [rad].
+pub const ARM_START: [f64; 7] = [0.0, -0.8, 0.0, 2.0, 0.0, -1.2, 3.2];
+/// Name of the keyframe that holds the start state.
+pub const START_KEY: &str = "start";
+
+/// Physics options. The course's: timestep 0.002 s, implicitfast, elliptic
+/// cones, impratio 10, Newton solver.
+const OPTION: &str = r#"<option timestep="0.002" integrator="implicitfast" cone="elliptic" impratio="10" solver="Newton"/>"#;
+
+/// The world MJCF: everything except the robot.
+fn world_mjcf(object: &ObjectSpec, container: &ContainerSpec) -> Result<String, SceneError> {
+    let [bx, by, bz] = ARM_BASE;
+    let o = object.world_position();
+    Ok(format!(
+        r#"<mujoco model="dexgrasp">
+  <compiler angle="radian" autolimits="true"/>
+  {OPTION}
+  <visual>
+    <global offwidth="1280" offheight="960"/>
+    <headlight ambient="0.35 0.35 0.35" diffuse="0.5 0.5 0.5"/>
+    <quality shadowsize="2048"/>
+  </visual>
+  <asset>
+    <texture name="sky" type="skybox" builtin="gradient" rgb1="0.75 0.82 0.9" rgb2="0.2 0.25 0.3" width="256" height="256"/>
+    <texture name="floor" type="2d" builtin="checker" rgb1="0.42 0.44 0.46" rgb2="0.36 0.38 0.4" width="256" height="256"/>
+    <material name="floor" texture="floor" texrepeat="6 6" reflectance="0.05"/>
+    <material name="table" rgba="0.62 0.47 0.32 1"/>
+    <material name="pedestal" rgba="0.18 0.18 0.2 1"/>
+    <material name="container" rgba="0.2 0.45 0.75 1"/>
+    <material name="object" rgba="0.95 0.75 0.1 1"/>
+  </asset>
+  <worldbody>
+    <light name="key" pos="1.2 -1.0 3.0" dir="-0.2 0.3 -1" directional="true" diffuse="0.6 0.6 0.6" castshadow="true"/>
+    <geom name="floor" type="plane" size="3 3 0.05" material="floor"/>
+    <body name="pedestal" pos="{bx} {by} 0">
+      <geom name="pedestal" type="cylinder" size="0.12 {ph}" pos="0 0 {ph}" material="pedestal"/>
+      <site name="arm_mount" pos="0 0 {bz}"/>
+    </body>
+    <body name="table" pos="1.0 -0.2 0.45">
+      <geom name="table" type="box" size="0.3 0.6 0.45" friction="0.8 0.005 0.0001" material="table"/>
+    </body>
+    {container}
+    {object}
+    <camera name="front" pos="2.25 -0.15 1.65" mode="targetbody" target="object" fovy="55"/>
+    <camera name="side" pos="0.95 -1.75 1.5" mode="targetbody" target="object" fovy="55"/>
+    <camera name="top" pos="{ox} {oy} 2.7" xyaxes="0 -1 0 1 0 0" fovy="55"/>
+  </worldbody>
+</mujoco>
+"#,
+        ph = bz / 2.0,
+        container = container.body_mjcf(),
+        object = object.body_mjcf()?,
+        ox = fmt_list(&[o[0] - 0.25]),
+        oy = fmt_list(&[o[1]]),
+    ))
+}
+
+/// Parses embedded or user MJCF into a spec; `what` names it in errors.
+fn parse(xml: &str, what: &str) -> Result<MjSpec, SceneError> {
+    MjSpec::from_xml_string(xml).map_err(|e| SceneError::Model(format!("{what}: {e}")))
+}
+
+/// Attaches `child` (a whole spec) at the site `site` of `parent`.
+fn attach_at_site(parent: &mut MjSpec, site: &str, child: &mut MjSpec) -> Result<(), SceneError> {
+    let mount = parent
+        .site_mut(site)
+        .ok_or_else(|| SceneError::Model(format!("no site `{site}` to attach at")))?;
+    mount
+        .attach_by_deep_copy(child, "", "")
+        .map_err(|e| SceneError::Model(format!("attaching at `{site}`: {e}")))
+}
+
+pub(crate) fn compile(spec: &mut MjSpec) -> Result<MjModel, SceneError> {
+    spec.compile()
+        .map_err(|e| SceneError::Model(format!("compile: {e}")))
+}
+
+/// The spec as self-contained MJCF text that stock MuJoCo loads.
+pub(crate) fn save_mjcf(spec: &MjSpec) -> Result<String, SceneError> {
+    let text = spec
+        .save_xml_string(1 << 24)
+        .map_err(|e| SceneError::Model(format!("saving MJCF: {e}")))?;
+    Ok(name_anonymous_defaults(&text))
+}
+
+/// MuJoCo 3.17 saves the root default class of each spec attached without a
+/// prefix as a nested `<default>` without a class name, which its own parser
+/// then rejects ("empty class name"). Nothing refers to those classes, so
+/// naming them `attached_1`, `attached_2`, … keeps the model as it is.
+fn name_anonymous_defaults(mjcf: &str) -> String {
+    let mut seen_root = false;
+    let mut count = 0;
+    let mut out = String::with_capacity(mjcf.len() + 64);
+    for line in mjcf.split_inclusive('\n') {
+        if line.trim() == "<default>" {
+            if seen_root {
+                count += 1;
+                out += &line.replacen(
+                    "<default>",
+                    &format!("<default class=\"attached_{count}\">"),
+                    1,
+                );
+                continue;
+            }
+            seen_root = true;
+        }
+        out += line;
+    }
+    out
+}
+
+/// The composed, compiled scene before it is wrapped in a [`super::Scene`].
+pub(crate) struct Composed {
+    pub model: MjModel,
+    pub handles: Handles,
+    pub start: Start,
+    pub mjcf: String,
+}
+
+/// Builds the spec of the whole scene (robot, world, object, container),
+/// adds the `start` keyframe and compiles it.
+pub(crate) fn compose(
+    object: &ObjectSpec,
+    container: &ContainerSpec,
+) -> Result<Composed, SceneError> {
+    let mut spec = parse(&world_mjcf(object, container)?, "scene")?;
+    let mut arm = parse(SAWYER_MJCF, "sawyer.xml")?;
+    let mut hand = parse(ALLEGRO_MJCF, "allegro_right.xml")?;
+    attach_at_site(&mut arm, "hand_mount", &mut hand)?;
+    attach_at_site(&mut spec, "arm_mount", &mut arm)?;
+    let layout = compile(&mut spec)?;
+    let handles = Handles::resolve(&layout)?;
+    let start = Start::posture(&layout, &handles, &ARM_START, object)?;
+    let key = spec.add_key();
+    key.set_name(START_KEY)
+        .map_err(|e| SceneError::Model(format!("naming the start keyframe: {e}")))?;
+    key.set_qpos(&start.qpos);
+    key.set_ctrl(&start.ctrl);
+    let model = compile(&mut spec)?;
+    let mjcf = save_mjcf(&spec)?;
+    Ok(Composed {
+        model,
+        handles,
+        start,
+        mjcf,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn only_nested_anonymous_defaults_get_names() {
+        let xml = "<default>\n  <default>\n    <default class=\"a\"/>\n  </default>\n  <default>\n  </default>\n</default>\n";
+        let fixed = name_anonymous_defaults(xml);
+        assert!(fixed.starts_with("<default>\n"));
+        assert!(fixed.contains("<default class=\"attached_1\">"));
+        assert!(fixed.contains("<default class=\"attached_2\">"));
+        assert!(fixed.contains("<default class=\"a\"/>"));
+    }
+}

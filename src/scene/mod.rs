@@ -1,0 +1,387 @@
+//! The scene: the only part of dexgrasp that talks to MuJoCo.
+//!
+//! A [`Scene`] owns a compiled model (shared, read-only, [`Arc`]), the named
+//! [`Handles`] into it, the `start` state and the MJCF text it was compiled from.
+//! Simulation state lives apart, in a [`Data`] made by [`Scene::start_data`]:
+//! the model is fixed, the data is the state.
+//!
+//! Scenes come from two places: [`Scene::build`] composes ours (Sawyer +
+//! Allegro + table + container + one object), and [`Scene::load`] reads a
+//! user's MJCF, which must name the palm and fingertip sites.
+
+mod compose;
+mod container;
+mod handles;
+mod logging;
+mod object;
+mod render;
+mod state;
+
+use std::path::Path;
+use std::sync::Arc;
+
+use mujoco_rs::prelude::{MjData, MjModel, MjSpec, MjtObjBase};
+
+pub use compose::{ALLEGRO_MJCF, ARM_BASE, ARM_START, SAWYER_MJCF, START_KEY};
+pub use container::ContainerSpec;
+pub use handles::{
+    ActuatorId, BodyId, CONTAINER, FINGERTIP_GEOMS, FINGERTIP_SITES, GeomId, Handles, JointId,
+    OBJECT, ObjectHandles, PALM_SITE, RobotJoint, SiteId,
+};
+pub use object::{BUILTIN_OBJECTS, ObjectSpec, Shape, TABLE_SPOT_XY, TABLE_TOP_Z};
+pub use render::{CAMERAS, Renderer};
+pub use state::JointValues;
+
+/// Simulation state of a scene's model.
+pub type Data = MjData<Arc<MjModel>>;
+
+/// What went wrong while building, loading, simulating or rendering a scene.
+#[derive(Debug, thiserror::Error)]
+pub enum SceneError {
+    /// An object name that is not built in.
+    #[error("unknown object `{name}` (valid: {valid})")]
+    UnknownObject {
+        /// The name given.
+        name: String,
+        /// The names that exist.
+        valid: String,
+    },
+    /// An object with an invalid size, mass, friction or pose.
+    #[error("bad object: {0}")]
+    BadObject(String),
+    /// MuJoCo could not parse, attach or compile a model.
+    #[error("model: {0}")]
+    Model(String),
+    /// A model lacks sites that dexgrasp needs.
+    #[error(
+        "the model lacks the site(s) {missing} (it needs `palm`, `ff_tip`, `mf_tip`, `rf_tip`, `th_tip`)"
+    )]
+    MissingSites {
+        /// Comma-separated names.
+        missing: String,
+    },
+    /// A model whose arm does not have the expected number of joints.
+    #[error("expected {expected} arm joints on the chain to the palm, found {found}")]
+    ArmJoints {
+        /// How many the posture has.
+        expected: usize,
+        /// How many the model has.
+        found: usize,
+    },
+    /// A joint-values file that does not fit the model.
+    #[error("joint values: {0}")]
+    JointValues(String),
+    /// Offscreen rendering failed (for instance, no EGL).
+    #[error("rendering: {0}")]
+    Render(String),
+    /// A camera name the model does not have.
+    #[error("unknown camera `{name}` (valid: {valid})")]
+    UnknownCamera {
+        /// The name given.
+        name: String,
+        /// The cameras of the model.
+        valid: String,
+    },
+    /// Reading or writing a file failed.
+    #[error("{path}: {source}")]
+    Io {
+        /// The file.
+        path: String,
+        /// The cause.
+        source: std::io::Error,
+    },
+    /// A broken internal invariant (a bug, reported rather than panicking).
+    #[error("internal error: {0}")]
+    Internal(&'static str),
+}
+
+impl SceneError {
+    pub(crate) fn io(path: &Path, source: std::io::Error) -> Self {
+        Self::Io {
+            path: path.display().to_string(),
+            source,
+        }
+    }
+}
+
+/// The state a scene starts in: joint positions and the servo targets that hold them.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Start {
+    /// `qpos` (size `nq`).
+    pub qpos: Vec<f64>,
+    /// `ctrl` (size `nu`): each joint servo's target equals its joint's start position.
+    pub ctrl: Vec<f64>,
+}
+
+impl Start {
+    /// Arm at `arm`, hand open (every hand joint at 0, clamped to its range), object
+    /// at its spec's pose.
+    fn posture(
+        model: &MjModel,
+        handles: &Handles,
+        arm: &[f64],
+        object: &ObjectSpec,
+    ) -> Result<Self, SceneError> {
+        if handles.arm_joints.len() != arm.len() {
+            return Err(SceneError::ArmJoints {
+                expected: arm.len(),
+                found: handles.arm_joints.len(),
+            });
+        }
+        let mut qpos = model.qpos0().to_vec();
+        for (joint, value) in handles.arm_joints.iter().zip(arm) {
+            qpos[joint.qpos_adr] = value.clamp(joint.range.0, joint.range.1);
+        }
+        for joint in &handles.hand_joints {
+            qpos[joint.qpos_adr] = 0.0f64.clamp(joint.range.0, joint.range.1);
+        }
+        if let Some(o) = &handles.object {
+            qpos[o.qpos_adr..o.qpos_adr + 7].copy_from_slice(&object.free_joint_qpos());
+        }
+        Ok(Self::holding(model, handles, qpos))
+    }
+
+    /// The start with the given `qpos`, and servo targets equal to the joints' positions.
+    fn holding(model: &MjModel, handles: &Handles, qpos: Vec<f64>) -> Self {
+        let mut ctrl = vec![0.0; model.ffi().nu as usize];
+        for joint in handles.robot_joints() {
+            if let Some(a) = joint.actuator {
+                ctrl[a.0] = qpos[joint.qpos_adr];
+            }
+        }
+        Self { qpos, ctrl }
+    }
+
+    /// The model's keyframe `start`, or else `qpos0` held by the servos.
+    fn of_model(model: &MjModel, handles: &Handles) -> Self {
+        let (nq, nu) = (model.ffi().nq as usize, model.ffi().nu as usize);
+        match model.name_to_id(MjtObjBase::mjOBJ_KEY, START_KEY) {
+            Some(k) => Self {
+                qpos: model.key_qpos()[k * nq..(k + 1) * nq].to_vec(),
+                ctrl: model.key_ctrl()[k * nu..(k + 1) * nu].to_vec(),
+            },
+            None => Self::holding(model, handles, model.qpos0().to_vec()),
+        }
+    }
+}
+
+/// A compiled scene with its handles, start state and MJCF.
+#[derive(Debug, Clone)]
+pub struct Scene {
+    model: Arc<MjModel>,
+    handles: Handles,
+    start: Start,
+    mjcf: String,
+    object: Option<ObjectSpec>,
+    container: Option<ContainerSpec>,
+}
+
+impl Scene {
+    /// Composes our scene: the Sawyer with the Allegro hand on its pedestal, the
+    /// table, the default container and `object`.
+    pub fn build(object: &ObjectSpec) -> Result<Self, SceneError> {
+        logging::route_mujoco_messages();
+        let container = ContainerSpec::default();
+        let composed = compose::compose(object, &container)?;
+        Ok(Self {
+            model: Arc::new(composed.model),
+            handles: composed.handles,
+            start: composed.start,
+            mjcf: composed.mjcf,
+            object: Some(object.clone()),
+            container: Some(container),
+        })
+    }
+
+    /// Loads a user's scene from an MJCF file. It must have the sites `palm`,
+    /// `ff_tip`, `mf_tip`, `rf_tip` and `th_tip`; the start state is its keyframe
+    /// `start` if it has one, else `qpos0`.
+    pub fn load(path: &Path) -> Result<Self, SceneError> {
+        logging::route_mujoco_messages();
+        let text = std::fs::read_to_string(path).map_err(|e| SceneError::io(path, e))?;
+        let mut spec = MjSpec::from_xml_string(&text).map_err(|e| {
+            SceneError::Model(format!("{}: {}", path.display(), one_line(&e.to_string())))
+        })?;
+        let model = compose::compile(&mut spec)?;
+        let handles = Handles::resolve(&model)?;
+        let start = Start::of_model(&model, &handles);
+        let mjcf = compose::save_mjcf(&spec)?;
+        Ok(Self {
+            model: Arc::new(model),
+            handles,
+            start,
+            mjcf,
+            object: None,
+            container: None,
+        })
+    }
+
+    /// The compiled model.
+    pub fn model(&self) -> &Arc<MjModel> {
+        &self.model
+    }
+
+    /// The named handles.
+    pub fn handles(&self) -> &Handles {
+        &self.handles
+    }
+
+    /// The start state.
+    pub fn start(&self) -> &Start {
+        &self.start
+    }
+
+    /// The object spec, for scenes that [`Scene::build`] composed.
+    pub fn object(&self) -> Option<&ObjectSpec> {
+        self.object.as_ref()
+    }
+
+    /// The container spec, for scenes that [`Scene::build`] composed.
+    pub fn container(&self) -> Option<&ContainerSpec> {
+        self.container.as_ref()
+    }
+
+    /// The scene as self-contained MJCF text (with the `start` keyframe).
+    pub fn mjcf(&self) -> &str {
+        &self.mjcf
+    }
+
+    /// Writes [`Scene::mjcf`] to `path`.
+    pub fn export(&self, path: &Path) -> Result<(), SceneError> {
+        std::fs::write(path, &self.mjcf).map_err(|e| SceneError::io(path, e))
+    }
+
+    /// New simulation data in the start state (`qpos`, `ctrl`), with positions,
+    /// velocities and contacts computed (`mj_forward`).
+    pub fn start_data(&self) -> Data {
+        let mut data = MjData::new(self.model.clone());
+        self.reset(&mut data, &self.start.qpos);
+        data
+    }
+
+    /// Puts `data` at rest at `qpos`, servos holding the start targets, and runs `mj_forward`.
+    pub fn reset(&self, data: &mut Data, qpos: &[f64]) {
+        data.reset();
+        data.qpos_mut().copy_from_slice(qpos);
+        data.ctrl_mut().copy_from_slice(&self.start.ctrl);
+        data.forward();
+    }
+
+    /// The names of the model's cameras.
+    pub fn camera_names(&self) -> Vec<String> {
+        (0..self.model.ffi().ncam as usize)
+            .filter_map(|c| self.model.id_to_name(MjtObjBase::mjOBJ_CAMERA, c))
+            .map(str::to_string)
+            .collect()
+    }
+}
+
+/// The first line of a (possibly multi-line) MuJoCo message.
+pub(crate) fn one_line(message: &str) -> String {
+    message
+        .lines()
+        .map(str::trim)
+        .filter(|l| !l.is_empty())
+        .collect::<Vec<_>>()
+        .join(" ")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn ball_scene() -> Scene {
+        Scene::build(&ObjectSpec::builtin("ball").unwrap()).expect("scene builds")
+    }
+
+    #[test]
+    fn composed_scene_has_the_robot_and_its_sites() {
+        let scene = ball_scene();
+        let h = scene.handles();
+        assert_eq!(h.arm_joints.len(), 7);
+        assert_eq!(h.hand_joints.len(), 16);
+        assert!(
+            h.robot_joints()
+                .all(|j| j.actuator.is_some() && j.range.0 < j.range.1)
+        );
+        assert!(h.fingertip_geoms.is_some());
+        assert!(h.object.is_some());
+        assert!(h.container.is_some());
+        assert_eq!(h.arm_joints[0].name, "right_j0");
+        assert!(h.joint_by_name("th_j0").is_some());
+    }
+
+    #[test]
+    fn start_state_holds_the_course_posture() {
+        let scene = ball_scene();
+        let h = scene.handles();
+        let start = scene.start();
+        for (joint, want) in h.arm_joints.iter().zip(ARM_START) {
+            assert_eq!(start.qpos[joint.qpos_adr], want);
+            assert_eq!(start.ctrl[joint.actuator.unwrap().0], want);
+        }
+        let o = h.object.as_ref().unwrap();
+        let p = &start.qpos[o.qpos_adr..o.qpos_adr + 3];
+        assert!((p[0] - 1.0).abs() + (p[1] + 0.2).abs() + (p[2] - 0.95).abs() < 1e-12);
+    }
+
+    #[test]
+    fn cube_scene_builds_too() {
+        let scene = Scene::build(&ObjectSpec::builtin("cube").unwrap()).unwrap();
+        let data = scene.start_data();
+        let o = scene.handles().object.as_ref().unwrap();
+        assert!((data.xpos()[o.body.0][2] - 0.94).abs() < 1e-9);
+    }
+
+    #[test]
+    fn exported_mjcf_loads_with_the_same_layout() {
+        let scene = ball_scene();
+        let dir = std::env::temp_dir().join(format!("dexgrasp-export-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("scene.xml");
+        scene.export(&path).unwrap();
+        let again = Scene::load(&path).expect("exported scene loads");
+        let (a, b) = (scene.model().ffi(), again.model().ffi());
+        assert_eq!(
+            (a.nq, a.nv, a.nu, a.nsite, a.njnt),
+            (b.nq, b.nv, b.nu, b.nsite, b.njnt)
+        );
+        let max_diff = |a: &[f64], b: &[f64]| {
+            assert_eq!(a.len(), b.len());
+            a.iter()
+                .zip(b)
+                .map(|(x, y)| (x - y).abs())
+                .fold(0.0, f64::max)
+        };
+        assert!(
+            max_diff(&scene.start().qpos, &again.start().qpos) < 1e-9,
+            "start qpos survives export"
+        );
+        assert!(
+            max_diff(&scene.start().ctrl, &again.start().ctrl) < 1e-9,
+            "start ctrl survives export"
+        );
+        let (da, db) = (scene.start_data(), again.start_data());
+        for s in 0..a.nsite as usize {
+            let d: f64 = (0..3)
+                .map(|i| (da.site_xpos()[s][i] - db.site_xpos()[s][i]).abs())
+                .sum();
+            assert!(d < 1e-6, "site {s} moved by {d} m on export");
+        }
+        std::fs::remove_dir_all(&dir).ok();
+    }
+
+    #[test]
+    fn a_model_without_the_sites_is_rejected_with_their_names() {
+        let dir = std::env::temp_dir().join(format!("dexgrasp-nosite-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("m.xml");
+        std::fs::write(&path, r#"<mujoco><worldbody><body><site name="palm"/><geom size="0.1"/></body></worldbody></mujoco>"#).unwrap();
+        let err = Scene::load(&path).unwrap_err().to_string();
+        assert!(err.contains("ff_tip, mf_tip, rf_tip, th_tip"), "{err}");
+        std::fs::write(&path, "<mujoco><worldbody>").unwrap();
+        let err = Scene::load(&path).unwrap_err().to_string();
+        assert!(err.starts_with("model:") && !err.contains('\n'), "{err}");
+        std::fs::remove_dir_all(&dir).ok();
+    }
+}

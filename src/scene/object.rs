@@ -1,0 +1,266 @@
+//! The object to grasp: its shape, mass, friction and pose.
+//!
+//! An [`ObjectSpec`] is everything the scene needs to put one free-floating rigid
+//! body on the table. Shapes are MuJoCo primitives described by their true
+//! dimensions (radius, half-extents); every shape knows how to write its MJCF geom
+//! and how far it reaches below its centre, so the scene, synthesis and validation
+//! never need per-shape code.
+
+use super::SceneError;
+
+/// Top of the table, world z in metres.
+pub const TABLE_TOP_Z: f64 = 0.90;
+/// Where objects stand on the table by default (world x, y in metres).
+pub const TABLE_SPOT_XY: [f64; 2] = [1.0, -0.2];
+
+/// A convex shape in the object's own frame, dimensions in metres.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Shape {
+    /// A sphere of radius `radius`.
+    Sphere {
+        /// Radius r [m].
+        radius: f64,
+    },
+    /// A box with half-extents `(hx, hy, hz)` along its local axes.
+    Box {
+        /// Half-extents [m].
+        half_extents: [f64; 3],
+    },
+}
+
+impl Shape {
+    /// MJCF `type` and `size` attributes of the geom.
+    fn mjcf_type_size(&self) -> (&'static str, String) {
+        match self {
+            Shape::Sphere { radius } => ("sphere", fmt_list(&[*radius])),
+            Shape::Box { half_extents } => ("box", fmt_list(half_extents)),
+        }
+    }
+
+    /// Distance [m] from the centre to the lowest point, with the object upright
+    /// (identity orientation): the height at which its centre rests on a plane.
+    pub fn resting_half_height(&self) -> f64 {
+        match self {
+            Shape::Sphere { radius } => *radius,
+            Shape::Box { half_extents } => half_extents[2],
+        }
+    }
+
+    /// Dimensions, checked: every size must be finite and positive.
+    fn validate(&self) -> Result<(), SceneError> {
+        let sizes: Vec<f64> = match self {
+            Shape::Sphere { radius } => vec![*radius],
+            Shape::Box { half_extents } => half_extents.to_vec(),
+        };
+        match sizes.iter().find(|s| !(s.is_finite() && **s > 0.0)) {
+            Some(bad) => Err(SceneError::BadObject(format!(
+                "object sizes must be finite and positive, got {bad}"
+            ))),
+            None => Ok(()),
+        }
+    }
+}
+
+/// One rigid object with a free joint: shape, mass [kg], sliding friction
+/// coefficient μ (dimensionless) and initial pose (world frame).
+#[derive(Debug, Clone, PartialEq)]
+pub struct ObjectSpec {
+    /// The label used in names of files and reports (`ball`, `cube`, …).
+    pub label: String,
+    /// The shape.
+    pub shape: Shape,
+    /// Mass [kg].
+    pub mass: f64,
+    /// Sliding friction coefficient μ.
+    pub friction: f64,
+    /// Centre position in the world frame [m]; `None` rests it on the table at
+    /// [`TABLE_SPOT_XY`].
+    pub position: Option<[f64; 3]>,
+    /// Orientation `(w, x, y, z)` in the world frame.
+    pub quaternion: [f64; 4],
+}
+
+/// Names accepted by [`ObjectSpec::builtin`].
+pub const BUILTIN_OBJECTS: [&str; 2] = ["ball", "cube"];
+
+impl ObjectSpec {
+    /// Default mass [kg] of the built-in objects.
+    pub const DEFAULT_MASS: f64 = 0.1;
+    /// Default sliding friction of the built-in objects (the course used 1–1.5).
+    pub const DEFAULT_FRICTION: f64 = 1.0;
+
+    /// A built-in object by name: `ball` (sphere, r = 0.05 m) or `cube`
+    /// (side 0.08 m, the volume of the ball to within 3 %), 0.1 kg each.
+    pub fn builtin(name: &str) -> Result<Self, SceneError> {
+        let shape = match name {
+            "ball" => Shape::Sphere { radius: 0.05 },
+            "cube" => Shape::Box {
+                half_extents: [0.04; 3],
+            },
+            other => {
+                return Err(SceneError::UnknownObject {
+                    name: other.to_string(),
+                    valid: BUILTIN_OBJECTS.join(", "),
+                });
+            }
+        };
+        Ok(Self {
+            label: name.to_string(),
+            shape,
+            mass: Self::DEFAULT_MASS,
+            friction: Self::DEFAULT_FRICTION,
+            position: None,
+            quaternion: [1.0, 0.0, 0.0, 0.0],
+        })
+    }
+
+    /// Overrides the mass [kg]; it must be finite and positive.
+    pub fn with_mass(mut self, mass: f64) -> Result<Self, SceneError> {
+        if !(mass.is_finite() && mass > 0.0) {
+            return Err(SceneError::BadObject(format!(
+                "mass must be finite and positive, got {mass}"
+            )));
+        }
+        self.mass = mass;
+        Ok(self)
+    }
+
+    /// Overrides the friction coefficient; it must be finite and ≥ 0.
+    pub fn with_friction(mut self, friction: f64) -> Result<Self, SceneError> {
+        if !(friction.is_finite() && friction >= 0.0) {
+            return Err(SceneError::BadObject(format!(
+                "friction must be finite and non-negative, got {friction}"
+            )));
+        }
+        self.friction = friction;
+        Ok(self)
+    }
+
+    /// Overrides the pose: position [m] and, optionally, orientation `(w, x, y, z)`.
+    pub fn with_pose(
+        mut self,
+        position: [f64; 3],
+        quaternion: Option<[f64; 4]>,
+    ) -> Result<Self, SceneError> {
+        if position.iter().any(|v| !v.is_finite()) {
+            return Err(SceneError::BadObject(format!(
+                "object position must be finite, got {position:?}"
+            )));
+        }
+        self.position = Some(position);
+        if let Some(q) = quaternion {
+            let unit = crate::math::unit_quaternion(q).ok_or_else(|| {
+                SceneError::BadObject(format!("object quaternion must be non-zero, got {q:?}"))
+            })?;
+            self.quaternion = crate::math::wxyz(&unit);
+        }
+        Ok(self)
+    }
+
+    /// The centre position in the world [m]: the override, or resting on the table.
+    pub fn world_position(&self) -> [f64; 3] {
+        self.position.unwrap_or([
+            TABLE_SPOT_XY[0],
+            TABLE_SPOT_XY[1],
+            TABLE_TOP_Z + self.shape.resting_half_height(),
+        ])
+    }
+
+    /// The free-joint coordinates `(x, y, z, qw, qx, qy, qz)` of the initial pose.
+    pub fn free_joint_qpos(&self) -> [f64; 7] {
+        let p = self.world_position();
+        let q = self.quaternion;
+        [p[0], p[1], p[2], q[0], q[1], q[2], q[3]]
+    }
+
+    /// The MJCF `<body>` of the object: body, free joint and geom all named
+    /// `object`. Inertia follows from the mass and the shape (uniform density).
+    pub(crate) fn body_mjcf(&self) -> Result<String, SceneError> {
+        self.shape.validate()?;
+        let (kind, size) = self.shape.mjcf_type_size();
+        let p = self.world_position();
+        Ok(format!(
+            r#"<body name="object" pos="{pos}" quat="{quat}">
+      <freejoint name="object"/>
+      <geom name="object" type="{kind}" size="{size}" mass="{mass}" friction="{mu} 0.005 0.0001" condim="6" material="object"/>
+    </body>"#,
+            pos = fmt_list(&p),
+            quat = fmt_list(&self.quaternion),
+            mass = self.mass,
+            mu = self.friction,
+        ))
+    }
+}
+
+/// Space-separated numbers for an MJCF attribute.
+pub(crate) fn fmt_list(values: &[f64]) -> String {
+    values
+        .iter()
+        .map(|v| format!("{v}"))
+        .collect::<Vec<_>>()
+        .join(" ")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn builtins_rest_on_the_table() {
+        let ball = ObjectSpec::builtin("ball").unwrap();
+        let p = ball.world_position();
+        assert!((p[0] - 1.0).abs() + (p[1] + 0.2).abs() + (p[2] - 0.95).abs() < 1e-12);
+        let cube = ObjectSpec::builtin("cube").unwrap();
+        assert!((cube.world_position()[2] - 0.94).abs() < 1e-12);
+        // Similar size: volumes within 3 %.
+        let v_ball = 4.0 / 3.0 * std::f64::consts::PI * 0.05f64.powi(3);
+        let v_cube = 0.08f64.powi(3);
+        assert!((v_ball - v_cube).abs() / v_ball < 0.03);
+    }
+
+    #[test]
+    fn unknown_object_lists_the_valid_names() {
+        let err = ObjectSpec::builtin("teapot").unwrap_err().to_string();
+        assert!(
+            err.contains("teapot") && err.contains("ball, cube"),
+            "{err}"
+        );
+    }
+
+    #[test]
+    fn overrides_are_checked() {
+        let ball = ObjectSpec::builtin("ball").unwrap();
+        assert!(ball.clone().with_mass(-1.0).is_err());
+        assert!(ball.clone().with_mass(f64::NAN).is_err());
+        assert!(ball.clone().with_friction(-0.1).is_err());
+        assert!(
+            ball.clone()
+                .with_pose([0.0, f64::INFINITY, 0.0], None)
+                .is_err()
+        );
+        assert!(
+            ball.clone()
+                .with_pose([1.0, 0.0, 1.0], Some([0.0; 4]))
+                .is_err()
+        );
+        let moved = ball
+            .with_pose([1.0, 0.0, 1.0], Some([2.0, 0.0, 0.0, 0.0]))
+            .unwrap();
+        assert_eq!(moved.free_joint_qpos(), [1.0, 0.0, 1.0, 1.0, 0.0, 0.0, 0.0]);
+    }
+
+    #[test]
+    fn body_mjcf_names_body_joint_and_geom() {
+        let xml = ObjectSpec::builtin("cube").unwrap().body_mjcf().unwrap();
+        assert!(xml.contains(r#"<body name="object""#));
+        assert!(xml.contains(r#"<freejoint name="object"/>"#));
+        assert!(xml.contains(r#"type="box" size="0.04 0.04 0.04""#));
+    }
+
+    #[test]
+    fn non_positive_sizes_are_rejected() {
+        let mut spec = ObjectSpec::builtin("ball").unwrap();
+        spec.shape = Shape::Sphere { radius: 0.0 };
+        assert!(spec.body_mjcf().is_err());
+    }
+}

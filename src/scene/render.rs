@@ -1,0 +1,96 @@
+//! Offscreen pictures of a scene through MuJoCo's OpenGL renderer on EGL.
+//!
+//! On a machine without a GPU, Mesa's software EGL device renders (Debian:
+//! libegl1, libegl-mesa0, libgl1-mesa-dri; `scripts/setup.sh` installs them).
+
+use std::path::Path;
+
+use mujoco_rs::prelude::{MjtObjBase, MjvCamera};
+use mujoco_rs::renderer::MjRenderer;
+
+use super::{Data, Scene, SceneError};
+
+/// The named cameras of a composed scene, all aimed at the object's spot.
+pub const CAMERAS: [&str; 3] = ["front", "side", "top"];
+
+/// An RGB picture, rows top to bottom, 3 bytes a pixel.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Image {
+    /// Width [px].
+    pub width: u32,
+    /// Height [px].
+    pub height: u32,
+    /// `width × height × 3` bytes.
+    pub rgb: Vec<u8>,
+}
+
+impl Image {
+    /// Writes the picture as a PNG file.
+    pub fn save_png(&self, path: &Path) -> Result<(), SceneError> {
+        let file = std::fs::File::create(path).map_err(|e| SceneError::io(path, e))?;
+        let mut encoder = png::Encoder::new(std::io::BufWriter::new(file), self.width, self.height);
+        encoder.set_color(png::ColorType::Rgb);
+        encoder.set_depth(png::BitDepth::Eight);
+        let to_render =
+            |e: png::EncodingError| SceneError::Render(format!("{}: {e}", path.display()));
+        let mut writer = encoder.write_header().map_err(to_render)?;
+        writer.write_image_data(&self.rgb).map_err(to_render)?;
+        writer.finish().map_err(to_render)
+    }
+}
+
+/// An offscreen renderer for one scene's model.
+pub struct Renderer {
+    inner: MjRenderer,
+    cameras: Vec<String>,
+    width: u32,
+    height: u32,
+}
+
+impl Renderer {
+    /// Opens an EGL context and a `width × height` offscreen buffer (at most the
+    /// model's `offwidth × offheight`, 1280 × 960 for composed scenes).
+    pub fn new(scene: &Scene, width: u32, height: u32) -> Result<Self, SceneError> {
+        let inner = MjRenderer::builder()
+            .width(width)
+            .height(height)
+            .build(scene.model())
+            .map_err(|e| {
+                SceneError::Render(format!(
+                    "could not open an offscreen OpenGL context through EGL ({e}); \
+                     install libegl1 libegl-mesa0 libgl1-mesa-dri (scripts/setup.sh does)"
+                ))
+            })?;
+        Ok(Self {
+            inner,
+            cameras: scene.camera_names(),
+            width,
+            height,
+        })
+    }
+
+    /// Renders `data` as seen from the model's camera `camera`.
+    pub fn render(&mut self, data: &mut Data, camera: &str) -> Result<Image, SceneError> {
+        let id = data
+            .model()
+            .name_to_id(MjtObjBase::mjOBJ_CAMERA, camera)
+            .ok_or_else(|| SceneError::UnknownCamera {
+                name: camera.to_string(),
+                valid: self.cameras.join(", "),
+            })?;
+        self.inner.set_camera(MjvCamera::new_fixed(id));
+        let to_err = |e: mujoco_rs::prelude::RendererError| SceneError::Render(e.to_string());
+        self.inner.sync_data(data).map_err(to_err)?;
+        self.inner.render().map_err(to_err)?;
+        let rgb = self
+            .inner
+            .rgb_flat()
+            .ok_or(SceneError::Internal("renderer has no RGB buffer"))?
+            .to_vec();
+        Ok(Image {
+            width: self.width,
+            height: self.height,
+            rgb,
+        })
+    }
+}

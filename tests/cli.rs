@@ -1,0 +1,208 @@
+//! The command line as a new user meets it: outputs, and one-line errors for bad input.
+
+use std::path::PathBuf;
+use std::process::{Command, Output};
+
+fn dexgrasp(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_dexgrasp"))
+        .args(args)
+        .output()
+        .expect("the binary runs")
+}
+
+fn temp_dir(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("dexgrasp-cli-{name}-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+/// Fails unless the command failed with exactly one `error:` line that contains `needle`.
+fn assert_one_line_error(out: &Output, needle: &str) {
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success(), "should fail: {stderr}");
+    assert_eq!(out.status.code(), Some(1), "{stderr}");
+    let lines: Vec<&str> = stderr.lines().filter(|l| !l.trim().is_empty()).collect();
+    assert_eq!(lines.len(), 1, "one line expected, got: {stderr}");
+    assert!(
+        lines[0].starts_with("error: ") && lines[0].contains(needle),
+        "{stderr}"
+    );
+    assert!(!stderr.contains("panicked"), "{stderr}");
+}
+
+#[test]
+fn scene_exports_and_the_export_loads_again() {
+    let dir = temp_dir("export");
+    let xml = dir.join("scene.xml");
+    let out = dexgrasp(&[
+        "scene",
+        "--object",
+        "cube",
+        "--export",
+        xml.to_str().unwrap(),
+        "--json",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let summary: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(summary["arm_joints"].as_array().unwrap().len(), 7);
+    assert_eq!(summary["hand_joints"].as_array().unwrap().len(), 16);
+    let text = std::fs::read_to_string(&xml).unwrap();
+    assert!(
+        text.contains(r#"<key name="start""#),
+        "keyframe in the export"
+    );
+    let again = dexgrasp(&["scene", "--model", xml.to_str().unwrap(), "--json"]);
+    assert!(
+        again.status.success(),
+        "{}",
+        String::from_utf8_lossy(&again.stderr)
+    );
+    let reloaded: serde_json::Value = serde_json::from_slice(&again.stdout).unwrap();
+    assert_eq!(summary["nq"], reloaded["nq"]);
+    for i in 0..3 {
+        let (a, b) = (
+            summary["palm"][i].as_f64().unwrap(),
+            reloaded["palm"][i].as_f64().unwrap(),
+        );
+        assert!((a - b).abs() < 1e-6, "palm moved on reload: {a} vs {b}");
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn bad_input_gives_one_line_errors() {
+    let dir = temp_dir("bad");
+    assert_one_line_error(
+        &dexgrasp(&["scene", "--object", "teapot"]),
+        "unknown object `teapot`",
+    );
+    assert_one_line_error(
+        &dexgrasp(&["scene", "--mass", "-1"]),
+        "mass must be finite and positive",
+    );
+    assert_one_line_error(&dexgrasp(&["scene", "--friction", "NaN"]), "friction");
+    assert_one_line_error(
+        &dexgrasp(&["scene", "--pose", "1,2"]),
+        "--pose takes 3 numbers",
+    );
+    let usage = dexgrasp(&["scene", "--no-such-flag"]);
+    assert_eq!(usage.status.code(), Some(2));
+    assert_eq!(
+        String::from_utf8_lossy(&usage.stderr)
+            .trim()
+            .lines()
+            .count(),
+        1
+    );
+    let broken = dir.join("broken.xml");
+    std::fs::write(&broken, "<mujoco><worldbody>").unwrap();
+    assert_one_line_error(
+        &dexgrasp(&["scene", "--model", broken.to_str().unwrap()]),
+        "broken.xml",
+    );
+    let nosites = dir.join("nosites.xml");
+    std::fs::write(
+        &nosites,
+        r#"<mujoco><worldbody><site name="palm"/></worldbody></mujoco>"#,
+    )
+    .unwrap();
+    assert_one_line_error(
+        &dexgrasp(&["scene", "--model", nosites.to_str().unwrap()]),
+        "ff_tip",
+    );
+    assert_one_line_error(
+        &dexgrasp(&["scene", "--model", "/nonexistent/x.xml"]),
+        "/nonexistent/x.xml",
+    );
+    assert_one_line_error(
+        &dexgrasp(&["scene", "--export", "/nonexistent/dir/s.xml"]),
+        "/nonexistent/dir/s.xml",
+    );
+    let qpos = dir.join("q.json");
+    std::fs::write(&qpos, r#"{"right_j0": "a lot"}"#).unwrap();
+    let png = dir.join("x.png");
+    let png = png.to_str().unwrap();
+    assert_one_line_error(
+        &dexgrasp(&["render", "--out", png, "--qpos", qpos.to_str().unwrap()]),
+        "joint values",
+    );
+    std::fs::write(&qpos, r#"{"wrist": 0.1}"#).unwrap();
+    assert_one_line_error(
+        &dexgrasp(&["render", "--out", png, "--qpos", qpos.to_str().unwrap()]),
+        "unknown joint `wrist`",
+    );
+    assert_one_line_error(
+        &dexgrasp(&["render", "--out", png, "--camera", "drone"]),
+        "unknown camera `drone`",
+    );
+    assert_one_line_error(
+        &dexgrasp(&["render", "--out", "/nonexistent/dir/x.png"]),
+        "/nonexistent/dir/x.png",
+    );
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn render_writes_a_picture_with_joint_values() {
+    let dir = temp_dir("render");
+    let qpos = dir.join("q.json");
+    std::fs::write(
+        &qpos,
+        r#"{"ff_j1": 0.8, "mf_j1": 0.8, "object": [1.0, -0.1, 0.95, 1, 0, 0, 0]}"#,
+    )
+    .unwrap();
+    let png = dir.join("side.png");
+    let out = dexgrasp(&[
+        "render",
+        "--object",
+        "ball",
+        "--camera",
+        "side",
+        "--out",
+        png.to_str().unwrap(),
+        "--qpos",
+        qpos.to_str().unwrap(),
+        "--width",
+        "320",
+        "--height",
+        "240",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let bytes = std::fs::read(&png).unwrap();
+    assert_eq!(&bytes[1..4], b"PNG");
+    // Width and height from the IHDR chunk.
+    assert_eq!(u32::from_be_bytes(bytes[16..20].try_into().unwrap()), 320);
+    assert_eq!(u32::from_be_bytes(bytes[20..24].try_into().unwrap()), 240);
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn demo_writes_the_report() {
+    let dir = temp_dir("demo");
+    let out = dexgrasp(&["demo", "--out", dir.to_str().unwrap()]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let report = std::fs::read_to_string(dir.join("report.md")).unwrap();
+    assert!(report.contains("| ball |") && report.contains("| cube |"));
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("demo.json")).unwrap()).unwrap();
+    for o in summary["objects"].as_array().unwrap() {
+        assert!(o["hold"]["palm_drift_max"].as_f64().unwrap() < 0.005);
+        for p in o["pictures"].as_array().unwrap() {
+            assert!(dir.join(p.as_str().unwrap()).exists());
+        }
+    }
+    assert!(dir.join("scene_ball.xml").exists());
+    std::fs::remove_dir_all(&dir).ok();
+}
