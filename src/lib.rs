@@ -8,6 +8,7 @@
 //! |---|---|---|
 //! | [`math`] | rotations, rotation vectors, small helpers | nalgebra |
 //! | [`scene`] | the only MuJoCo user: robot and object models, composition, named handles, simulation state, export, rendering | math, mujoco-rs |
+//! | [`ik`] | Levenberg–Marquardt inverse kinematics for several sites at once | scene, math |
 //! | [`validate`] | stepping the servos in physics, holding, (later) lifting and disturbing | scene |
 //! | [`experiments`] | the demo and its report | everything above |
 //!
@@ -15,6 +16,7 @@
 #![warn(missing_docs)]
 
 pub mod experiments;
+pub mod ik;
 pub mod math;
 pub mod scene;
 pub mod validate;

@@ -45,6 +45,36 @@ pub enum Command {
         #[arg(long, default_value_t = 480)]
         height: u32,
     },
+    /// Solve inverse kinematics for site targets given in a JSON file.
+    Ik {
+        #[command(flatten)]
+        scene: SceneArgs,
+        /// Targets: {"sites": [{"name": "palm", "position": [x,y,z], "quaternion": [w,x,y,z]}],
+        /// "initial": {"joint": value}}, or a list of such sets.
+        #[arg(long, value_name = "FILE.json")]
+        targets: PathBuf,
+        /// Which joints may move: arm, hand or all.
+        #[arg(long, default_value = "all")]
+        joints: String,
+        /// Iteration budget per target set.
+        #[arg(long, default_value_t = 200)]
+        max_iterations: usize,
+        /// Random restarts after a stall.
+        #[arg(long, default_value_t = 0)]
+        restarts: usize,
+        /// Seed of the restarts.
+        #[arg(long, default_value_t = 0)]
+        seed: u64,
+        /// Print JSON.
+        #[arg(long)]
+        json: bool,
+        /// Render the (first) solution with the targets marked.
+        #[arg(long, value_name = "FILE.png")]
+        render: Option<PathBuf>,
+        /// Camera for --render.
+        #[arg(long, default_value = "front")]
+        camera: String,
+    },
     /// Run the demo: every built-in object, hold in physics, pictures, report.md.
     Demo {
         /// Output folder.

@@ -4,7 +4,8 @@ use anyhow::{Context, bail};
 use serde_json::json;
 
 use dexgrasp::experiments::{DemoOptions, run_demo};
-use dexgrasp::scene::{JointValues, ObjectSpec, Renderer, Scene};
+use dexgrasp::ik::{IkResult, IkSettings, IkSolver, JointSelection, TargetSet};
+use dexgrasp::scene::{JointValues, Marker, ObjectSpec, Renderer, Scene};
 
 use super::args::{Command, SceneArgs};
 
@@ -23,6 +24,34 @@ pub fn dispatch(command: Command) -> anyhow::Result<()> {
             width,
             height,
         } => render_cmd(&scene, &camera, &out, qpos.as_deref(), (width, height)),
+        Command::Ik {
+            scene,
+            targets,
+            joints,
+            max_iterations,
+            restarts,
+            seed,
+            json,
+            render,
+            camera,
+        } => {
+            let settings = IkSettings {
+                max_iterations,
+                max_restarts: restarts,
+                seed,
+                ..IkSettings::default()
+            };
+            let selection: JointSelection = joints.parse().map_err(anyhow::Error::msg)?;
+            ik_cmd(
+                &scene,
+                &targets,
+                selection,
+                settings,
+                json,
+                render.as_deref(),
+                &camera,
+            )
+        }
         Command::Demo { out } => demo_cmd(out),
     }
 }
@@ -150,4 +179,89 @@ fn demo_cmd(out: std::path::PathBuf) -> anyhow::Result<()> {
         summary.seconds
     );
     Ok(())
+}
+
+fn ik_cmd(
+    args: &SceneArgs,
+    targets: &std::path::Path,
+    selection: JointSelection,
+    settings: IkSettings,
+    as_json: bool,
+    render: Option<&std::path::Path>,
+    camera: &str,
+) -> anyhow::Result<()> {
+    let scene = scene(args)?;
+    let text = std::fs::read_to_string(targets)
+        .with_context(|| format!("reading {}", targets.display()))?;
+    let (sets, is_list) = TargetSet::parse_file(&text, &scene)
+        .map_err(|e| anyhow::anyhow!("{}: {e}", targets.display()))?;
+    let mut solver = IkSolver::new(&scene, settings)?;
+    let results = sets
+        .iter()
+        .map(|set| solver.solve(&set.targets, selection, &set.initial))
+        .collect::<Result<Vec<IkResult>, _>>()?;
+    if let Some(path) = render {
+        let mut data = scene.start_data();
+        scene.reset(&mut data, &results[0].qpos);
+        let markers: Vec<Marker> = sets[0]
+            .targets
+            .iter()
+            .map(|t| Marker {
+                position: t.position.into(),
+                radius: 0.008,
+                rgba: [0.1, 0.9, 0.2, 0.6],
+            })
+            .collect();
+        Renderer::new(&scene, 640, 480)?
+            .render_with_markers(&mut data, camera, &markers)?
+            .save_png(path)
+            .with_context(|| format!("writing {}", path.display()))?;
+    }
+    if as_json {
+        let text = if is_list {
+            serde_json::to_string_pretty(&results)?
+        } else {
+            serde_json::to_string_pretty(&results[0])?
+        };
+        println!("{text}");
+    } else {
+        for (i, r) in results.iter().enumerate() {
+            if is_list {
+                println!("target set {i}");
+            }
+            print_ik(r);
+        }
+    }
+    Ok(())
+}
+
+fn print_ik(r: &IkResult) {
+    println!(
+        "{} after {} iterations, {} restarts, {:.3} ms (stop: {:?})",
+        if r.converged {
+            "converged"
+        } else {
+            "NOT converged"
+        },
+        r.iterations,
+        r.restarts,
+        r.solve_ms,
+        r.stop
+    );
+    println!(
+        "{:<8} {:>18} {:>24}",
+        "site", "position error [m]", "orientation error [rad]"
+    );
+    for s in &r.sites {
+        let o = s
+            .orientation_error
+            .map_or("-".to_string(), |e| format!("{e:.3e}"));
+        println!("{:<8} {:>18.3e} {:>24}", s.site, s.position_error, o);
+    }
+    let joints: Vec<String> = r
+        .joints
+        .iter()
+        .map(|(n, v)| format!("{n}={v:.4}"))
+        .collect();
+    println!("joints: {}", joints.join(" "));
 }

@@ -12,6 +12,7 @@
 mod compose;
 mod container;
 mod handles;
+mod kinematics;
 mod logging;
 mod object;
 mod render;
@@ -28,8 +29,9 @@ pub use handles::{
     ActuatorId, BodyId, CONTAINER, FINGERTIP_GEOMS, FINGERTIP_SITES, GeomId, Handles, JointId,
     OBJECT, ObjectHandles, PALM_SITE, RobotJoint, SiteId,
 };
+pub use kinematics::Kinematics;
 pub use object::{BUILTIN_OBJECTS, ObjectSpec, Shape, TABLE_SPOT_XY, TABLE_TOP_Z};
-pub use render::{CAMERAS, Renderer};
+pub use render::{CAMERAS, Image, Marker, Renderer};
 pub use state::JointValues;
 
 /// Simulation state of a scene's model.
@@ -267,12 +269,28 @@ impl Scene {
         data.forward();
     }
 
-    /// The names of the model's cameras.
-    pub fn camera_names(&self) -> Vec<String> {
-        (0..self.model.ffi().ncam as usize)
-            .filter_map(|c| self.model.id_to_name(MjtObjBase::mjOBJ_CAMERA, c))
+    /// The site with this name.
+    pub fn site(&self, name: &str) -> Option<SiteId> {
+        self.model
+            .name_to_id(MjtObjBase::mjOBJ_SITE, name)
+            .map(SiteId)
+    }
+
+    /// The names of the model's sites.
+    pub fn site_names(&self) -> Vec<String> {
+        self.names(MjtObjBase::mjOBJ_SITE, self.model.ffi().nsite as usize)
+    }
+
+    fn names(&self, kind: MjtObjBase, count: usize) -> Vec<String> {
+        (0..count)
+            .filter_map(|i| self.model.id_to_name(kind, i))
             .map(str::to_string)
             .collect()
+    }
+
+    /// The names of the model's cameras.
+    pub fn camera_names(&self) -> Vec<String> {
+        self.names(MjtObjBase::mjOBJ_CAMERA, self.model.ffi().ncam as usize)
     }
 }
 

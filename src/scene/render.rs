@@ -5,7 +5,7 @@
 
 use std::path::Path;
 
-use mujoco_rs::prelude::{MjtObjBase, MjvCamera};
+use mujoco_rs::prelude::{MjtGeom, MjtObjBase, MjvCamera};
 use mujoco_rs::renderer::MjRenderer;
 
 use super::{Data, Scene, SceneError};
@@ -39,6 +39,20 @@ impl Image {
     }
 }
 
+/// A marker drawn into a picture (not part of the model): a sphere.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Marker {
+    /// Centre, world frame [m].
+    pub position: [f64; 3],
+    /// Radius [m].
+    pub radius: f64,
+    /// Colour, RGBA in 0–1.
+    pub rgba: [f32; 4],
+}
+
+/// Most markers one picture can hold.
+const MAX_MARKERS: usize = 64;
+
 /// An offscreen renderer for one scene's model.
 pub struct Renderer {
     inner: MjRenderer,
@@ -51,9 +65,17 @@ impl Renderer {
     /// Opens an EGL context and a `width × height` offscreen buffer (at most the
     /// model's `offwidth × offheight`, 1280 × 960 for composed scenes).
     pub fn new(scene: &Scene, width: u32, height: u32) -> Result<Self, SceneError> {
+        let global = &scene.model().vis().global;
+        let (max_w, max_h) = (global.offwidth as u32, global.offheight as u32);
+        if width == 0 || height == 0 || width > max_w || height > max_h {
+            return Err(SceneError::Render(format!(
+                "picture size {width}×{height} must be between 1×1 and {max_w}×{max_h}"
+            )));
+        }
         let inner = MjRenderer::builder()
             .width(width)
             .height(height)
+            .num_visual_user_geom(MAX_MARKERS as u32)
             .build(scene.model())
             .map_err(|e| {
                 SceneError::Render(format!(
@@ -71,6 +93,16 @@ impl Renderer {
 
     /// Renders `data` as seen from the model's camera `camera`.
     pub fn render(&mut self, data: &mut Data, camera: &str) -> Result<Image, SceneError> {
+        self.render_with_markers(data, camera, &[])
+    }
+
+    /// Renders `data` from `camera` with `markers` drawn in (at most 64).
+    pub fn render_with_markers(
+        &mut self,
+        data: &mut Data,
+        camera: &str,
+        markers: &[Marker],
+    ) -> Result<Image, SceneError> {
         let id = data
             .model()
             .name_to_id(MjtObjBase::mjOBJ_CAMERA, camera)
@@ -79,6 +111,22 @@ impl Renderer {
                 valid: self.cameras.join(", "),
             })?;
         self.inner.set_camera(MjvCamera::new_fixed(id));
+        let user = self.inner.user_scene_mut();
+        user.clear_geom();
+        for m in markers.iter().take(MAX_MARKERS) {
+            // SAFETY: the geom uses no material, texture or flex/skin object
+            // (mjv_initGeom sets matid = texid = -1), so no index can go out of bounds.
+            unsafe {
+                user.try_create_geom(
+                    MjtGeom::mjGEOM_SPHERE,
+                    Some([m.radius, 0.0, 0.0]),
+                    Some(m.position),
+                    None,
+                    Some(m.rgba),
+                )
+            }
+            .map_err(|e| SceneError::Render(e.to_string()))?;
+        }
         let to_err = |e: mujoco_rs::prelude::RendererError| SceneError::Render(e.to_string());
         self.inner.sync_data(data).map_err(to_err)?;
         self.inner.render().map_err(to_err)?;

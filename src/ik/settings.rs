@@ -1,0 +1,76 @@
+//! Solver settings, each with its default and checked when used.
+
+use std::time::Duration;
+
+use super::IkError;
+
+/// Settings of [`super::IkSolver`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct IkSettings {
+    /// Position tolerance per site [m]; default 1e-5.
+    pub position_tolerance: f64,
+    /// Orientation tolerance per site [rad]; default 1e-5.
+    pub orientation_tolerance: f64,
+    /// Iteration budget over all restarts; default 200.
+    pub max_iterations: usize,
+    /// Wall-clock budget; default none. With a budget the result depends on the
+    /// machine's speed (how many restarts fit), so it is not deterministic.
+    pub time_budget: Option<Duration>,
+    /// Random restarts after a stall; default 0. Each restart draws every selected
+    /// joint uniformly within its limits from a generator seeded by `seed`.
+    pub max_restarts: usize,
+    /// Seed of the restart generator; default 0.
+    pub seed: u64,
+    /// Largest change of one joint in one step [rad]; default 0.5.
+    pub max_step: f64,
+    /// Posture weight w_post [1/rad²] of ½ w_post ‖q − q_rest‖²; default 0 (off).
+    /// It biases the answer: keep it ≤ 1e-6 where the tolerances above matter.
+    pub posture_weight: f64,
+    /// Initial damping, relative to the largest diagonal entry of JᵀJ; default 1e-3.
+    pub initial_damping: f64,
+}
+
+impl Default for IkSettings {
+    fn default() -> Self {
+        Self {
+            position_tolerance: 1e-5,
+            orientation_tolerance: 1e-5,
+            max_iterations: 200,
+            time_budget: None,
+            max_restarts: 0,
+            seed: 0,
+            max_step: 0.5,
+            posture_weight: 0.0,
+            initial_damping: 1e-3,
+        }
+    }
+}
+
+impl IkSettings {
+    /// Checks every setting.
+    pub fn validate(&self) -> Result<(), IkError> {
+        let positive = [
+            ("position_tolerance", self.position_tolerance),
+            ("orientation_tolerance", self.orientation_tolerance),
+            ("max_step", self.max_step),
+            ("initial_damping", self.initial_damping),
+        ];
+        if let Some((name, v)) = positive.iter().find(|(_, v)| !(v.is_finite() && *v > 0.0)) {
+            return Err(IkError::BadSettings(format!(
+                "{name} must be finite and positive, got {v}"
+            )));
+        }
+        if !(self.posture_weight.is_finite() && self.posture_weight >= 0.0) {
+            return Err(IkError::BadSettings(format!(
+                "posture_weight must be finite and ≥ 0, got {}",
+                self.posture_weight
+            )));
+        }
+        if self.max_iterations == 0 {
+            return Err(IkError::BadSettings(
+                "max_iterations must be at least 1".into(),
+            ));
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,474 @@
+//! The Levenberg–Marquardt solver with an active set for joint limits and a
+//! gain-ratio trust region.
+
+use std::time::{Duration, Instant};
+
+use nalgebra::{DMatrix, DVector};
+use rand::{RngExt, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+use super::result::{IkResult, SiteResidual, StopReason};
+use super::target::SiteTarget;
+use super::{IkError, IkSettings, JointSelection};
+use crate::scene::{Kinematics, RobotJoint, Scene};
+
+/// Solves IK problems on one scene; owns a scratch `mjData`.
+///
+/// Per iteration, with r the stacked weighted residual (x* − x for every site,
+/// 3 rows for a position, 3 more for an orientation, plus √w_post (q_rest − q))
+/// and J = ∂x/∂q over the free joints:
+///
+/// 1. solve (JᵀJ + λI) h = Jᵀr by Cholesky;
+/// 2. drop every joint that sits on a limit while h pushes it further out, and
+///    solve again (so the solver never keeps pushing into a bound);
+/// 3. scale h so that no joint moves more than `max_step`, then clamp q + h into
+///    the limits;
+/// 4. ρ = (E(q) − E(q + h)) / (gᵀh − ½ hᵀJᵀJh) with g = Jᵀr: the actual over the
+///    predicted reduction. Accept when ρ > 10⁻⁴ and shrink λ by
+///    max(⅓, 1 − (2ρ − 1)³); else reject and grow λ by ν, ν ← 2ν (Nielsen's rule).
+///
+/// It stops on convergence (every site within tolerance), a stall (no joint can
+/// move, or E stops decreasing), or a budget; after a stall it restarts from a
+/// random configuration if restarts are allowed, and it returns the best
+/// configuration seen.
+pub struct IkSolver {
+    kinematics: Kinematics,
+    robot_joints: Vec<RobotJoint>,
+    handles: crate::scene::Handles,
+    settings: IkSettings,
+}
+
+/// One evaluated configuration.
+struct Point {
+    x: DVector<f64>,
+    r: DVector<f64>,
+    objective: f64,
+    converged: bool,
+}
+
+/// How one descent ended.
+enum Descent {
+    Converged,
+    Stalled,
+    OutOfBudget(StopReason),
+}
+
+/// Relative decrease of E below which an accepted step counts as no progress.
+const STALL_DECREASE: f64 = 1e-12;
+/// Accepted steps without progress before a stall is declared.
+const STALL_STEPS: usize = 4;
+/// Damping above which no useful step exists.
+const MAX_DAMPING: f64 = 1e16;
+
+impl IkSolver {
+    /// A solver for `scene`.
+    pub fn new(scene: &Scene, settings: IkSettings) -> Result<Self, IkError> {
+        settings.validate()?;
+        Ok(Self {
+            kinematics: Kinematics::new(scene),
+            robot_joints: scene.handles().robot_joints().cloned().collect(),
+            handles: scene.handles().clone(),
+            settings,
+        })
+    }
+
+    /// The settings.
+    pub fn settings(&self) -> &IkSettings {
+        &self.settings
+    }
+
+    /// Changes the settings.
+    pub fn set_settings(&mut self, settings: IkSettings) -> Result<(), IkError> {
+        settings.validate()?;
+        self.settings = settings;
+        Ok(())
+    }
+
+    /// Moves the `selection`'s joints, starting from `initial` (size nq, which
+    /// also fixes every other joint), to bring the sites to their targets.
+    pub fn solve(
+        &mut self,
+        targets: &[SiteTarget],
+        selection: JointSelection,
+        initial: &[f64],
+    ) -> Result<IkResult, IkError> {
+        if targets.is_empty() {
+            return Err(IkError::NoTargets);
+        }
+        let joints = selection.joints(&self.handles);
+        if joints.is_empty() {
+            return Err(IkError::NoJoints(selection.to_string()));
+        }
+        let started = Instant::now();
+        let deadline = self.settings.time_budget.map(|b| started + b);
+        let mut problem = Problem {
+            targets,
+            joints,
+            base: initial.to_vec(),
+            rest: DVector::zeros(0),
+            posture: self.settings.posture_weight.sqrt(),
+            tolerance: (
+                self.settings.position_tolerance,
+                self.settings.orientation_tolerance,
+            ),
+        };
+        let x0 = problem.clamp(&problem.read(initial));
+        problem.rest = x0.clone();
+        let mut rng = ChaCha8Rng::seed_from_u64(self.settings.seed);
+        let mut budget = Budget {
+            iterations: 0,
+            max_iterations: self.settings.max_iterations,
+            deadline,
+        };
+        let mut restarts = 0;
+        let mut best: Option<Point> = None;
+        let mut x = x0;
+        let stop = loop {
+            let (end, point) = self.descend(&problem, x, &mut budget);
+            if best.as_ref().is_none_or(|b| better(&point, b)) {
+                best = Some(point);
+            }
+            match end {
+                Descent::Converged => break StopReason::Converged,
+                Descent::Stalled if restarts < self.settings.max_restarts => {
+                    restarts += 1;
+                    x = problem.random(&mut rng);
+                }
+                Descent::Stalled => break StopReason::Stalled,
+                Descent::OutOfBudget(reason) => break reason,
+            }
+        };
+        let best = best.ok_or(IkError::NoTargets)?;
+        Ok(self.result(
+            &problem,
+            best,
+            stop,
+            budget.iterations,
+            restarts,
+            started.elapsed(),
+        ))
+    }
+
+    /// One Levenberg–Marquardt descent from `x`.
+    fn descend(&mut self, p: &Problem, x: DVector<f64>, budget: &mut Budget) -> (Descent, Point) {
+        let mut point = self.evaluate(p, x);
+        let mut jac = p.jacobian(&self.kinematics);
+        let mut lambda = initial_lambda(&jac, self.settings.initial_damping);
+        let mut nu = 2.0;
+        let mut idle = 0;
+        loop {
+            if point.converged {
+                return (Descent::Converged, point);
+            }
+            if let Some(reason) = budget.exhausted() {
+                return (Descent::OutOfBudget(reason), point);
+            }
+            budget.iterations += 1;
+            let g = jac.tr_mul(&point.r);
+            let a = jac.tr_mul(&jac);
+            let Some(h) = p.constrained_step(&a, &g, lambda, &point.x, self.settings.max_step)
+            else {
+                return (Descent::Stalled, point);
+            };
+            let trial_x = p.clamp(&(&point.x + &h));
+            let step = &trial_x - &point.x;
+            let predicted = g.dot(&step) - 0.5 * step.dot(&(&a * &step));
+            let trial = self.evaluate(p, trial_x);
+            let rho = (point.objective - trial.objective) / predicted.max(f64::MIN_POSITIVE);
+            if predicted > 0.0 && rho > 1e-4 {
+                let decrease = point.objective - trial.objective;
+                idle = if decrease <= STALL_DECREASE * point.objective {
+                    idle + 1
+                } else {
+                    0
+                };
+                point = trial;
+                jac = p.jacobian(&self.kinematics);
+                lambda *= (1.0 - (2.0 * rho - 1.0).powi(3)).max(1.0 / 3.0);
+                nu = 2.0;
+                if idle >= STALL_STEPS {
+                    return (Descent::Stalled, point);
+                }
+            } else {
+                lambda *= nu;
+                nu *= 2.0;
+                if lambda > MAX_DAMPING {
+                    return (Descent::Stalled, point);
+                }
+            }
+        }
+    }
+
+    /// Sets the configuration and computes the residual, objective and convergence.
+    fn evaluate(&mut self, p: &Problem, x: DVector<f64>) -> Point {
+        self.kinematics.set_qpos(&p.write(&x));
+        let r = p.residual(&self.kinematics, &x);
+        let objective = 0.5 * r.norm_squared();
+        let converged = p.converged(&self.kinematics);
+        Point {
+            x,
+            r,
+            objective,
+            converged,
+        }
+    }
+
+    fn result(
+        &mut self,
+        p: &Problem,
+        best: Point,
+        stop: StopReason,
+        iterations: usize,
+        restarts: usize,
+        elapsed: Duration,
+    ) -> IkResult {
+        let qpos = p.write(&best.x);
+        self.kinematics.set_qpos(&qpos);
+        let sites = p
+            .targets
+            .iter()
+            .map(|t| {
+                let e = t.error(&self.kinematics);
+                SiteResidual {
+                    site: t.name.clone(),
+                    position_error: e.position.norm(),
+                    orientation_error: t.orientation.map(|_| e.orientation.norm()),
+                }
+            })
+            .collect();
+        IkResult {
+            converged: best.converged,
+            stop,
+            iterations,
+            restarts,
+            solve_ms: elapsed.as_secs_f64() * 1e3,
+            sites,
+            objective: best.objective,
+            joints: self
+                .robot_joints
+                .iter()
+                .map(|j| (j.name.clone(), qpos[j.qpos_adr]))
+                .collect(),
+            qpos,
+        }
+    }
+}
+
+/// Converged points beat the rest; otherwise the lower objective wins.
+fn better(a: &Point, b: &Point) -> bool {
+    (a.converged && !b.converged) || (a.converged == b.converged && a.objective < b.objective)
+}
+
+/// λ₀ = τ · max diag(JᵀJ).
+fn initial_lambda(jac: &DMatrix<f64>, tau: f64) -> f64 {
+    let max_diag = jac
+        .column_iter()
+        .map(|c| c.norm_squared())
+        .fold(0.0, f64::max);
+    (tau * max_diag).max(1e-12)
+}
+
+/// Iteration and time budgets.
+struct Budget {
+    iterations: usize,
+    max_iterations: usize,
+    deadline: Option<Instant>,
+}
+
+impl Budget {
+    fn exhausted(&self) -> Option<StopReason> {
+        if self.iterations >= self.max_iterations {
+            Some(StopReason::IterationLimit)
+        } else if self.deadline.is_some_and(|d| Instant::now() >= d) {
+            Some(StopReason::TimeLimit)
+        } else {
+            None
+        }
+    }
+}
+
+/// The problem in the selected joints' coordinates x.
+struct Problem<'t> {
+    targets: &'t [SiteTarget],
+    joints: Vec<RobotJoint>,
+    base: Vec<f64>,
+    rest: DVector<f64>,
+    /// √w_post.
+    posture: f64,
+    tolerance: (f64, f64),
+}
+
+impl Problem<'_> {
+    fn rows(&self) -> usize {
+        let sites: usize = self.targets.iter().map(SiteTarget::rows).sum();
+        sites
+            + if self.posture > 0.0 {
+                self.joints.len()
+            } else {
+                0
+            }
+    }
+
+    fn read(&self, qpos: &[f64]) -> DVector<f64> {
+        DVector::from_iterator(
+            self.joints.len(),
+            self.joints.iter().map(|j| qpos[j.qpos_adr]),
+        )
+    }
+
+    fn write(&self, x: &DVector<f64>) -> Vec<f64> {
+        let mut qpos = self.base.clone();
+        for (j, v) in self.joints.iter().zip(x.iter()) {
+            qpos[j.qpos_adr] = *v;
+        }
+        qpos
+    }
+
+    fn clamp(&self, x: &DVector<f64>) -> DVector<f64> {
+        DVector::from_iterator(
+            x.len(),
+            self.joints
+                .iter()
+                .zip(x.iter())
+                .map(|(j, v)| v.clamp(j.range.0, j.range.1)),
+        )
+    }
+
+    /// A configuration drawn uniformly within the limits (unlimited joints: ±π).
+    fn random(&self, rng: &mut ChaCha8Rng) -> DVector<f64> {
+        DVector::from_iterator(
+            self.joints.len(),
+            self.joints.iter().map(|j| {
+                let lo = if j.range.0.is_finite() {
+                    j.range.0
+                } else {
+                    -std::f64::consts::PI
+                };
+                let hi = if j.range.1.is_finite() {
+                    j.range.1
+                } else {
+                    std::f64::consts::PI
+                };
+                rng.random_range(lo..=hi)
+            }),
+        )
+    }
+
+    /// r: weighted site errors, then the posture rows.
+    fn residual(&self, kin: &Kinematics, x: &DVector<f64>) -> DVector<f64> {
+        let mut r = DVector::zeros(self.rows());
+        let mut row = 0;
+        for t in self.targets {
+            let e = t.error(kin);
+            r.rows_mut(row, 3)
+                .copy_from(&(e.position * t.position_weight));
+            row += 3;
+            if t.orientation.is_some() {
+                r.rows_mut(row, 3)
+                    .copy_from(&(e.orientation * t.orientation_weight));
+                row += 3;
+            }
+        }
+        if self.posture > 0.0 {
+            r.rows_mut(row, x.len())
+                .copy_from(&((&self.rest - x) * self.posture));
+        }
+        r
+    }
+
+    /// J = ∂x/∂q, rows as in [`Problem::residual`], one column per selected joint.
+    fn jacobian(&self, kin: &Kinematics) -> DMatrix<f64> {
+        let nv = kin.nv();
+        let mut jac = DMatrix::zeros(self.rows(), self.joints.len());
+        let mut row = 0;
+        for t in self.targets {
+            let (jp, jr) = kin.site_jacobian(t.site);
+            let mut put = |block: &[f64], weight: f64, row: usize| {
+                for (c, j) in self.joints.iter().enumerate() {
+                    for k in 0..3 {
+                        jac[(row + k, c)] = weight * block[k * nv + j.dof_adr];
+                    }
+                }
+            };
+            put(&jp, t.position_weight, row);
+            row += 3;
+            if t.orientation.is_some() {
+                put(&jr, t.orientation_weight, row);
+                row += 3;
+            }
+        }
+        if self.posture > 0.0 {
+            for c in 0..self.joints.len() {
+                jac[(row + c, c)] = self.posture;
+            }
+        }
+        jac
+    }
+
+    fn converged(&self, kin: &Kinematics) -> bool {
+        let (tp, to) = self.tolerance;
+        self.targets.iter().all(|t| {
+            let e = t.error(kin);
+            e.position.norm() <= tp && e.orientation.norm() <= to
+        })
+    }
+
+    /// The damped step over the joints not blocked by a limit, capped at `max_step`;
+    /// `None` when no joint can move.
+    fn constrained_step(
+        &self,
+        a: &DMatrix<f64>,
+        g: &DVector<f64>,
+        lambda: f64,
+        x: &DVector<f64>,
+        max_step: f64,
+    ) -> Option<DVector<f64>> {
+        let n = x.len();
+        let mut free: Vec<usize> = (0..n).collect();
+        loop {
+            let h = damped_solve(a, g, lambda, &free, n)?;
+            let blocked: Vec<usize> = free
+                .iter()
+                .copied()
+                .filter(|&i| {
+                    let (lo, hi) = self.joints[i].range;
+                    (x[i] <= lo && h[i] < 0.0) || (x[i] >= hi && h[i] > 0.0)
+                })
+                .collect();
+            if blocked.is_empty() {
+                let largest = h.amax();
+                return Some(if largest > max_step {
+                    h * (max_step / largest)
+                } else {
+                    h
+                });
+            }
+            free.retain(|i| !blocked.contains(i));
+            if free.is_empty() {
+                return None;
+            }
+        }
+    }
+}
+
+/// Solves (A + λI) h = g over the `free` indices; the other entries of h are 0.
+fn damped_solve(
+    a: &DMatrix<f64>,
+    g: &DVector<f64>,
+    lambda: f64,
+    free: &[usize],
+    n: usize,
+) -> Option<DVector<f64>> {
+    let m = free.len();
+    let mut sub = DMatrix::from_fn(m, m, |r, c| a[(free[r], free[c])]);
+    for i in 0..m {
+        sub[(i, i)] += lambda;
+    }
+    let rhs = DVector::from_iterator(m, free.iter().map(|&i| g[i]));
+    let solution = sub.cholesky()?.solve(&rhs);
+    let mut h = DVector::zeros(n);
+    for (k, &i) in free.iter().enumerate() {
+        h[i] = solution[k];
+    }
+    h.iter().all(|v| v.is_finite()).then_some(h)
+}

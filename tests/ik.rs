@@ -1,0 +1,175 @@
+//! Inverse kinematics: analytic cases, reachable and unreachable targets, limits.
+
+use std::path::PathBuf;
+
+use dexgrasp::ik::{IkSettings, IkSolver, JointSelection, SiteTarget, StopReason};
+use dexgrasp::math::Vec3;
+use dexgrasp::scene::{Kinematics, ObjectSpec, Scene};
+use nalgebra::{UnitQuaternion, Vector3};
+use rand::{RngExt, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+fn write_model(name: &str, xml: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("dexgrasp-ik-{name}-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("model.xml");
+    std::fs::write(&path, xml).unwrap();
+    path
+}
+
+/// A planar two-link arm (links 0.5 m, hinges about z) whose "hand" is a fixed
+/// body at the end carrying the five sites.
+const PLANAR: &str = r#"<mujoco><compiler angle="radian"/><worldbody>
+  <body name="l1"><joint name="a1" axis="0 0 1" range="-3 3"/><geom type="capsule" fromto="0 0 0 0.5 0 0" size="0.02"/>
+    <body name="l2" pos="0.5 0 0"><joint name="a2" axis="0 0 1" range="-3 3"/><geom type="capsule" fromto="0 0 0 0.5 0 0" size="0.02"/>
+      <body name="hand" pos="0.5 0 0"><geom size="0.01"/>
+        <site name="palm"/><site name="ff_tip"/><site name="mf_tip"/><site name="rf_tip"/><site name="th_tip"/>
+      </body></body></body></worldbody></mujoco>"#;
+
+#[test]
+fn planar_chain_matches_the_analytic_answer() {
+    let scene = Scene::load(&write_model("planar", PLANAR)).unwrap();
+    assert_eq!(scene.handles().arm_joints.len(), 2);
+    let palm = scene.site("palm").unwrap();
+    let (x, y) = (0.6, 0.4);
+    let target = SiteTarget::position(palm, "palm", Vec3::new(x, y, 0.0));
+    let mut solver = IkSolver::new(&scene, IkSettings::default()).unwrap();
+    let mut initial = scene.start().qpos.clone();
+    initial[1] = 0.3; // start bent so that the elbow-up/down choice is made
+    let r = solver
+        .solve(&[target], JointSelection::Arm, &initial)
+        .unwrap();
+    assert!(r.converged, "{r:?}");
+    // Law of cosines: cos q2 = (x² + y² − L1² − L2²) / (2 L1 L2).
+    let q2 = ((x * x + y * y - 0.5) / 0.5f64).acos();
+    let (a1, a2) = (r.joints["a1"], r.joints["a2"]);
+    assert!((a2.abs() - q2).abs() < 1e-4, "a2 = {a2}, expected ±{q2}");
+    let q1 = y.atan2(x) - (0.5 * a2.sin()).atan2(0.5 + 0.5 * a2.cos());
+    assert!((a1 - q1).abs() < 1e-4, "a1 = {a1}, expected {q1}");
+}
+
+#[test]
+fn unreachable_target_ends_quickly_with_the_best_residual() {
+    let scene = Scene::load(&write_model("far", PLANAR)).unwrap();
+    let palm = scene.site("palm").unwrap();
+    let target = SiteTarget::position(palm, "palm", Vec3::new(3.0, 0.0, 0.0));
+    let mut solver = IkSolver::new(&scene, IkSettings::default()).unwrap();
+    let r = solver
+        .solve(&[target], JointSelection::Arm, &scene.start().qpos)
+        .unwrap();
+    assert!(!r.converged);
+    assert_ne!(r.stop, StopReason::Converged);
+    // The arm reaches 1 m: the best residual is 2 m, straight out.
+    assert!(
+        (r.max_position_error() - 2.0).abs() < 1e-3,
+        "{}",
+        r.max_position_error()
+    );
+    assert!(r.iterations <= 200);
+}
+
+fn ball_scene() -> Scene {
+    Scene::build(&ObjectSpec::builtin("ball").unwrap()).unwrap()
+}
+
+/// Random arm configurations within limits; targets from forward kinematics.
+#[test]
+fn reachable_palm_poses_are_solved_within_limits() {
+    let scene = ball_scene();
+    let h = scene.handles();
+    let mut kin = Kinematics::new(&scene);
+    let mut rng = ChaCha8Rng::seed_from_u64(7);
+    let settings = IkSettings {
+        max_restarts: 20,
+        max_iterations: 2000,
+        ..IkSettings::default()
+    };
+    let mut solver = IkSolver::new(&scene, settings).unwrap();
+    let mut solved = 0;
+    let n = 40;
+    for _ in 0..n {
+        let mut q = scene.start().qpos.clone();
+        for j in &h.arm_joints {
+            q[j.qpos_adr] = rng.random_range(j.range.0..=j.range.1);
+        }
+        kin.set_qpos(&q);
+        let rotation = UnitQuaternion::from_rotation_matrix(&kin.site_rotation(h.palm));
+        let target = SiteTarget::position(h.palm, "palm", kin.site_position(h.palm))
+            .with_orientation(rotation);
+        let r = solver
+            .solve(
+                std::slice::from_ref(&target),
+                JointSelection::Arm,
+                &scene.start().qpos,
+            )
+            .unwrap();
+        for j in scene.handles().robot_joints() {
+            let v = r.qpos[j.qpos_adr];
+            assert!(
+                v >= j.range.0 && v <= j.range.1,
+                "{} = {v} outside its limits",
+                j.name
+            );
+        }
+        // Independent check of the answer by forward kinematics.
+        kin.set_qpos(&r.qpos);
+        let err = (kin.site_position(h.palm) - target.position).norm();
+        if r.converged {
+            assert!(err <= 1e-5, "claimed convergence with error {err}");
+            solved += 1;
+        }
+    }
+    assert!(solved >= n - 1, "solved {solved} of {n}");
+}
+
+#[test]
+fn orientation_near_a_half_turn_is_solved() {
+    let scene = ball_scene();
+    let h = scene.handles();
+    let kin = Kinematics::new(&scene);
+    let current = UnitQuaternion::from_rotation_matrix(&kin.site_rotation(h.palm));
+    // 179.5° about the palm normal: the naive quaternion-vector error would be tiny
+    // in the wrong places; the rotation vector is not.
+    let turn =
+        UnitQuaternion::from_scaled_axis(Vector3::new(0.0, 0.0, 1.0) * 179.5f64.to_radians());
+    let target = SiteTarget::position(h.palm, "palm", kin.site_position(h.palm))
+        .with_orientation(turn * current);
+    let settings = IkSettings {
+        max_restarts: 10,
+        max_iterations: 2000,
+        ..IkSettings::default()
+    };
+    let mut solver = IkSolver::new(&scene, settings).unwrap();
+    let r = solver
+        .solve(&[target], JointSelection::Arm, &scene.start().qpos)
+        .unwrap();
+    assert!(r.converged, "{:?}", r.sites);
+    assert!(r.max_orientation_error() < 1e-5);
+}
+
+#[test]
+fn same_seed_same_answer() {
+    let scene = ball_scene();
+    let h = scene.handles();
+    let target = SiteTarget::position(h.palm, "palm", Vec3::new(1.0, -0.2, 1.09)).with_orientation(
+        UnitQuaternion::from_scaled_axis(Vector3::y() * std::f64::consts::FRAC_PI_2),
+    );
+    let settings = IkSettings {
+        max_restarts: 3,
+        seed: 11,
+        ..IkSettings::default()
+    };
+    let run = || {
+        let mut solver = IkSolver::new(&scene, settings.clone()).unwrap();
+        solver
+            .solve(
+                std::slice::from_ref(&target),
+                JointSelection::All,
+                &scene.start().qpos,
+            )
+            .unwrap()
+    };
+    let (a, b) = (run(), run());
+    assert_eq!(a.qpos, b.qpos);
+    assert_eq!(a.iterations, b.iterations);
+}
