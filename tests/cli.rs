@@ -206,3 +206,73 @@ fn demo_writes_the_report() {
     assert!(dir.join("scene_ball.xml").exists());
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn ik_solves_lists_and_rejects_bad_targets() {
+    let dir = temp_dir("ik");
+    let file = dir.join("t.json");
+    let path = file.to_str().unwrap();
+    let one = r#"{"sites": [{"name": "palm", "position": [1.0, -0.2, 1.09], "quaternion": [0.7071, 0, 0.7071, 0]}]}"#;
+    std::fs::write(&file, one).unwrap();
+    let out = dexgrasp(&["ik", "--targets", path, "--joints", "arm", "--json"]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let r: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(r["converged"], true);
+    assert!(r["solve_ms"].as_f64().unwrap() > 0.0);
+    assert!(r["sites"][0]["position_error"].as_f64().unwrap() < 1e-5);
+    assert!(r["joints"]["right_j0"].is_number());
+    std::fs::write(&file, format!("[{one}, {one}]")).unwrap();
+    let out = dexgrasp(&["ik", "--targets", path, "--joints", "arm", "--json"]);
+    let list: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(list.as_array().unwrap().len(), 2);
+
+    let cases = [
+        (
+            r#"{"sites": [{"name": "nose", "position": [1, 0, 1]}]}"#,
+            "unknown site `nose`",
+        ),
+        (
+            r#"{"sites": [{"name": "palm", "position": [1, 0, 1], "quaternion": [1, 1, 0, 0]}]}"#,
+            "not a unit quaternion",
+        ),
+        (r#"{"sites": []}"#, "no targets"),
+        ("[]", "no targets"),
+        (
+            r#"{"sites": [{"name": "palm", "position": [1, 0, NaN]}]}"#,
+            "expected",
+        ),
+        (
+            r#"{"sites": [{"name": "palm", "position": [1, 0, 1e999]}]}"#,
+            "expected",
+        ),
+        (
+            r#"{"sites": [{"name": "palm", "position": [1, 0]}]}"#,
+            "expected",
+        ),
+        (
+            r#"{"sites": [{"name": "palm", "position": [1, 0, 1], "position_weight": -1}]}"#,
+            "weights must be",
+        ),
+        (
+            r#"{"sites": [{"name": "palm", "position": [1, 0, 1]}], "initial": {"elbow": 1}}"#,
+            "unknown joint `elbow`",
+        ),
+    ];
+    for (text, needle) in cases {
+        std::fs::write(&file, text).unwrap();
+        assert_one_line_error(&dexgrasp(&["ik", "--targets", path]), needle);
+    }
+    assert_one_line_error(
+        &dexgrasp(&["ik", "--targets", path, "--joints", "legs"]),
+        "unknown joint selection",
+    );
+    assert_one_line_error(
+        &dexgrasp(&["ik", "--targets", "/nonexistent.json"]),
+        "/nonexistent.json",
+    );
+    std::fs::remove_dir_all(&dir).ok();
+}

@@ -29,7 +29,7 @@ pub enum Command {
     Render {
         #[command(flatten)]
         scene: SceneArgs,
-        /// Camera name (composed scenes have front, side, top).
+        /// Camera name (composed scenes have front, side, top, closeup).
         #[arg(long, default_value = "front")]
         camera: String,
         /// Output PNG file.
@@ -75,6 +75,11 @@ pub enum Command {
         #[arg(long, default_value = "front")]
         camera: String,
     },
+    /// Benchmarks.
+    Bench {
+        #[command(subcommand)]
+        what: BenchCommand,
+    },
     /// Run the demo: every built-in object, hold in physics, pictures, report.md.
     Demo {
         /// Output folder.
@@ -102,4 +107,23 @@ pub struct SceneArgs {
     /// palm, ff_tip, mf_tip, rf_tip, th_tip).
     #[arg(long, value_name = "FILE.xml", conflicts_with_all = ["object", "mass", "friction", "pose"])]
     pub model: Option<PathBuf>,
+}
+
+#[derive(Debug, Subcommand)]
+pub enum BenchCommand {
+    /// TRAC-IK's protocol: N random reachable targets per problem, 5 ms budget, 1e-5 tolerances.
+    Ik {
+        /// Samples per problem.
+        #[arg(long, default_value_t = 1000)]
+        n: usize,
+        /// Seed.
+        #[arg(long, default_value_t = 0)]
+        seed: u64,
+        /// Budget per solve [ms].
+        #[arg(long, default_value_t = 5.0)]
+        budget_ms: f64,
+        /// Print JSON.
+        #[arg(long)]
+        json: bool,
+    },
 }

@@ -3,11 +3,11 @@
 use anyhow::{Context, bail};
 use serde_json::json;
 
-use dexgrasp::experiments::{DemoOptions, run_demo};
+use dexgrasp::experiments::{DemoOptions, IkBenchOptions, IkBenchReport, run_demo, run_ik_bench};
 use dexgrasp::ik::{IkResult, IkSettings, IkSolver, JointSelection, TargetSet};
 use dexgrasp::scene::{JointValues, Marker, ObjectSpec, Renderer, Scene};
 
-use super::args::{Command, SceneArgs};
+use super::args::{BenchCommand, Command, SceneArgs};
 
 pub fn dispatch(command: Command) -> anyhow::Result<()> {
     match command {
@@ -52,6 +52,14 @@ pub fn dispatch(command: Command) -> anyhow::Result<()> {
                 &camera,
             )
         }
+        Command::Bench { what } => match what {
+            BenchCommand::Ik {
+                n,
+                seed,
+                budget_ms,
+                json,
+            } => bench_ik_cmd(n, seed, budget_ms, json),
+        },
         Command::Demo { out } => demo_cmd(out),
     }
 }
@@ -264,4 +272,55 @@ fn print_ik(r: &IkResult) {
         .map(|(n, v)| format!("{n}={v:.4}"))
         .collect();
     println!("joints: {}", joints.join(" "));
+}
+
+fn bench_ik_cmd(n: usize, seed: u64, budget_ms: f64, as_json: bool) -> anyhow::Result<()> {
+    if n == 0 {
+        bail!("--n must be at least 1");
+    }
+    if !(budget_ms.is_finite() && budget_ms > 0.0) {
+        bail!("--budget-ms must be finite and positive, got {budget_ms}");
+    }
+    let options = IkBenchOptions {
+        n,
+        seed,
+        budget: std::time::Duration::from_secs_f64(budget_ms / 1e3),
+    };
+    let report = run_ik_bench(&options)?;
+    if as_json {
+        println!("{}", serde_json::to_string_pretty(&report)?);
+    } else {
+        print!("{}", ik_bench_table(&report));
+    }
+    Ok(())
+}
+
+fn ik_bench_table(r: &IkBenchReport) -> String {
+    let mut out = format!(
+        "IK benchmark: {} samples per problem, seed {}, {:.1} ms budget, one thread; {}\n",
+        r.n, r.seed, r.budget_ms, r.machine
+    );
+    out += "| problem | start | success | mean ms | median ms | p95 ms | p99 ms | iterations | restarts | verified | in limits |\n";
+    out += "|---|---|---|---|---|---|---|---|---|---|---|\n";
+    for p in r.problems.iter().chain(&r.random_start_problems) {
+        out += &format!(
+            "| {} | {} | {:.1} % | {:.3} | {:.3} | {:.3} | {:.3} | {:.1} | {:.2} | {} | {} |\n",
+            p.name,
+            p.start,
+            100.0 * p.success_rate,
+            p.mean_ms,
+            p.median_ms,
+            p.p95_ms,
+            p.p99_ms,
+            p.mean_iterations,
+            p.mean_restarts,
+            if p.verification_failures == 0 {
+                "all"
+            } else {
+                "NO"
+            },
+            if p.limit_violations == 0 { "all" } else { "NO" },
+        );
+    }
+    out
 }

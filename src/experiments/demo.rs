@@ -7,7 +7,7 @@ use std::time::Instant;
 
 use serde::Serialize;
 
-use super::{ExperimentError, Report, progress_bar};
+use super::{ExperimentError, IkFigure, Report, progress_bar, run_ik_figures};
 use crate::scene::{BUILTIN_OBJECTS, ObjectSpec, Renderer, Scene};
 use crate::validate::{HoldReport, hold_start};
 
@@ -55,6 +55,8 @@ pub struct DemoSummary {
     pub machine: String,
     /// Per-object results.
     pub objects: Vec<ObjectDemo>,
+    /// The seed's IK experiments.
+    pub ik_figures: Vec<IkFigure>,
     /// Why pictures are missing, when they are.
     pub pictures_skipped: Option<String>,
     /// Wall-clock time of the whole demo [s].
@@ -65,7 +67,7 @@ pub struct DemoSummary {
 pub fn run_demo(options: &DemoOptions) -> Result<DemoSummary, ExperimentError> {
     let started = Instant::now();
     std::fs::create_dir_all(&options.out).map_err(|e| ExperimentError::io(&options.out, e))?;
-    let bar = progress_bar(BUILTIN_OBJECTS.len() as u64, "demo");
+    let bar = progress_bar(BUILTIN_OBJECTS.len() as u64 + 1, "demo");
     let mut objects = Vec::new();
     let mut pictures_skipped = None;
     for name in BUILTIN_OBJECTS {
@@ -90,10 +92,16 @@ pub fn run_demo(options: &DemoOptions) -> Result<DemoSummary, ExperimentError> {
         });
         bar.inc(1);
     }
+    bar.set_message("IK figures");
+    let ball = Scene::build(&ObjectSpec::builtin("ball")?)?;
+    let pictures_dir = pictures_skipped.is_none().then_some(options.out.as_path());
+    let ik_figures = run_ik_figures(&ball, pictures_dir)?;
+    bar.inc(1);
     bar.finish_and_clear();
     let summary = DemoSummary {
         machine: machine(),
         objects,
+        ik_figures,
         pictures_skipped,
         seconds: started.elapsed().as_secs_f64(),
     };
@@ -165,6 +173,7 @@ fn report(summary: &DemoSummary) -> Report {
         ],
         &rows,
     );
+    ik_section(&mut r, &summary.ik_figures);
     r.section("Pictures");
     match &summary.pictures_skipped {
         Some(reason) => r.paragraph(&format!("Pictures were skipped: {reason}")),
@@ -180,6 +189,52 @@ fn report(summary: &DemoSummary) -> Report {
         }
     }
     r
+}
+
+fn ik_section(r: &mut Report, figures: &[IkFigure]) {
+    r.section("Inverse kinematics: the seed's experiments");
+    r.paragraph(
+        "Levenberg–Marquardt over the stacked site errors, tolerance 1e-5 m and 1e-5 rad \
+         per site, up to 20 seeded restarts. Green spheres mark the targets.",
+    );
+    let rows: Vec<Vec<String>> = figures
+        .iter()
+        .map(|f| {
+            let res = &f.result;
+            vec![
+                f.name.clone(),
+                f.description.clone(),
+                f.joints.clone(),
+                if res.converged {
+                    "yes".into()
+                } else {
+                    "no".into()
+                },
+                format!("{:.2e}", res.max_position_error()),
+                format!("{:.2e}", res.max_orientation_error()),
+                res.iterations.to_string(),
+                format!("{:.2}", res.solve_ms),
+            ]
+        })
+        .collect();
+    r.table(
+        &[
+            "run",
+            "what",
+            "joints",
+            "converged",
+            "max position error [m]",
+            "max orientation error [rad]",
+            "iterations",
+            "ms",
+        ],
+        &rows,
+    );
+    let pics: Vec<(&str, &str)> = figures
+        .iter()
+        .filter_map(|f| f.picture.as_deref().map(|p| (f.name.as_str(), p)))
+        .collect();
+    r.pictures(&pics);
 }
 
 /// A one-line description of this machine: CPU model and core count.

@@ -1,10 +1,14 @@
 //! Experiments and reports: seeded runs that produce tables, pictures and JSON.
 
 mod demo;
+mod ik_bench;
+mod ik_figures;
 mod progress;
 mod report;
 
 pub use demo::{DemoOptions, DemoSummary, ObjectDemo, machine, run_demo};
+pub use ik_bench::{IkBenchOptions, IkBenchReport, ProblemStats, percentile, run_ik_bench};
+pub use ik_figures::{IkFigure, run_ik_figures};
 pub use progress::progress_bar;
 pub use report::Report;
 
@@ -14,6 +18,9 @@ pub enum ExperimentError {
     /// Building, loading or rendering a scene failed.
     #[error(transparent)]
     Scene(#[from] crate::scene::SceneError),
+    /// An IK problem was malformed.
+    #[error(transparent)]
+    Ik(crate::ik::IkError),
     /// The simulation failed.
     #[error(transparent)]
     Simulation(#[from] crate::validate::SimulationError),

@@ -16,6 +16,10 @@ pub struct IkSettings {
     /// Wall-clock budget; default none. With a budget the result depends on the
     /// machine's speed (how many restarts fit), so it is not deterministic.
     pub time_budget: Option<Duration>,
+    /// Iterations one descent may take before it counts as stalled (and a
+    /// restart, if allowed, begins); default 20. A descent in the basin of an
+    /// answer converges quadratically, in far fewer.
+    pub descent_iterations: usize,
     /// Random restarts after a stall; default 0. Each restart draws every selected
     /// joint uniformly within its limits from a generator seeded by `seed`.
     pub max_restarts: usize,
@@ -37,6 +41,7 @@ impl Default for IkSettings {
             orientation_tolerance: 1e-5,
             max_iterations: 200,
             time_budget: None,
+            descent_iterations: 20,
             max_restarts: 0,
             seed: 0,
             max_step: 0.5,
@@ -66,7 +71,7 @@ impl IkSettings {
                 self.posture_weight
             )));
         }
-        if self.max_iterations == 0 {
+        if self.max_iterations == 0 || self.descent_iterations == 0 {
             return Err(IkError::BadSettings(
                 "max_iterations must be at least 1".into(),
             ));

@@ -123,7 +123,11 @@ impl IkSolver {
         let mut restarts = 0;
         let mut best: Option<Point> = None;
         let mut x = x0;
+        let staged = selection == JointSelection::All;
         let stop = loop {
+            if staged {
+                x = self.staged_start(&problem, x, &mut budget);
+            }
             let (end, point) = self.descend(&problem, x, &mut budget);
             if best.as_ref().is_none_or(|b| better(&point, b)) {
                 best = Some(point);
@@ -149,6 +153,35 @@ impl IkSolver {
         ))
     }
 
+    /// A start for a descent over arm and hand together. The palm's pose depends
+    /// on the arm only, so: solve the arm for the palm targets alone, then the
+    /// hand for the other sites with the arm fixed. A joint descent from there
+    /// converges where one from afar often stalls (measured by `bench ik`).
+    /// Without a palm target or without other targets, `x` is returned as it is.
+    fn staged_start(
+        &mut self,
+        full: &Problem,
+        x: DVector<f64>,
+        budget: &mut Budget,
+    ) -> DVector<f64> {
+        let palm = self.handles.palm;
+        let (palm_targets, others): (Vec<SiteTarget>, Vec<SiteTarget>) =
+            full.targets.iter().cloned().partition(|t| t.site == palm);
+        if palm_targets.is_empty() || others.is_empty() {
+            return x;
+        }
+        let mut qpos = full.write(&x);
+        for (targets, joints) in [
+            (&palm_targets, self.handles.arm_joints.clone()),
+            (&others, self.handles.hand_joints.clone()),
+        ] {
+            let stage = full.restricted(targets, joints, &qpos);
+            let (_, point) = self.descend(&stage, stage.read(&qpos), budget);
+            qpos = stage.write(&point.x);
+        }
+        full.read(&qpos)
+    }
+
     /// One Levenberg–Marquardt descent from `x`.
     fn descend(&mut self, p: &Problem, x: DVector<f64>, budget: &mut Budget) -> (Descent, Point) {
         let mut point = self.evaluate(p, x);
@@ -156,6 +189,7 @@ impl IkSolver {
         let mut lambda = initial_lambda(&jac, self.settings.initial_damping);
         let mut nu = 2.0;
         let mut idle = 0;
+        let mut descent = 0;
         loop {
             if point.converged {
                 return (Descent::Converged, point);
@@ -163,6 +197,10 @@ impl IkSolver {
             if let Some(reason) = budget.exhausted() {
                 return (Descent::OutOfBudget(reason), point);
             }
+            if descent >= self.settings.descent_iterations {
+                return (Descent::Stalled, point);
+            }
+            descent += 1;
             budget.iterations += 1;
             let g = jac.tr_mul(&point.r);
             let a = jac.tr_mul(&jac);
@@ -298,7 +336,26 @@ struct Problem<'t> {
     tolerance: (f64, f64),
 }
 
-impl Problem<'_> {
+impl<'t> Problem<'t> {
+    /// The same problem over other targets and joints, other joints fixed at `qpos`.
+    fn restricted<'s>(
+        &self,
+        targets: &'s [SiteTarget],
+        joints: Vec<RobotJoint>,
+        qpos: &[f64],
+    ) -> Problem<'s> {
+        let mut p = Problem {
+            targets,
+            joints,
+            base: qpos.to_vec(),
+            rest: DVector::zeros(0),
+            posture: self.posture,
+            tolerance: self.tolerance,
+        };
+        p.rest = p.read(&self.write(&self.rest));
+        p
+    }
+
     fn rows(&self) -> usize {
         let sites: usize = self.targets.iter().map(SiteTarget::rows).sum();
         sites

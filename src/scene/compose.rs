@@ -60,8 +60,9 @@ fn world_mjcf(object: &ObjectSpec, container: &ContainerSpec) -> Result<String, 
     </body>
     {container}
     {object}
-    <camera name="front" pos="2.25 -0.15 1.65" mode="targetbody" target="object" fovy="55"/>
+    <camera name="front" pos="2.15 -0.2 1.8" mode="targetbody" target="object" fovy="55"/>
     <camera name="side" pos="0.95 -1.75 1.5" mode="targetbody" target="object" fovy="55"/>
+    <camera name="closeup" pos="1.42 -0.62 1.22" mode="targetbody" target="object" fovy="45"/>
     <camera name="top" pos="{ox} {oy} 2.7" xyaxes="0 -1 0 1 0 0" fovy="55"/>
   </worldbody>
 </mujoco>

@@ -11,7 +11,7 @@ use mujoco_rs::renderer::MjRenderer;
 use super::{Data, Scene, SceneError};
 
 /// The named cameras of a composed scene, all aimed at the object's spot.
-pub const CAMERAS: [&str; 3] = ["front", "side", "top"];
+pub const CAMERAS: [&str; 4] = ["front", "side", "top", "closeup"];
 
 /// An RGB picture, rows top to bottom, 3 bytes a pixel.
 #[derive(Debug, Clone, PartialEq)]
