@@ -9,6 +9,8 @@
 //! | [`math`] | rotations, rotation vectors, small helpers | nalgebra |
 //! | [`scene`] | the only MuJoCo user: robot and object models, composition, named handles, simulation state, export, rendering | math, mujoco-rs |
 //! | [`ik`] | Levenberg–Marquardt inverse kinematics for several sites at once | scene, math |
+//! | [`quality`] | contacts, friction cones, grasp matrix, Q+, Q−, Ferrari–Canny ε (pure mathematics) | nalgebra, clarabel, qhull |
+//! | [`synthesis`] | pre-grasp by IK, then the hand's joint-space objective: exact distances, then force closure | scene, ik, quality |
 //! | [`validate`] | stepping the servos in physics, holding, (later) lifting and disturbing | scene |
 //! | [`experiments`] | the demo and its report | everything above |
 //!
@@ -18,5 +20,7 @@
 pub mod experiments;
 pub mod ik;
 pub mod math;
+pub mod quality;
 pub mod scene;
+pub mod synthesis;
 pub mod validate;

@@ -75,6 +75,16 @@ pub enum Command {
         #[arg(long, default_value = "front")]
         camera: String,
     },
+    /// Synthesise a grasp of the object (pre-grasp by IK, then the hand's objective).
+    Grasp {
+        #[command(flatten)]
+        scene: SceneArgs,
+        #[command(flatten)]
+        synthesis: SynthesisArgs,
+        /// Print JSON.
+        #[arg(long)]
+        json: bool,
+    },
     /// Benchmarks.
     Bench {
         #[command(subcommand)]
@@ -126,4 +136,18 @@ pub enum BenchCommand {
         #[arg(long)]
         json: bool,
     },
+}
+
+/// Settings of the synthesis.
+#[derive(Debug, Args)]
+pub struct SynthesisArgs {
+    /// Starting height of the palm above the object centre [m].
+    #[arg(long, default_value_t = 0.14, allow_hyphen_values = true)]
+    pub height: f64,
+    /// Shift of the palm target along the fingers [m].
+    #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
+    pub palm_offset: f64,
+    /// Seed (synthesis is deterministic; the seed is recorded).
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
 }

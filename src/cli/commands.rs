@@ -7,7 +7,8 @@ use dexgrasp::experiments::{DemoOptions, IkBenchOptions, IkBenchReport, run_demo
 use dexgrasp::ik::{IkResult, IkSettings, IkSolver, JointSelection, TargetSet};
 use dexgrasp::scene::{JointValues, Marker, ObjectSpec, Renderer, Scene};
 
-use super::args::{BenchCommand, Command, SceneArgs};
+use super::args::{BenchCommand, Command, SceneArgs, SynthesisArgs};
+use dexgrasp::synthesis::{SynthesisSettings, synthesize};
 
 pub fn dispatch(command: Command) -> anyhow::Result<()> {
     match command {
@@ -52,6 +53,11 @@ pub fn dispatch(command: Command) -> anyhow::Result<()> {
                 &camera,
             )
         }
+        Command::Grasp {
+            scene,
+            synthesis,
+            json,
+        } => grasp_cmd(&scene, &synthesis, json),
         Command::Bench { what } => match what {
             BenchCommand::Ik {
                 n,
@@ -323,4 +329,50 @@ fn ik_bench_table(r: &IkBenchReport) -> String {
         );
     }
     out
+}
+
+fn synthesis_settings(args: &SynthesisArgs) -> SynthesisSettings {
+    SynthesisSettings {
+        height: args.height,
+        palm_offset: args.palm_offset,
+        ..SynthesisSettings::default()
+    }
+}
+
+fn grasp_cmd(args: &SceneArgs, synthesis: &SynthesisArgs, as_json: bool) -> anyhow::Result<()> {
+    let scene = scene(args)?;
+    let result = synthesize(&scene, &synthesis_settings(synthesis))?;
+    if as_json {
+        println!("{}", serde_json::to_string_pretty(&result)?);
+        return Ok(());
+    }
+    println!(
+        "synthesis: {} in {:.1} ms, {} iterations (contact at {:?})",
+        if result.success {
+            "force closure"
+        } else {
+            "FAILED"
+        },
+        result.synthesis_ms,
+        result.iterations,
+        result.contact_iteration
+    );
+    if let Some(why) = &result.reason {
+        println!("reason: {why}");
+    }
+    if let Some(q) = &result.quality {
+        println!(
+            "Q+ = {:.3e}, Q- = {}, epsilon = {:.3e}, rank {} (mu {}, torque scale {})",
+            q.q_plus,
+            q.q_minus.map_or("N/A".to_string(), |v| format!("{v:.3e}")),
+            q.epsilon,
+            q.rank,
+            q.mu,
+            q.torque_scale
+        );
+    }
+    for f in &result.fingers {
+        println!("{:>7}: distance {:+.4} m", f.site, f.distance);
+    }
+    Ok(())
 }

@@ -15,6 +15,8 @@ pub const FINGERTIP_SITES: [&str; 4] = ["ff_tip", "mf_tip", "rf_tip", "th_tip"];
 pub const FINGERTIP_GEOMS: [&str; 4] = ["ff_tip_geom", "mf_tip_geom", "rf_tip_geom", "th_tip_geom"];
 /// Name of the object's body, free joint and geom.
 pub const OBJECT: &str = "object";
+/// Name of the table's geom.
+pub const TABLE: &str = "table";
 /// Name of the container body.
 pub const CONTAINER: &str = "container";
 
@@ -95,6 +97,10 @@ pub struct Handles {
     pub object: Option<ObjectHandles>,
     /// The container body, when present.
     pub container: Option<BodyId>,
+    /// Collidable geoms of the hand (its subtree), fingertips included.
+    pub hand_geoms: Vec<GeomId>,
+    /// The table's geom (named `table`), when present.
+    pub table: Option<GeomId>,
 }
 
 impl Handles {
@@ -121,7 +127,16 @@ impl Handles {
         let palm_body = model.site_bodyid()[palm.0] as usize;
         let hand_root = hand_root(model, palm_body, &fingertips);
         let (arm_joints, hand_joints) = split_joints(model, hand_root);
+        let hand_geoms = (0..model.ffi().ngeom as usize)
+            .filter(|&g| {
+                let collides = model.geom_contype()[g] != 0 || model.geom_conaffinity()[g] != 0;
+                collides && is_in_subtree(model, model.geom_bodyid()[g] as usize, hand_root)
+            })
+            .map(GeomId)
+            .collect();
         Ok(Self {
+            hand_geoms,
+            table: model.name_to_id(MjtObjBase::mjOBJ_GEOM, TABLE).map(GeomId),
             palm,
             fingertips,
             fingertip_geoms,

@@ -2,8 +2,30 @@
 
 use nalgebra::Rotation3;
 
-use super::{Data, Scene, SiteId};
+use super::{BodyId, Data, GeomId, Scene, SiteId};
 use crate::math::{Vec3, rotation_from_xmat};
+
+/// The signed distance between two geoms and the nearest points on each.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct GeomDistance {
+    /// Signed distance [m]: positive apart, negative in penetration.
+    pub distance: f64,
+    /// Nearest point on the first geom, world frame [m].
+    pub on_first: Vec3,
+    /// Nearest point on the second geom, world frame [m].
+    pub on_second: Vec3,
+}
+
+impl GeomDistance {
+    /// Unit vector from the second geom's point to the first's, signed so that
+    /// moving the first geom along it increases the distance: the gradient
+    /// direction ∂d/∂p₁. `None` when the points coincide.
+    pub fn separating_direction(&self) -> Option<Vec3> {
+        let v = (self.on_first - self.on_second) * self.distance.signum();
+        let n = v.norm();
+        (n > 1e-9).then(|| v / n)
+    }
+}
 
 /// A scratch `mjData` for kinematic queries: set `qpos`, then read site poses
 /// and Jacobians. No dynamics are computed.
@@ -51,5 +73,38 @@ impl Kinematics {
     /// 3 × nv, row-major, in the world frame: ṗ = Jp q̇ [m/s], ω = Jr q̇ [rad/s].
     pub fn site_jacobian(&self, site: SiteId) -> (Vec<f64>, Vec<f64>) {
         self.data.jac_site(true, true, site.0)
+    }
+}
+
+impl Kinematics {
+    /// Signed distance between geoms `a` and `b` (`mj_geomDistance`), searched up
+    /// to `max` [m]; beyond `max` the distance reported is `max`. Exact for
+    /// convex primitives and meshes (MuJoCo's convex collision).
+    pub fn geom_distance(&mut self, a: GeomId, b: GeomId, max: f64) -> GeomDistance {
+        let mut fromto = [0.0; 6];
+        let distance = self.data.geom_distance(a.0, b.0, max, Some(&mut fromto));
+        GeomDistance {
+            distance,
+            on_first: Vec3::new(fromto[0], fromto[1], fromto[2]),
+            on_second: Vec3::new(fromto[3], fromto[4], fromto[5]),
+        }
+    }
+
+    /// World position of a body's frame [m].
+    pub fn body_position(&self, body: BodyId) -> Vec3 {
+        Vec3::from(self.data.xpos()[body.0])
+    }
+
+    /// The body a geom is fixed to.
+    pub fn geom_body(&self, geom: GeomId) -> BodyId {
+        BodyId(self.data.model().geom_bodyid()[geom.0] as usize)
+    }
+
+    /// Translational Jacobian (3 × nv, row-major, world frame) of a point [m]
+    /// fixed to `body` (`mj_jac`): ṗ = J q̇.
+    pub fn point_jacobian(&self, point: &Vec3, body: BodyId) -> Vec<f64> {
+        self.data
+            .jac(true, false, &[point.x, point.y, point.z], body.0)
+            .0
     }
 }

@@ -29,7 +29,7 @@ pub use handles::{
     ActuatorId, BodyId, CONTAINER, FINGERTIP_GEOMS, FINGERTIP_SITES, GeomId, Handles, JointId,
     OBJECT, ObjectHandles, PALM_SITE, RobotJoint, SiteId,
 };
-pub use kinematics::Kinematics;
+pub use kinematics::{GeomDistance, Kinematics};
 pub use object::{BUILTIN_OBJECTS, ObjectSpec, Shape, TABLE_SPOT_XY, TABLE_TOP_Z};
 pub use render::{CAMERAS, Image, Marker, Renderer};
 pub use state::JointValues;

@@ -1,0 +1,113 @@
+//! Typed errors of the grasp-quality module.
+
+use thiserror::Error;
+
+/// Why one contact was rejected; wrapped with its index in [`QualityError::Contact`].
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum ContactError {
+    /// A coordinate of the named field is NaN or infinite.
+    #[error("{field} has a non-finite coordinate {value}")]
+    NonFinite {
+        /// `"position"`, `"normal"`, `"tangent"` or `"frame"`.
+        field: &'static str,
+        /// The first offending coordinate.
+        value: f64,
+    },
+    /// The normal is (numerically) the zero vector, so it has no direction.
+    #[error("normal has length {norm:e}, below the minimum {min:e}")]
+    BadNormal {
+        /// ‖n‖ as given.
+        norm: f64,
+        /// The smallest accepted length, [`MIN_VECTOR_NORM`](super::MIN_VECTOR_NORM).
+        min: f64,
+    },
+    /// The tangent has no component orthogonal to the normal.
+    #[error("tangent is parallel to the normal or zero (orthogonal part {orthogonal_norm:e})")]
+    BadTangent {
+        /// ‖t − (t·n)n‖ as given.
+        orthogonal_norm: f64,
+    },
+}
+
+/// Every way the grasp-quality computations can refuse their input or fail.
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum QualityError {
+    /// The grasp has no contacts, so there are no wrenches.
+    #[error("no contacts given: a grasp needs at least one contact")]
+    NoContacts,
+    /// Contact `index` (0-based, in input order) is malformed.
+    #[error("contact {index}: {source}")]
+    Contact {
+        /// Position of the contact in the input list.
+        index: usize,
+        /// What is wrong with it.
+        source: ContactError,
+    },
+    /// The friction coefficient is negative.
+    #[error("friction coefficient mu = {mu} is negative; it must be >= 0")]
+    NegativeFriction {
+        /// μ as given.
+        mu: f64,
+    },
+    /// A friction cone with μ > 0 needs at least three edges to be a cone.
+    #[error("cone_edges = {m} is too few for mu = {mu} > 0; use at least 3")]
+    TooFewEdges {
+        /// Number of edges asked for.
+        m: usize,
+        /// μ as given.
+        mu: f64,
+    },
+    /// More cone edges than [`MAX_CONE_EDGES`](super::MAX_CONE_EDGES), which would make the
+    /// hull computations needlessly slow.
+    #[error("cone_edges = {m} is too many; at most {max} are allowed")]
+    TooManyEdges {
+        /// Number of edges asked for.
+        m: usize,
+        /// The maximum.
+        max: usize,
+    },
+    /// A scalar or vector input is NaN or infinite.
+    #[error("{field} = {value} is not finite")]
+    NonFinite {
+        /// Name of the input, e.g. `"mu"`, `"center"`, `"wrenches"`.
+        field: &'static str,
+        /// The first offending value.
+        value: f64,
+    },
+    /// The torque scale must be a positive number.
+    #[error("torque_scale = {value} must be > 0")]
+    BadTorqueScale {
+        /// λ as given.
+        value: f64,
+    },
+    /// Q− needs at least the 12 directions ±eᵢ.
+    #[error(
+        "q_minus_directions = {k} is too few; at least {min} (the 12 directions ±e_i) are needed"
+    )]
+    TooFewDirections {
+        /// Number of directions asked for.
+        k: usize,
+        /// The minimum, 12.
+        min: usize,
+    },
+    /// More Q− directions than [`MAX_DIRECTIONS`](super::MAX_DIRECTIONS).
+    #[error("q_minus_directions = {k} is too many; at most {max} are allowed")]
+    TooManyDirections {
+        /// Number of directions asked for.
+        k: usize,
+        /// The maximum.
+        max: usize,
+    },
+    /// Qhull failed on a full-dimensional wrench set (precision trouble).
+    #[error("convex hull failed: {message}")]
+    Hull {
+        /// Qhull's first error line.
+        message: String,
+    },
+    /// Clarabel refused to set up or update the Q− linear program.
+    #[error("LP solver setup failed: {message}")]
+    Solver {
+        /// Clarabel's message.
+        message: String,
+    },
+}

@@ -1,0 +1,190 @@
+//! Grasp synthesis: the seed's two-stage method with exact geometry.
+//!
+//! 1. **Pre-grasp** ([`pregrasp`]): the arm's IK puts the palm site at the
+//!    object centre plus the starting height H along the approach (default
+//!    straight down), palm facing the object, hand in a thumb-opposed pre-shape.
+//! 2. **Hand optimisation** ([`synthesize`]) over the hand's joints q, arm fixed:
+//!    - before contact, L(q) = β Σᵢ (dᵢ(q) − g)², dᵢ the signed distance from
+//!      fingertip geom i to the object geom (`mj_geomDistance`, exact for every
+//!      convex shape) and g a small target gap; its gradient is analytic,
+//!      ∂dᵢ/∂q = nᵢᵀ Jᵢ(q), nᵢ the unit separating direction at the nearest
+//!      points and Jᵢ the translational Jacobian of the fingertip's nearest point.
+//!      Solved by damped Gauss–Newton (Levenberg–Marquardt) within the joint limits;
+//!    - after all four fingertips touch (|dᵢ − g| ≤ touch tolerance), the
+//!      force-closure term from [`crate::quality`] is added: γ·Q+ until Q+ falls
+//!      below its threshold, then γ·Q− (Q− < 0 is sufficient for force closure);
+//!      its gradient is by finite differences over the hand joints (it is a
+//!      min-norm/LP value with no closed form), the distance term's stays analytic;
+//!    - penetration deeper than the allowance and hand–table proximity are
+//!      penalised quadratically.
+//!
+//! The result reports Q+, Q−, ε, rank, per-finger distance and penetration, the
+//! loss history and the time; when closure is not reached it says why.
+
+mod objective;
+mod optimize;
+mod pregrasp;
+
+use std::collections::BTreeMap;
+
+use serde::Serialize;
+
+pub use objective::{FingerContact, GraspQuality};
+pub use optimize::synthesize;
+pub use pregrasp::{Approach, PreGrasp, pregrasp};
+
+/// Settings of the synthesis, each with its default.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SynthesisSettings {
+    /// Starting height H of the palm site above the object centre, along the approach [m]; default 0.14.
+    pub height: f64,
+    /// Approach direction and finger direction; default top-down, fingers along +x.
+    pub approach: Approach,
+    /// Shift of the palm target along the finger direction [m]; default 0.
+    pub palm_offset: f64,
+    /// Friction coefficient μ of the metrics' cones; default 0.5 (half the simulated
+    /// fingertip–object friction of 1.0, for margin).
+    pub mu: f64,
+    /// Cone edges m; default 8.
+    pub cone_edges: usize,
+    /// Q− directions K; default 20.
+    pub q_minus_directions: usize,
+    /// Q+ below which the necessary condition counts as met; default 1e-5.
+    pub q_plus_threshold: f64,
+    /// Target gap g between fingertip and surface [m]; default 0.0005.
+    pub gap: f64,
+    /// A fingertip touches when |d − g| ≤ this [m]; default 0.002.
+    pub touch_tolerance: f64,
+    /// Weight β of the distance term [1/m²]; default 1.
+    pub beta: f64,
+    /// Weight γ of the closure term; default 0.01.
+    pub gamma: f64,
+    /// Penetration allowed before it is penalised [m]; default 0.0005.
+    pub penetration_allowance: f64,
+    /// Clearance from the table below which hand geoms are penalised [m]; default 0.005.
+    pub table_clearance: f64,
+    /// Iteration budget of the hand optimisation; default 150.
+    pub max_iterations: usize,
+}
+
+impl Default for SynthesisSettings {
+    fn default() -> Self {
+        Self {
+            height: 0.14,
+            approach: Approach::default(),
+            palm_offset: 0.0,
+            mu: 0.5,
+            cone_edges: 8,
+            q_minus_directions: 20,
+            q_plus_threshold: 1e-5,
+            gap: 0.0005,
+            touch_tolerance: 0.002,
+            beta: 1.0,
+            gamma: 0.01,
+            penetration_allowance: 0.0005,
+            table_clearance: 0.005,
+            max_iterations: 150,
+        }
+    }
+}
+
+impl SynthesisSettings {
+    /// Checks every setting.
+    pub fn validate(&self) -> Result<(), SynthesisError> {
+        let positive = [
+            ("height", self.height),
+            ("q_plus_threshold", self.q_plus_threshold),
+            ("touch_tolerance", self.touch_tolerance),
+            ("beta", self.beta),
+        ];
+        let non_negative = [
+            ("mu", self.mu),
+            ("gap", self.gap),
+            ("gamma", self.gamma),
+            ("penetration_allowance", self.penetration_allowance),
+            ("table_clearance", self.table_clearance),
+        ];
+        for (name, v) in positive {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(SynthesisError::BadSettings(format!(
+                    "{name} must be finite and positive, got {v}"
+                )));
+            }
+        }
+        for (name, v) in non_negative {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(SynthesisError::BadSettings(format!(
+                    "{name} must be finite and ≥ 0, got {v}"
+                )));
+            }
+        }
+        if !self.palm_offset.is_finite() {
+            return Err(SynthesisError::BadSettings(
+                "palm_offset must be finite".into(),
+            ));
+        }
+        if self.max_iterations == 0 {
+            return Err(SynthesisError::BadSettings(
+                "max_iterations must be at least 1".into(),
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// What synthesis cannot even start on.
+#[derive(Debug, thiserror::Error)]
+pub enum SynthesisError {
+    /// Bad settings.
+    #[error("synthesis settings: {0}")]
+    BadSettings(String),
+    /// The scene lacks what synthesis needs.
+    #[error("synthesis needs {0}")]
+    Scene(String),
+    /// The IK problem of the pre-grasp was malformed.
+    #[error(transparent)]
+    Ik(#[from] crate::ik::IkError),
+    /// The quality module rejected the contacts.
+    #[error("grasp quality: {0}")]
+    Quality(#[from] crate::quality::QualityError),
+}
+
+/// The outcome of a synthesis: the grasp and an honest account of it.
+#[derive(Debug, Clone, Serialize)]
+pub struct SynthesisResult {
+    /// Every fingertip touches and Q− < 0 (force closure by the sufficient condition).
+    pub success: bool,
+    /// Why it is not a success, when it is not.
+    pub reason: Option<String>,
+    /// The starting height H asked for [m].
+    pub starting_height: f64,
+    /// The palm height the grasp was synthesised from, ≤ H [m].
+    pub grasp_height: f64,
+    /// The pre-grasp.
+    pub pregrasp: PreGrasp,
+    /// The metrics at the final hand configuration (`None` when the contacts are undefined).
+    pub quality: Option<GraspQuality>,
+    /// Per-finger distance and penetration at the end.
+    pub fingers: Vec<FingerContact>,
+    /// Iterations of the hand optimisation.
+    pub iterations: usize,
+    /// Loss after each iteration.
+    pub loss_history: Vec<f64>,
+    /// Iteration at which all fingertips first touched.
+    pub contact_iteration: Option<usize>,
+    /// Wall-clock time of the synthesis (pre-grasp included) [ms].
+    pub synthesis_ms: f64,
+    /// Hand joint values [rad] by name.
+    pub hand_joints: BTreeMap<String, f64>,
+    /// Arm joint values [rad] by name.
+    pub arm_joints: BTreeMap<String, f64>,
+    /// Arm joint values, in `handles.arm_joints` order.
+    #[serde(skip)]
+    pub arm: Vec<f64>,
+    /// Hand joint values, in `handles.hand_joints` order.
+    #[serde(skip)]
+    pub hand: Vec<f64>,
+    /// The whole configuration (nq).
+    #[serde(skip)]
+    pub qpos: Vec<f64>,
+}

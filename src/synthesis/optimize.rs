@@ -1,0 +1,380 @@
+//! The hand optimisation: damped Gauss–Newton on the distance residuals, with
+//! the closure term's finite-difference gradient added once all fingertips touch.
+
+use std::time::Instant;
+
+use nalgebra::{DMatrix, DVector};
+
+use super::objective::HandGeometry;
+use super::pregrasp::pregrasp;
+use super::{SynthesisError, SynthesisResult, SynthesisSettings};
+use crate::quality::{DirectionSet, FrictionCone, GraspMatrix, q_minus};
+use crate::scene::{Kinematics, RobotJoint, Scene};
+
+/// Largest change of one joint in one step [rad].
+const MAX_STEP: f64 = 0.2;
+/// Finite-difference step of the closure term's gradient [rad].
+const FD_STEP: f64 = 1e-4;
+/// Iterations spent improving Q− after Q+ met its threshold without Q− < 0.
+const Q_MINUS_ITERATIONS: usize = 10;
+
+/// Which closure term is active.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Closure {
+    /// Not all fingertips touch yet: distances only.
+    None,
+    /// γ·Q+ until Q+ ≤ threshold.
+    QPlus,
+    /// γ·Q− (more negative is better).
+    QMinus,
+}
+
+/// The state of the optimisation in hand-joint coordinates.
+struct Hand<'a> {
+    geometry: &'a HandGeometry,
+    settings: &'a SynthesisSettings,
+    kinematics: Kinematics,
+    base: Vec<f64>,
+    directions: DirectionSet,
+}
+
+impl Hand<'_> {
+    fn joints(&self) -> &[RobotJoint] {
+        &self.geometry.joints
+    }
+
+    fn set(&mut self, x: &DVector<f64>) {
+        let mut q = self.base.clone();
+        for (j, v) in self.geometry.joints.iter().zip(x.iter()) {
+            q[j.qpos_adr] = *v;
+        }
+        self.kinematics.set_qpos(&q);
+    }
+
+    fn clamp(&self, x: &DVector<f64>) -> DVector<f64> {
+        DVector::from_iterator(
+            x.len(),
+            self.joints()
+                .iter()
+                .zip(x.iter())
+                .map(|(j, v)| v.clamp(j.range.0, j.range.1)),
+        )
+    }
+
+    /// The closure value at `x` for the active term (0 without one). Q− that is not
+    /// available counts as Q+ + 1 (worse than any available Q− ≤ 1).
+    fn closure(&mut self, x: &DVector<f64>, term: Closure) -> f64 {
+        self.set(x);
+        match term {
+            Closure::None => 0.0,
+            Closure::QPlus => self
+                .geometry
+                .q_plus(&mut self.kinematics, self.settings)
+                .unwrap_or(1.0),
+            Closure::QMinus => self.q_minus_value().unwrap_or_else(|| {
+                1.0 + self
+                    .geometry
+                    .q_plus(&mut self.kinematics, self.settings)
+                    .unwrap_or(1.0)
+            }),
+        }
+    }
+
+    fn q_minus_value(&mut self) -> Option<f64> {
+        let contacts = self.geometry.contacts(&mut self.kinematics)?;
+        let cone = FrictionCone::new(self.settings.mu, self.settings.cone_edges).ok()?;
+        let centre = self.kinematics.body_position(self.geometry.object_body);
+        let g = GraspMatrix::new(&contacts, &cone, &centre, 1.0).ok()?;
+        q_minus(&g, &self.directions).ok()?.value()
+    }
+
+    /// L = ½‖r‖² + γ·C and the residual Jacobian, at `x`.
+    fn loss(&mut self, x: &DVector<f64>, term: Closure) -> (f64, DVector<f64>, DMatrix<f64>, f64) {
+        let c = self.closure(x, term);
+        self.set(x);
+        let (r, jac) = self.geometry.residuals(&mut self.kinematics, self.settings);
+        (0.5 * r.norm_squared() + self.settings.gamma * c, r, jac, c)
+    }
+
+    /// Forward-difference gradient of the closure term.
+    fn closure_gradient(&mut self, x: &DVector<f64>, term: Closure, c0: f64) -> DVector<f64> {
+        let mut g = DVector::zeros(x.len());
+        if term == Closure::None {
+            return g;
+        }
+        for i in 0..x.len() {
+            let mut xi = x.clone();
+            xi[i] += FD_STEP;
+            g[i] = (self.closure(&xi, term) - c0) / FD_STEP;
+        }
+        g
+    }
+
+    fn touching(&self, r: &DVector<f64>) -> bool {
+        let scale = self.settings.beta.sqrt();
+        (0..4).all(|i| (r[i] / scale).abs() <= self.settings.touch_tolerance)
+    }
+}
+
+/// Lowest palm height the approach descends to [m].
+const MIN_HEIGHT: f64 = 0.09;
+/// How far the palm descends per retry [m].
+const DESCENT: f64 = 0.01;
+
+/// Synthesises a grasp of the scene's object: pre-grasp by the arm's IK at the
+/// starting height, then the hand's optimisation (see the module documentation).
+/// When no force closure is found from there (the fingertips cannot reach, or
+/// their contacts do not close), the palm descends along the approach in 1 cm
+/// steps (not below 0.09 m) and tries again; the result's `grasp_height` says
+/// where it grasped (or, on failure, the last height tried).
+pub fn synthesize(
+    scene: &Scene,
+    settings: &SynthesisSettings,
+) -> Result<SynthesisResult, SynthesisError> {
+    settings.validate()?;
+    let started = Instant::now();
+    let mut attempt = settings.clone();
+    loop {
+        let mut result = synthesize_at(scene, &attempt)?;
+        let lower = attempt.height - DESCENT;
+        if result.success || lower < MIN_HEIGHT - 1e-9 {
+            result.synthesis_ms = started.elapsed().as_secs_f64() * 1e3;
+            result.starting_height = settings.height;
+            return Ok(result);
+        }
+        attempt.height = lower;
+    }
+}
+
+/// One synthesis from the pre-grasp at `settings.height`.
+fn synthesize_at(
+    scene: &Scene,
+    settings: &SynthesisSettings,
+) -> Result<SynthesisResult, SynthesisError> {
+    let started = Instant::now();
+    let pre = pregrasp(scene, settings)?;
+    let geometry = HandGeometry::new(scene)?;
+    let mut hand = Hand {
+        geometry: &geometry,
+        settings,
+        kinematics: Kinematics::new(scene),
+        base: pre.qpos.clone(),
+        directions: DirectionSet::new(settings.q_minus_directions)?,
+    };
+    let mut x = DVector::from_iterator(
+        geometry.joints.len(),
+        geometry.joints.iter().map(|j| pre.qpos[j.qpos_adr]),
+    );
+    let mut term = Closure::None;
+    let mut lambda = 1e-3;
+    let mut history = Vec::new();
+    let mut contact_iteration = None;
+    let mut q_minus_iterations = 0;
+    let mut iterations = 0;
+    let (mut loss, mut r, mut jac, mut c) = hand.loss(&x, term);
+    let mut closed = false;
+    while iterations < settings.max_iterations {
+        iterations += 1;
+        if hand.touching(&r) {
+            contact_iteration.get_or_insert(iterations);
+            let next = match term {
+                Closure::None => Closure::QPlus,
+                Closure::QPlus if hand.closure(&x, Closure::QPlus) <= settings.q_plus_threshold => {
+                    Closure::QMinus
+                }
+                other => other,
+            };
+            if next != term {
+                term = next;
+                (loss, r, jac, c) = hand.loss(&x, term);
+            }
+            if term == Closure::QMinus {
+                if c < 0.0 {
+                    closed = true;
+                    history.push(loss);
+                    break;
+                }
+                q_minus_iterations += 1;
+                if q_minus_iterations > Q_MINUS_ITERATIONS {
+                    history.push(loss);
+                    break;
+                }
+            }
+        } else if term != Closure::None {
+            term = Closure::None;
+            (loss, r, jac, c) = hand.loss(&x, term);
+        }
+        let g = jac.tr_mul(&r) + hand.closure_gradient(&x, term, c) * settings.gamma;
+        let mut a = jac.tr_mul(&jac);
+        for i in 0..x.len() {
+            a[(i, i)] += lambda;
+        }
+        let Some(step) = a.cholesky().map(|ch| -ch.solve(&g)) else {
+            break;
+        };
+        let largest = step.amax();
+        let step = if largest > MAX_STEP {
+            step * (MAX_STEP / largest)
+        } else {
+            step
+        };
+        let trial = hand.clamp(&(&x + step));
+        let (t_loss, t_r, t_jac, t_c) = hand.loss(&trial, term);
+        if t_loss < loss {
+            (x, loss, r, jac, c) = (trial, t_loss, t_r, t_jac, t_c);
+            lambda = (lambda / 3.0).max(1e-9);
+        } else {
+            lambda *= 4.0;
+            if lambda > 1e8 {
+                history.push(loss);
+                break;
+            }
+        }
+        history.push(loss);
+    }
+    hand.set(&x);
+    let quality = geometry.quality(&mut hand.kinematics, settings)?;
+    let fingers = geometry.fingers(&mut hand.kinematics);
+    let mut qpos = pre.qpos.clone();
+    for (j, v) in geometry.joints.iter().zip(x.iter()) {
+        qpos[j.qpos_adr] = *v;
+    }
+    let success = closed
+        && pre.converged
+        && quality
+            .as_ref()
+            .is_some_and(|q| q.q_minus.is_some_and(|v| v < 0.0));
+    let reason = (!success).then(|| failure_reason(&pre, contact_iteration, quality.as_ref()));
+    let h = scene.handles();
+    Ok(SynthesisResult {
+        success,
+        reason,
+        quality,
+        fingers,
+        iterations,
+        loss_history: history,
+        contact_iteration,
+        synthesis_ms: started.elapsed().as_secs_f64() * 1e3,
+        starting_height: settings.height,
+        grasp_height: settings.height,
+        hand_joints: h
+            .hand_joints
+            .iter()
+            .map(|j| (j.name.clone(), qpos[j.qpos_adr]))
+            .collect(),
+        arm_joints: h
+            .arm_joints
+            .iter()
+            .map(|j| (j.name.clone(), qpos[j.qpos_adr]))
+            .collect(),
+        arm: h.arm_joints.iter().map(|j| qpos[j.qpos_adr]).collect(),
+        hand: h.hand_joints.iter().map(|j| qpos[j.qpos_adr]).collect(),
+        qpos,
+        pregrasp: pre,
+    })
+}
+
+fn failure_reason(
+    pre: &super::PreGrasp,
+    contact_iteration: Option<usize>,
+    quality: Option<&super::GraspQuality>,
+) -> String {
+    if !pre.converged {
+        return format!(
+            "the arm cannot reach the pre-grasp (palm error {:.3} m, {:.3} rad)",
+            pre.position_error, pre.orientation_error
+        );
+    }
+    if contact_iteration.is_none() {
+        return "the fingertips cannot all reach the object's surface from this pre-grasp".into();
+    }
+    let Some(quality) = quality else {
+        return "the fingertip contacts are undefined (a fingertip lies exactly on the surface)"
+            .into();
+    };
+    match &quality.q_minus_reason {
+        Some(why) => format!("no force closure: Q− not available ({why})"),
+        None => format!(
+            "no force closure: Q− = {:.3e} is not negative (Q+ = {:.3e})",
+            quality.q_minus.unwrap_or(f64::NAN),
+            quality.q_plus
+        ),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scene::ObjectSpec;
+
+    fn grasp(object: ObjectSpec, settings: &SynthesisSettings) -> SynthesisResult {
+        let scene = Scene::build(&object).unwrap();
+        synthesize(&scene, settings).unwrap()
+    }
+
+    #[test]
+    fn ball_and_cube_reach_contact_and_closure() {
+        for name in ["ball", "cube"] {
+            let r = grasp(
+                ObjectSpec::builtin(name).unwrap(),
+                &SynthesisSettings::default(),
+            );
+            assert!(r.success, "{name}: {:?}", r.reason);
+            assert!(r.contact_iteration.is_some());
+            let q = r.quality.as_ref().unwrap();
+            assert!(q.q_minus.unwrap() < 0.0);
+            assert!(q.q_plus < 1e-5);
+            assert!(q.force_closure, "Q− < 0 must imply ε > 0");
+            assert!(
+                r.fingers.iter().all(|f| f.penetration < 0.001),
+                "{:?}",
+                r.fingers
+            );
+            assert_eq!(r.loss_history.len(), r.iterations);
+        }
+    }
+
+    #[test]
+    fn unreachable_object_is_an_honest_failure() {
+        let far = ObjectSpec::builtin("ball")
+            .unwrap()
+            .with_pose([2.8, 1.5, 0.05], None)
+            .unwrap();
+        let r = grasp(far, &SynthesisSettings::default());
+        assert!(!r.success);
+        assert!(r.reason.unwrap().contains("cannot reach"));
+    }
+
+    #[test]
+    fn deterministic() {
+        let settings = SynthesisSettings {
+            height: 0.16,
+            ..SynthesisSettings::default()
+        };
+        let a = grasp(ObjectSpec::builtin("ball").unwrap(), &settings);
+        let b = grasp(ObjectSpec::builtin("ball").unwrap(), &settings);
+        assert_eq!(a.qpos, b.qpos);
+        assert_eq!(a.loss_history, b.loss_history);
+    }
+
+    #[test]
+    fn bad_settings_are_rejected() {
+        let scene = Scene::build(&ObjectSpec::builtin("ball").unwrap()).unwrap();
+        for s in [
+            SynthesisSettings {
+                height: f64::NAN,
+                ..SynthesisSettings::default()
+            },
+            SynthesisSettings {
+                height: -0.1,
+                ..SynthesisSettings::default()
+            },
+            SynthesisSettings {
+                mu: -1.0,
+                ..SynthesisSettings::default()
+            },
+        ] {
+            assert!(synthesize(&scene, &s).is_err());
+        }
+    }
+}
