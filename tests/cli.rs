@@ -276,3 +276,74 @@ fn ik_solves_lists_and_rejects_bad_targets() {
     );
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn quality_reports_metrics_and_rejects_bad_contacts() {
+    let dir = temp_dir("quality");
+    let file = dir.join("c.json");
+    let path = file.to_str().unwrap();
+    // Three frictional contacts 120° apart on a sphere's equator.
+    std::fs::write(
+        &file,
+        r#"{"mu": 0.5, "contacts": [
+        {"position": [0.05, 0, 0], "normal": [-1, 0, 0]},
+        {"position": [-0.025, 0.0433, 0], "normal": [0.5, -0.866, 0]},
+        {"position": [-0.025, -0.0433, 0], "normal": [0.5, 0.866, 0]}]}"#,
+    )
+    .unwrap();
+    let out = dexgrasp(&["quality", "--contacts", path, "--json"]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let r: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(r["rank"], 6);
+    assert_eq!(r["force_closure"], true);
+    assert!(r["q_minus"].as_f64().unwrap() < 0.0 && r["epsilon"].as_f64().unwrap() > 0.0);
+    let cases = [
+        (r#"{"contacts": []}"#, "no contacts"),
+        (
+            r#"{"contacts": [{"position": [0,0,0], "normal": [0,0,0]}]}"#,
+            "normal",
+        ),
+        (
+            r#"{"mu": -1, "contacts": [{"position": [0,0,0], "normal": [1,0,0]}]}"#,
+            "-1",
+        ),
+        (
+            r#"{"mu": 0.5, "cone_edges": 2, "contacts": [{"position": [0,0,0], "normal": [1,0,0]}]}"#,
+            "edges",
+        ),
+        (
+            r#"{"contacts": [{"position": [0,0], "normal": [1,0,0]}]}"#,
+            "c.json",
+        ),
+        ("not json", "c.json"),
+    ];
+    for (text, needle) in cases {
+        std::fs::write(&file, text).unwrap();
+        assert_one_line_error(&dexgrasp(&["quality", "--contacts", path]), needle);
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn grasp_synthesises_force_closure_and_rejects_bad_heights() {
+    let out = dexgrasp(&["grasp", "--object", "cube", "--json"]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let r: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(r["success"], true, "{}", r["reason"]);
+    assert!(r["quality"]["q_minus"].as_f64().unwrap() < 0.0);
+    assert!(!r["loss_history"].as_array().unwrap().is_empty());
+    assert_one_line_error(&dexgrasp(&["grasp", "--height", "NaN"]), "height");
+    assert_one_line_error(&dexgrasp(&["grasp", "--height", "-0.1"]), "height");
+    assert_one_line_error(
+        &dexgrasp(&["grasp", "--object", "teapot"]),
+        "unknown object",
+    );
+}

@@ -75,6 +75,16 @@ pub enum Command {
         #[arg(long, default_value = "front")]
         camera: String,
     },
+    /// Evaluate a grasp's contacts: Q+, Q−, Ferrari–Canny ε, rank, force closure.
+    Quality {
+        /// Contacts: {"mu": 0.5, "cone_edges": 8, "center": [0,0,0], "torque_scale": 1,
+        /// "contacts": [{"position": [..], "normal": [..], "tangent": [..]}]}.
+        #[arg(long, value_name = "FILE.json")]
+        contacts: PathBuf,
+        /// Print JSON.
+        #[arg(long)]
+        json: bool,
+    },
     /// Synthesise a grasp of the object (pre-grasp by IK, then the hand's objective).
     Grasp {
         #[command(flatten)]

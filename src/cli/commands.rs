@@ -53,6 +53,7 @@ pub fn dispatch(command: Command) -> anyhow::Result<()> {
                 &camera,
             )
         }
+        Command::Quality { contacts, json } => quality_cmd(&contacts, json),
         Command::Grasp {
             scene,
             synthesis,
@@ -374,5 +375,37 @@ fn grasp_cmd(args: &SceneArgs, synthesis: &SynthesisArgs, as_json: bool) -> anyh
     for f in &result.fingers {
         println!("{:>7}: distance {:+.4} m", f.site, f.distance);
     }
+    Ok(())
+}
+
+fn quality_cmd(path: &std::path::Path, as_json: bool) -> anyhow::Result<()> {
+    let text =
+        std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
+    let input: dexgrasp::quality::GraspInput =
+        serde_json::from_str(&text).map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
+    let report = dexgrasp::quality::evaluate(&input)?;
+    if as_json {
+        println!("{}", serde_json::to_string_pretty(&report)?);
+        return Ok(());
+    }
+    println!("Q+      = {:.6e}", report.q_plus);
+    match (report.q_minus, &report.q_minus_reason) {
+        (Some(v), _) => println!("Q-      = {v:.6e}"),
+        (None, Some(why)) => println!("Q-      = N/A ({why})"),
+        (None, None) => println!("Q-      = N/A"),
+    }
+    println!(
+        "epsilon = {:.6e}{}",
+        report.epsilon,
+        report
+            .epsilon_reason
+            .as_ref()
+            .map_or(String::new(), |r| format!(" ({r})"))
+    );
+    println!("rank    = {}", report.rank);
+    println!(
+        "force closure: {}",
+        if report.force_closure { "yes" } else { "no" }
+    );
     Ok(())
 }

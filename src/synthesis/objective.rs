@@ -6,7 +6,7 @@ use serde::Serialize;
 
 use super::{SynthesisError, SynthesisSettings};
 use crate::math::Vec3;
-use crate::quality::{Contact, DirectionSet, FrictionCone, GraspMatrix, epsilon, q_minus, q_plus};
+use crate::quality::{Contact, DirectionSet, FrictionCone, GraspMatrix, evaluate_matrix, q_plus};
 use crate::scene::{FINGERTIP_SITES, GeomDistance, GeomId, Kinematics, RobotJoint, Scene};
 
 /// One fingertip's distance to the object at the answer.
@@ -185,18 +185,16 @@ impl HandGeometry {
             return Ok(None);
         };
         let directions = DirectionSet::new(settings.q_minus_directions)?;
-        let qm = q_minus(&g, &directions)?;
-        let eps = epsilon(&g)?;
-        let rank = g.rank();
+        let report = evaluate_matrix(&g, &directions)?;
         Ok(Some(GraspQuality {
-            q_plus: q_plus(&g),
-            q_minus: qm.value(),
-            q_minus_reason: qm.reason().map(str::to_owned),
-            epsilon: eps.value(),
-            rank,
-            force_closure: rank == 6 && eps.value() > crate::quality::FORCE_CLOSURE_TOL,
+            q_plus: report.q_plus,
+            q_minus: report.q_minus,
+            q_minus_reason: report.q_minus_reason,
+            epsilon: report.epsilon,
+            rank: report.rank,
+            force_closure: report.force_closure,
             mu: settings.mu,
-            torque_scale: g.torque_scale(),
+            torque_scale: report.torque_scale_used,
         }))
     }
 

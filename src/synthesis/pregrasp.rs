@@ -118,8 +118,7 @@ mod tests {
     #[test]
     fn default_approach_is_the_course_quaternion() {
         let q = Approach::default().palm_orientation().unwrap();
-        let course =
-            UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(0.7071, 0.0, 0.7071, 0.0));
+        let course = UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(1.0, 0.0, 1.0, 0.0));
         assert!(q.angle_to(&course) < 1e-4);
         let parallel = Approach {
             direction: Vec3::z(),
