@@ -9,6 +9,7 @@ use serde::Serialize;
 
 use super::{ExperimentError, IkFigure, Report, progress_bar, run_ik_figures};
 use crate::scene::{BUILTIN_OBJECTS, ObjectSpec, Renderer, Scene};
+use crate::synthesis::{SynthesisResult, SynthesisSettings, synthesize};
 use crate::validate::{HoldReport, hold_start};
 
 /// Settings of the demo.
@@ -44,6 +45,8 @@ pub struct ObjectDemo {
     pub scene_file: String,
     /// The hold of the start posture.
     pub hold: HoldReport,
+    /// The synthesised grasp (kinematic).
+    pub grasp: SynthesisResult,
     /// Picture files (relative to the output folder).
     pub pictures: Vec<String>,
 }
@@ -76,7 +79,8 @@ pub fn run_demo(options: &DemoOptions) -> Result<DemoSummary, ExperimentError> {
         let scene_file = format!("scene_{name}.xml");
         scene.export(&options.out.join(&scene_file))?;
         let hold = hold_start(&scene, options.hold_seconds)?;
-        let pictures = match render_start(&scene, name, options) {
+        let grasp = synthesize(&scene, &SynthesisSettings::default())?;
+        let pictures = match render_start(&scene, name, &grasp, options) {
             Ok(files) => files,
             Err(e) => {
                 bar.println(format!("warning: pictures skipped: {e}"));
@@ -88,6 +92,7 @@ pub fn run_demo(options: &DemoOptions) -> Result<DemoSummary, ExperimentError> {
             object: name.to_string(),
             scene_file,
             hold,
+            grasp,
             pictures,
         });
         bar.inc(1);
@@ -109,22 +114,41 @@ pub fn run_demo(options: &DemoOptions) -> Result<DemoSummary, ExperimentError> {
     Ok(summary)
 }
 
-/// Front and side pictures of the start state.
+/// Front and side pictures of the start state, then of the synthesised grasp
+/// (close-up, front, side) and its loss curve.
 fn render_start(
     scene: &Scene,
     name: &str,
+    grasp: &SynthesisResult,
     options: &DemoOptions,
 ) -> Result<Vec<String>, ExperimentError> {
     let mut renderer = Renderer::new(scene, options.width, options.height)?;
     let mut data = scene.start_data();
     let mut files = Vec::new();
-    for camera in ["front", "side"] {
-        let file = format!("{name}_{camera}.png");
+    let mut shoot = |data: &mut crate::scene::Data,
+                     camera: &str,
+                     file: String|
+     -> Result<(), ExperimentError> {
         renderer
-            .render(&mut data, camera)?
+            .render(data, camera)?
             .save_png(&options.out.join(&file))?;
         files.push(file);
+        Ok(())
+    };
+    for camera in ["front", "side"] {
+        shoot(&mut data, camera, format!("{name}_{camera}.png"))?;
     }
+    scene.reset(&mut data, &grasp.qpos);
+    for camera in ["closeup", "front", "side"] {
+        shoot(&mut data, camera, format!("{name}_grasp_{camera}.png"))?;
+    }
+    let plot = format!("{name}_loss.png");
+    super::loss_curve(
+        &options.out.join(&plot),
+        &format!("grasp synthesis loss, {name}"),
+        &[("loss", &grasp.loss_history)],
+    )?;
+    files.push(plot);
     Ok(files)
 }
 
@@ -173,6 +197,7 @@ fn report(summary: &DemoSummary) -> Report {
         ],
         &rows,
     );
+    grasp_section(&mut r, &summary.objects);
     ik_section(&mut r, &summary.ik_figures);
     r.section("Pictures");
     match &summary.pictures_skipped {
@@ -189,6 +214,55 @@ fn report(summary: &DemoSummary) -> Report {
         }
     }
     r
+}
+
+fn grasp_section(r: &mut Report, objects: &[ObjectDemo]) {
+    r.section("Grasp synthesis (kinematic)");
+    r.paragraph(
+        "Pre-grasp by the arm's IK 0.14 m above the object, then the hand's objective: exact \
+         fingertip distances (mj_geomDistance), then Q+ and Q− of the fingertip contacts \
+         (μ = 0.5). Physics validation of these grasps is not in this version yet.",
+    );
+    let rows: Vec<Vec<String>> = objects
+        .iter()
+        .map(|o| {
+            let g = &o.grasp;
+            let q = g.quality.as_ref();
+            vec![
+                o.object.clone(),
+                if g.success { "yes".into() } else { "no".into() },
+                q.map_or("-".into(), |q| format!("{:.1e}", q.q_plus)),
+                q.and_then(|q| q.q_minus)
+                    .map_or("N/A".into(), |v| format!("{v:.2e}")),
+                q.map_or("-".into(), |q| format!("{:.2e}", q.epsilon)),
+                format!("{:.2}", g.grasp_height),
+                g.iterations.to_string(),
+                format!("{:.1}", g.synthesis_ms),
+            ]
+        })
+        .collect();
+    r.table(
+        &[
+            "object",
+            "force closure (Q− < 0)",
+            "Q+",
+            "Q−",
+            "ε",
+            "palm height [m]",
+            "iterations",
+            "ms",
+        ],
+        &rows,
+    );
+    for o in objects {
+        let pics: Vec<(&str, &str)> = o
+            .pictures
+            .iter()
+            .filter(|p| p.contains("_grasp_") || p.ends_with("_loss.png"))
+            .map(|p| (o.object.as_str(), p.as_str()))
+            .collect();
+        r.pictures(&pics);
+    }
 }
 
 fn ik_section(r: &mut Report, figures: &[IkFigure]) {

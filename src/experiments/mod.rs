@@ -3,12 +3,14 @@
 mod demo;
 mod ik_bench;
 mod ik_figures;
+mod plot;
 mod progress;
 mod report;
 
 pub use demo::{DemoOptions, DemoSummary, ObjectDemo, machine, run_demo};
 pub use ik_bench::{IkBenchOptions, IkBenchReport, ProblemStats, percentile, run_ik_bench};
 pub use ik_figures::{IkFigure, run_ik_figures};
+pub use plot::loss_curve;
 pub use progress::progress_bar;
 pub use report::Report;
 
@@ -24,6 +26,12 @@ pub enum ExperimentError {
     /// The simulation failed.
     #[error(transparent)]
     Simulation(#[from] crate::validate::SimulationError),
+    /// Synthesis could not run.
+    #[error(transparent)]
+    Synthesis(#[from] crate::synthesis::SynthesisError),
+    /// Drawing a plot failed.
+    #[error("plot {0}")]
+    Plot(String),
     /// Writing an output file failed.
     #[error("{path}: {source}")]
     Io {
