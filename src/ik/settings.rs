@@ -16,9 +16,10 @@ pub struct IkSettings {
     /// Wall-clock budget; default none. With a budget the result depends on the
     /// machine's speed (how many restarts fit), so it is not deterministic.
     pub time_budget: Option<Duration>,
-    /// Iterations one descent may take before it counts as stalled (and a
-    /// restart, if allowed, begins); default 20. A descent in the basin of an
-    /// answer converges quadratically, in far fewer.
+    /// Window of a descent [iterations]; default 20. At the end of each window a
+    /// descent that has not cut E tenfold counts as stalled (and a restart, if
+    /// allowed, begins). A descent in the basin of an answer converges
+    /// quadratically, within one window, or at least keeps falling fast.
     pub descent_iterations: usize,
     /// Random restarts after a stall; default 0. Each restart draws every selected
     /// joint uniformly within its limits from a generator seeded by `seed`.

@@ -57,6 +57,9 @@ enum Descent {
 const STALL_DECREASE: f64 = 1e-12;
 /// Accepted steps without progress before a stall is declared.
 const STALL_STEPS: usize = 4;
+/// A descent goes on past `descent_iterations` only while E has fallen by this
+/// factor over the last window of that many iterations.
+const WINDOW_DECREASE: f64 = 0.1;
 /// Damping above which no useful step exists.
 const MAX_DAMPING: f64 = 1e16;
 
@@ -190,6 +193,7 @@ impl IkSolver {
         let mut nu = 2.0;
         let mut idle = 0;
         let mut descent = 0;
+        let mut window_start = point.objective;
         loop {
             if point.converged {
                 return (Descent::Converged, point);
@@ -197,8 +201,13 @@ impl IkSolver {
             if let Some(reason) = budget.exhausted() {
                 return (Descent::OutOfBudget(reason), point);
             }
-            if descent >= self.settings.descent_iterations {
-                return (Descent::Stalled, point);
+            if descent == self.settings.descent_iterations {
+                // A window ends: go on only while E still falls tenfold per window.
+                if point.objective > WINDOW_DECREASE * window_start {
+                    return (Descent::Stalled, point);
+                }
+                window_start = point.objective;
+                descent = 0;
             }
             descent += 1;
             budget.iterations += 1;
