@@ -111,7 +111,8 @@ pub enum Command {
 /// Which scene: ours with an object, or a user's MJCF.
 #[derive(Debug, Args)]
 pub struct SceneArgs {
-    /// The object: ball or cube.
+    /// The object: ball, cube, sphere:r=…, box:hx=…,hy=…,hz=…, cylinder:r=…,h=…,
+    /// capsule:r=…,h=…, ellipsoid:a=…,b=…,c=… (metres) or mesh:PATH (OBJ/STL).
     #[arg(long, default_value = "ball")]
     pub object: String,
     /// Object mass [kg].

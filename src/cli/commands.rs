@@ -73,7 +73,7 @@ pub fn dispatch(command: Command) -> anyhow::Result<()> {
 
 /// The object the arguments describe.
 fn object_spec(args: &SceneArgs) -> anyhow::Result<ObjectSpec> {
-    let mut spec = ObjectSpec::builtin(&args.object)?;
+    let mut spec = ObjectSpec::parse(&args.object)?;
     if let Some(m) = args.mass {
         spec = spec.with_mass(m)?;
     }

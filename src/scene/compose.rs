@@ -47,6 +47,7 @@ fn world_mjcf(object: &ObjectSpec, container: &ContainerSpec) -> Result<String, 
     <material name="pedestal" rgba="0.18 0.18 0.2 1"/>
     <material name="container" rgba="0.2 0.45 0.75 1"/>
     <material name="object" rgba="0.95 0.75 0.1 1"/>
+    {object_asset}
   </asset>
   <worldbody>
     <light name="key" pos="1.2 -1.0 3.0" dir="-0.2 0.3 -1" directional="true" diffuse="0.6 0.6 0.6" castshadow="true"/>
@@ -70,6 +71,7 @@ fn world_mjcf(object: &ObjectSpec, container: &ContainerSpec) -> Result<String, 
         ph = bz / 2.0,
         container = container.body_mjcf(),
         object = object.body_mjcf()?,
+        object_asset = object.asset_mjcf(),
         ox = fmt_list(&[o[0] - 0.25]),
         oy = fmt_list(&[o[1]]),
     ))

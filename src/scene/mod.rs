@@ -14,6 +14,7 @@ mod container;
 mod handles;
 mod kinematics;
 mod logging;
+mod mesh;
 mod object;
 mod render;
 mod state;
@@ -30,7 +31,8 @@ pub use handles::{
     OBJECT, ObjectHandles, PALM_SITE, RobotJoint, SiteId,
 };
 pub use kinematics::{GeomDistance, Kinematics};
-pub use object::{BUILTIN_OBJECTS, ObjectSpec, Shape, TABLE_SPOT_XY, TABLE_TOP_Z};
+pub use mesh::TriangleMesh;
+pub use object::{BUILTIN_OBJECTS, ObjectSpec, SHAPE_SPECS, Shape, TABLE_SPOT_XY, TABLE_TOP_Z};
 pub use render::{CAMERAS, Image, Marker, Renderer};
 pub use state::JointValues;
 

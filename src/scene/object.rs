@@ -26,6 +26,32 @@ pub enum Shape {
         /// Half-extents [m].
         half_extents: [f64; 3],
     },
+    /// A cylinder along local z.
+    Cylinder {
+        /// Radius r [m].
+        radius: f64,
+        /// Half of the height [m] (MuJoCo's size).
+        half_height: f64,
+    },
+    /// A capsule along local z: a cylinder with hemispherical caps.
+    Capsule {
+        /// Radius r [m].
+        radius: f64,
+        /// Half of the straight part's length [m] (MuJoCo's size).
+        half_length: f64,
+    },
+    /// An ellipsoid with semi-axes `(a, b, c)` along its local axes.
+    Ellipsoid {
+        /// Semi-axes [m].
+        radii: [f64; 3],
+    },
+    /// A mesh; MuJoCo collides with its convex hull.
+    Mesh {
+        /// Vertices in the object frame [m], centred on their bounding box.
+        vertices: Vec<[f64; 3]>,
+        /// Triangles (vertex indices), for the picture.
+        faces: Vec<[usize; 3]>,
+    },
 }
 
 impl Shape {
@@ -34,6 +60,34 @@ impl Shape {
         match self {
             Shape::Sphere { radius } => ("sphere", fmt_list(&[*radius])),
             Shape::Box { half_extents } => ("box", fmt_list(half_extents)),
+            Shape::Cylinder { radius, half_height } => ("cylinder", fmt_list(&[*radius, *half_height])),
+            Shape::Capsule { radius, half_length } => ("capsule", fmt_list(&[*radius, *half_length])),
+            Shape::Ellipsoid { radii } => ("ellipsoid", fmt_list(radii)),
+            Shape::Mesh { .. } => ("mesh", String::new()),
+        }
+    }
+
+    /// Every size of the shape [m] (for the checks).
+    fn sizes(&self) -> Vec<f64> {
+        match self {
+            Shape::Sphere { radius } => vec![*radius],
+            Shape::Box { half_extents } => half_extents.to_vec(),
+            Shape::Cylinder { radius, half_height } => vec![*radius, *half_height],
+            Shape::Capsule { radius, half_length } => vec![*radius, *half_length],
+            Shape::Ellipsoid { radii } => radii.to_vec(),
+            Shape::Mesh { vertices, .. } => mesh_extents(vertices).to_vec(),
+        }
+    }
+
+    /// The largest distance [m] from the centre to the surface (bounding sphere).
+    pub fn bounding_radius(&self) -> f64 {
+        match self {
+            Shape::Sphere { radius } => *radius,
+            Shape::Box { half_extents } => norm3(half_extents),
+            Shape::Cylinder { radius, half_height } => radius.hypot(*half_height),
+            Shape::Capsule { radius, half_length } => radius + half_length,
+            Shape::Ellipsoid { radii } => radii.iter().copied().fold(0.0, f64::max),
+            Shape::Mesh { vertices, .. } => vertices.iter().map(norm3).fold(0.0, f64::max),
         }
     }
 
@@ -43,15 +97,21 @@ impl Shape {
         match self {
             Shape::Sphere { radius } => *radius,
             Shape::Box { half_extents } => half_extents[2],
+            Shape::Cylinder { half_height, .. } => *half_height,
+            Shape::Capsule { radius, half_length } => radius + half_length,
+            Shape::Ellipsoid { radii } => radii[2],
+            Shape::Mesh { vertices, .. } => -vertices.iter().map(|v| v[2]).fold(0.0, f64::min),
         }
     }
 
-    /// Dimensions, checked: every size must be finite and positive.
+    /// Dimensions, checked: every size must be finite and positive, and at most 1 m.
     fn validate(&self) -> Result<(), SceneError> {
-        let sizes: Vec<f64> = match self {
-            Shape::Sphere { radius } => vec![*radius],
-            Shape::Box { half_extents } => half_extents.to_vec(),
-        };
+        let sizes = self.sizes();
+        if let Some(big) = sizes.iter().find(|s| **s > MAX_SIZE) {
+            return Err(SceneError::BadObject(format!(
+                "object sizes must be at most {MAX_SIZE} m, got {big}"
+            )));
+        }
         match sizes.iter().find(|s| !(s.is_finite() && **s > 0.0)) {
             Some(bad) => Err(SceneError::BadObject(format!(
                 "object sizes must be finite and positive, got {bad}"
@@ -80,6 +140,24 @@ pub struct ObjectSpec {
     pub quaternion: [f64; 4],
 }
 
+/// Largest size (radius, half-extent) accepted [m]: the scene is a tabletop.
+const MAX_SIZE: f64 = 1.0;
+
+fn norm3(v: &[f64; 3]) -> f64 {
+    (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt()
+}
+
+/// Half-extents of the vertices' bounding box.
+fn mesh_extents(vertices: &[[f64; 3]]) -> [f64; 3] {
+    let mut e = [0.0; 3];
+    for v in vertices {
+        for k in 0..3 {
+            e[k] = f64::max(e[k], v[k].abs());
+        }
+    }
+    e
+}
+
 /// Names accepted by [`ObjectSpec::builtin`].
 pub const BUILTIN_OBJECTS: [&str; 2] = ["ball", "cube"];
 
@@ -106,6 +184,57 @@ impl ObjectSpec {
         };
         Ok(Self {
             label: name.to_string(),
+            shape,
+            mass: Self::DEFAULT_MASS,
+            friction: Self::DEFAULT_FRICTION,
+            position: None,
+            quaternion: [1.0, 0.0, 0.0, 0.0],
+        })
+    }
+
+    /// An object from a spec string: a built-in name (`ball`, `cube`) or a shape
+    /// with its dimensions in metres: `sphere:r=R`, `box:hx=X,hy=Y,hz=Z`
+    /// (half-extents), `cylinder:r=R,h=H` (H the full height), `capsule:r=R,h=H`
+    /// (H the full length of the straight part), `ellipsoid:a=A,b=B,c=C`
+    /// (semi-axes), or `mesh:PATH` (OBJ or STL, in metres; MuJoCo collides with
+    /// its convex hull). Mass 0.1 kg and friction 1.0 unless overridden.
+    pub fn parse(spec: &str) -> Result<Self, SceneError> {
+        if BUILTIN_OBJECTS.contains(&spec) {
+            return Self::builtin(spec);
+        }
+        let unknown = || SceneError::UnknownObject {
+            name: spec.to_string(),
+            valid: format!("{}, {SHAPE_SPECS}", BUILTIN_OBJECTS.join(", ")),
+        };
+        let (kind, rest) = spec.split_once(':').ok_or_else(unknown)?;
+        let shape = match kind {
+            "sphere" => {
+                let [r] = params(rest, ["r"])?;
+                Shape::Sphere { radius: r }
+            }
+            "box" => Shape::Box {
+                half_extents: params(rest, ["hx", "hy", "hz"])?,
+            },
+            "cylinder" => {
+                let [r, h] = params(rest, ["r", "h"])?;
+                Shape::Cylinder { radius: r, half_height: h / 2.0 }
+            }
+            "capsule" => {
+                let [r, h] = params(rest, ["r", "h"])?;
+                Shape::Capsule { radius: r, half_length: h / 2.0 }
+            }
+            "ellipsoid" => Shape::Ellipsoid {
+                radii: params(rest, ["a", "b", "c"])?,
+            },
+            "mesh" => {
+                let mesh = super::TriangleMesh::read(std::path::Path::new(rest))?.centred();
+                Shape::Mesh { vertices: mesh.vertices, faces: mesh.faces }
+            }
+            _ => return Err(unknown()),
+        };
+        shape.validate()?;
+        Ok(Self {
+            label: kind.to_string(),
             shape,
             mass: Self::DEFAULT_MASS,
             friction: Self::DEFAULT_FRICTION,
@@ -179,10 +308,14 @@ impl ObjectSpec {
         self.shape.validate()?;
         let (kind, size) = self.shape.mjcf_type_size();
         let p = self.world_position();
+        let shape = match &self.shape {
+            Shape::Mesh { .. } => r#"mesh="object""#.to_string(),
+            _ => format!(r#"size="{size}""#),
+        };
         Ok(format!(
             r#"<body name="object" pos="{pos}" quat="{quat}">
       <freejoint name="object"/>
-      <geom name="object" type="{kind}" size="{size}" mass="{mass}" friction="{mu} 0.005 0.0001" condim="6" material="object"/>
+      <geom name="object" type="{kind}" {shape} mass="{mass}" friction="{mu} 0.005 0.0001" condim="6" material="object"/>
     </body>"#,
             pos = fmt_list(&p),
             quat = fmt_list(&self.quaternion),
@@ -190,6 +323,49 @@ impl ObjectSpec {
             mu = self.friction,
         ))
     }
+}
+
+impl ObjectSpec {
+    /// The `<asset>` entries the object needs: its mesh, inline (so exported
+    /// scenes stay self-contained), or nothing.
+    pub(crate) fn asset_mjcf(&self) -> String {
+        match &self.shape {
+            Shape::Mesh { vertices, faces } => {
+                let v: Vec<f64> = vertices.iter().flatten().copied().collect();
+                let f: Vec<String> = faces.iter().flatten().map(|i| i.to_string()).collect();
+                format!(
+                    r#"<mesh name="object" vertex="{}" face="{}"/>"#,
+                    fmt_list(&v),
+                    f.join(" ")
+                )
+            }
+            _ => String::new(),
+        }
+    }
+}
+
+/// The shape specs [`ObjectSpec::parse`] accepts.
+pub const SHAPE_SPECS: &str = "sphere:r=…, box:hx=…,hy=…,hz=…, cylinder:r=…,h=…, capsule:r=…,h=…, ellipsoid:a=…,b=…,c=…, mesh:PATH";
+
+/// `k1=v1,k2=v2,…` with exactly the keys `keys`, in any order, as numbers.
+fn params<const N: usize>(text: &str, keys: [&str; N]) -> Result<[f64; N], SceneError> {
+    let bad = |why: String| SceneError::BadObject(format!("`{text}`: {why} (expected {})", keys.join(", ")));
+    let mut values = [f64::NAN; N];
+    for item in text.split(',').filter(|s| !s.is_empty()) {
+        let (k, v) = item.split_once('=').ok_or_else(|| bad(format!("`{item}` is not key=value")))?;
+        let slot = keys
+            .iter()
+            .position(|key| *key == k.trim())
+            .ok_or_else(|| bad(format!("unknown key `{k}`")))?;
+        values[slot] = v
+            .trim()
+            .parse()
+            .map_err(|_| bad(format!("`{v}` is not a number")))?;
+    }
+    if let Some(k) = keys.iter().zip(values).find(|(_, v)| v.is_nan()).map(|(k, _)| k) {
+        return Err(bad(format!("missing `{k}`")));
+    }
+    Ok(values)
 }
 
 /// Space-separated numbers for an MJCF attribute.
@@ -255,6 +431,24 @@ mod tests {
         assert!(xml.contains(r#"<body name="object""#));
         assert!(xml.contains(r#"<freejoint name="object"/>"#));
         assert!(xml.contains(r#"type="box" size="0.04 0.04 0.04""#));
+    }
+
+    #[test]
+    fn shape_specs_parse_to_mujoco_sizes() {
+        let c = ObjectSpec::parse("cylinder:r=0.03,h=0.12").unwrap();
+        assert_eq!(c.shape, Shape::Cylinder { radius: 0.03, half_height: 0.06 });
+        assert!((c.world_position()[2] - 0.96).abs() < 1e-12);
+        let k = ObjectSpec::parse("capsule:h=0.06,r=0.025").unwrap();
+        assert_eq!(k.shape, Shape::Capsule { radius: 0.025, half_length: 0.03 });
+        assert_eq!(ObjectSpec::parse("box:hx=0.03,hy=0.04,hz=0.05").unwrap().label, "box");
+        assert!(ObjectSpec::parse("ellipsoid:a=0.05,b=0.04,c=0.03").is_ok());
+        assert!(ObjectSpec::parse("sphere:r=0.04").is_ok());
+        for bad in [
+            "sphere:r=-0.04", "sphere:r=0", "sphere:radius=1", "box:hx=0.1,hy=0.1", "sphere:r=abc",
+            "cone:r=1", "sphere:r=5", "mesh:/nonexistent.obj", "mesh:/etc/hostname",
+        ] {
+            assert!(ObjectSpec::parse(bad).is_err(), "{bad} should be rejected");
+        }
     }
 
     #[test]
