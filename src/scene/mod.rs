@@ -10,6 +10,7 @@
 //! user's MJCF, which must name the palm and fingertip sites.
 
 mod compose;
+mod contacts;
 mod container;
 mod handles;
 mod kinematics;
@@ -17,6 +18,7 @@ mod logging;
 mod object;
 mod render;
 mod state;
+mod weightless;
 
 use std::path::Path;
 use std::sync::Arc;
@@ -24,6 +26,7 @@ use std::sync::Arc;
 use mujoco_rs::prelude::{MjData, MjModel, MjSpec, MjtObjBase};
 
 pub use compose::{ALLEGRO_MJCF, ARM_BASE, ARM_START, SAWYER_MJCF, START_KEY};
+pub use contacts::{ContactDepth, GeomSet, contact_depth};
 pub use container::ContainerSpec;
 pub use handles::{
     ActuatorId, BodyId, CONTAINER, FINGERTIP_GEOMS, FINGERTIP_SITES, GeomId, Handles, JointId,
@@ -33,6 +36,7 @@ pub use kinematics::Kinematics;
 pub use object::{BUILTIN_OBJECTS, ObjectSpec, Shape, TABLE_SPOT_XY, TABLE_TOP_Z};
 pub use render::{CAMERAS, Image, Marker, Renderer};
 pub use state::JointValues;
+pub use weightless::weightless;
 
 /// Simulation state of a scene's model.
 pub type Data = MjData<Arc<MjModel>>;

@@ -1,0 +1,151 @@
+//! Sets of geoms and the contacts between them: which geoms belong to the hand
+//! or the robot, and how deep two sets interpenetrate.
+
+use mujoco_rs::prelude::MjModel;
+
+use super::{BodyId, Data, GeomId, Handles};
+
+/// A set of geoms of one model (membership by geom id).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct GeomSet {
+    member: Vec<bool>,
+}
+
+impl GeomSet {
+    /// Every geom on `root` or on a body below it in the kinematic tree.
+    pub fn subtree(model: &MjModel, root: BodyId) -> Self {
+        let parent = model.body_parentid();
+        let below = |mut b: usize| loop {
+            if b == root.0 {
+                break true;
+            }
+            if b == 0 {
+                break false;
+            }
+            b = parent[b] as usize;
+        };
+        Self {
+            member: model
+                .geom_bodyid()
+                .iter()
+                .map(|&b| below(b as usize))
+                .collect(),
+        }
+    }
+
+    /// The hand: the geoms in the subtree of the palm site's body.
+    pub fn hand(model: &MjModel, handles: &Handles) -> Self {
+        Self::subtree(model, BodyId(model.site_bodyid()[handles.palm.0] as usize))
+    }
+
+    /// The robot: the geoms in the subtree of the body of the arm's first joint
+    /// (the hand when the model has no arm joints).
+    pub fn robot(model: &MjModel, handles: &Handles) -> Self {
+        match handles.arm_joints.first() {
+            Some(j) => Self::subtree(model, BodyId(model.jnt_bodyid()[j.id.0] as usize)),
+            None => Self::hand(model, handles),
+        }
+    }
+
+    /// The one geom `geom`.
+    pub fn single(model: &MjModel, geom: GeomId) -> Self {
+        let n = model.ffi().ngeom as usize;
+        Self {
+            member: (0..n).map(|g| g == geom.0).collect(),
+        }
+    }
+
+    /// Every geom that is not in this set.
+    pub fn complement(&self) -> Self {
+        Self {
+            member: self.member.iter().map(|m| !m).collect(),
+        }
+    }
+
+    /// Whether `geom` is in the set.
+    pub fn contains(&self, geom: GeomId) -> bool {
+        self.member.get(geom.0).copied().unwrap_or(false)
+    }
+}
+
+/// The contacts between two geom sets in the current state.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ContactDepth {
+    /// Number of contacts with one geom in each set.
+    pub contacts: usize,
+    /// Deepest penetration max(0, −dist) over those contacts [m], where `dist` is
+    /// MuJoCo's signed contact distance (negative when the geoms overlap); 0
+    /// without contacts.
+    pub penetration: f64,
+}
+
+/// The contacts in `data` (as of its last `mj_forward` or `mj_step`) with one
+/// geom in `a` and the other in `b`.
+pub fn contact_depth(data: &Data, a: &GeomSet, b: &GeomSet) -> ContactDepth {
+    let across = |g1: GeomId, g2: GeomId| {
+        (a.contains(g1) && b.contains(g2)) || (a.contains(g2) && b.contains(g1))
+    };
+    data.contact()
+        .iter()
+        .filter(|c| c.geom1 >= 0 && c.geom2 >= 0)
+        .filter(|c| across(GeomId(c.geom1 as usize), GeomId(c.geom2 as usize)))
+        .fold(
+            ContactDepth {
+                contacts: 0,
+                penetration: 0.0,
+            },
+            |acc, c| ContactDepth {
+                contacts: acc.contacts + 1,
+                penetration: acc.penetration.max(-c.dist),
+            },
+        )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scene::{ObjectSpec, Scene};
+
+    #[test]
+    fn hand_is_inside_the_robot_and_excludes_the_object() {
+        let scene = Scene::build(&ObjectSpec::builtin("ball").unwrap()).unwrap();
+        let (model, h) = (scene.model(), scene.handles());
+        let hand = GeomSet::hand(model, h);
+        let robot = GeomSet::robot(model, h);
+        let tips = h.fingertip_geoms.unwrap();
+        assert!(tips.iter().all(|&g| hand.contains(g)));
+        let all: Vec<GeomId> = (0..model.ffi().ngeom as usize).map(GeomId).collect();
+        let count = |set: &GeomSet| all.iter().filter(|&&g| set.contains(g)).count();
+        assert!(all.iter().all(|&g| !hand.contains(g) || robot.contains(g)));
+        assert!(count(&robot) > count(&hand) && count(&hand) > 20);
+        let object = h.object.as_ref().unwrap().geom;
+        assert!(!robot.contains(object));
+        assert!(robot.complement().contains(object));
+        let single = GeomSet::single(model, object);
+        assert_eq!(count(&single), 1);
+        assert!(single.contains(object));
+    }
+
+    #[test]
+    fn overlap_is_measured_from_the_contact_distance() {
+        let scene = Scene::build(&ObjectSpec::builtin("ball").unwrap()).unwrap();
+        let (model, h) = (scene.model(), scene.handles());
+        let o = h.object.as_ref().unwrap();
+        let object = GeomSet::single(model, o.geom);
+        let rest = object.complement();
+        let mut data = scene.start_data();
+        // Resting on the table: touching, no overlap to speak of.
+        let resting = contact_depth(&data, &object, &rest);
+        assert!(resting.penetration < 1e-6, "{resting:?}");
+        // Sunk 3 mm into the table top.
+        let mut qpos = scene.start().qpos.clone();
+        qpos[o.qpos_adr + 2] -= 0.003;
+        scene.reset(&mut data, &qpos);
+        let sunk = contact_depth(&data, &object, &rest);
+        assert!(sunk.contacts >= 1);
+        assert!((sunk.penetration - 0.003).abs() < 1e-6, "{sunk:?}");
+        // Nothing between the hand and the ball at the start.
+        let hand = GeomSet::hand(model, h);
+        assert_eq!(contact_depth(&data, &hand, &object).contacts, 0);
+    }
+}
