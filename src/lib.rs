@@ -9,7 +9,7 @@
 //! | [`math`] | rotations, rotation vectors, small helpers | nalgebra |
 //! | [`scene`] | the only MuJoCo user: robot and object models, composition, named handles, simulation state, export, rendering | math, mujoco-rs |
 //! | [`ik`] | Levenberg–Marquardt inverse kinematics for several sites at once | scene, math |
-//! | [`validate`] | stepping the servos in physics, holding, (later) lifting and disturbing | scene |
+//! | [`validate`] | staged grasp execution through the servos, IK-planned lift and hold, the disturbance test | scene, ik |
 //! | [`experiments`] | the demo and its report | everything above |
 //!
 //! The command-line program `dexgrasp` is a thin layer over this library.

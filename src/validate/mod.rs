@@ -1,8 +1,83 @@
 //! Execution and validation in physics: stepping a scene's servos and checking
 //! what the robot and the object did.
+//!
+//! [`validate_grasp`] takes a [`Grasp`] (arm and hand joint values, as synthesis
+//! produces them) through staged execution (pre-grasp → close → squeeze →
+//! settle), an IK-planned lift and a hold, and DexGraspBench's disturbance test,
+//! and returns a [`ValidationReport`]. [`hold_start`] checks that the servos hold
+//! the start posture.
 
+mod disturbance;
+mod grasp;
 mod hold;
+mod lift;
+mod report;
+mod servos;
+mod settings;
 mod simulate;
+mod timeline;
+mod validation;
 
+pub use grasp::Grasp;
 pub use hold::{HoldReport, hold_start};
+pub use report::{
+    DisturbanceReport, Failure, LiftReport, Push, Stage, TrajectorySample, ValidationReport,
+};
+pub use settings::{ALLEGRO_FLEXION_JOINTS, ValidationSettings};
 pub use simulate::{SimulationError, step_checked};
+pub use timeline::FrameCallback;
+pub use validation::{validate_grasp, validate_grasp_recorded};
+
+/// What is wrong with a validation's input, or what broke while it ran.
+#[derive(Debug, thiserror::Error)]
+pub enum ValidationError {
+    /// The scene has no object to grasp.
+    #[error("the scene has no object to grasp (a body `object` with a free joint)")]
+    NoObject,
+    /// A grasp with the wrong number of joint values.
+    #[error("grasp `{what}`: expected {expected} joint values, got {found}")]
+    GraspSize {
+        /// Which part of the grasp.
+        what: &'static str,
+        /// How many joints the scene has.
+        expected: usize,
+        /// How many values were given.
+        found: usize,
+    },
+    /// A joint value that is not finite or outside the joint's range.
+    #[error(
+        "grasp `{what}`: joint `{joint}` = {value} is not finite or outside its range [{}, {}]",
+        range.0,
+        range.1
+    )]
+    GraspValue {
+        /// Which part of the grasp.
+        what: &'static str,
+        /// The joint.
+        joint: String,
+        /// The value given [rad].
+        value: f64,
+        /// The joint's range [rad].
+        range: (f64, f64),
+    },
+    /// A robot joint without a servo to drive it.
+    #[error(
+        "joint `{joint}` has no actuator (validation drives every robot joint through its servo)"
+    )]
+    NoServo {
+        /// The joint.
+        joint: String,
+    },
+    /// Bad settings.
+    #[error("validation settings: {0}")]
+    BadSettings(String),
+    /// The lift could not be planned.
+    #[error("planning the lift: {0}")]
+    Ik(#[from] crate::ik::IkError),
+    /// The simulation became unstable.
+    #[error(transparent)]
+    Simulation(#[from] SimulationError),
+    /// A broken internal invariant (a bug, reported rather than panicking).
+    #[error("internal error: {0}")]
+    Internal(String),
+}

@@ -1,0 +1,127 @@
+//! The robot's position servos, and the configurations validation drives them to.
+
+use super::{ValidationError, ValidationSettings};
+use crate::scene::{Handles, RobotJoint, Scene};
+
+/// Where each robot joint's servo target sits in `ctrl`.
+pub(super) struct Servos {
+    arm: Vec<usize>,
+    hand: Vec<usize>,
+}
+
+fn ctrl_indices(joints: &[RobotJoint]) -> Result<Vec<usize>, ValidationError> {
+    joints
+        .iter()
+        .map(|j| {
+            j.actuator
+                .map(|a| a.0)
+                .ok_or_else(|| ValidationError::NoServo {
+                    joint: j.name.clone(),
+                })
+        })
+        .collect()
+}
+
+impl Servos {
+    /// The servos of every arm and hand joint; a joint without one is an error.
+    pub(super) fn resolve(handles: &Handles) -> Result<Self, ValidationError> {
+        Ok(Self {
+            arm: ctrl_indices(&handles.arm_joints)?,
+            hand: ctrl_indices(&handles.hand_joints)?,
+        })
+    }
+
+    /// Sets the arm's targets to `q` [rad] (arm-joint order).
+    pub(super) fn set_arm(&self, ctrl: &mut [f64], q: &[f64]) {
+        for (&i, &v) in self.arm.iter().zip(q) {
+            ctrl[i] = v;
+        }
+    }
+
+    /// Sets the hand's targets to `q` [rad] (hand-joint order).
+    pub(super) fn set_hand(&self, ctrl: &mut [f64], q: &[f64]) {
+        self.set_hand_between(ctrl, q, q, 0.0);
+    }
+
+    /// Sets the hand's targets to a + w (b − a) [rad], the blend of `a` and `b`
+    /// (hand-joint order) with weight w.
+    pub(super) fn set_hand_between(&self, ctrl: &mut [f64], a: &[f64], b: &[f64], w: f64) {
+        for ((&i, &a), &b) in self.hand.iter().zip(a).zip(b) {
+            ctrl[i] = a + w * (b - a);
+        }
+    }
+}
+
+/// The scene's start `qpos` with the arm at `arm` and the hand at `hand` [rad].
+pub(super) fn configuration(scene: &Scene, arm: &[f64], hand: &[f64]) -> Vec<f64> {
+    let h = scene.handles();
+    let mut qpos = scene.start().qpos.clone();
+    for (j, &v) in h.arm_joints.iter().zip(arm) {
+        qpos[j.qpos_adr] = v;
+    }
+    for (j, &v) in h.hand_joints.iter().zip(hand) {
+        qpos[j.qpos_adr] = v;
+    }
+    qpos
+}
+
+/// The squeeze targets: `closed` with [`ValidationSettings::squeeze`] added to
+/// each of the squeeze joints, clamped to their ranges [rad]. An unknown joint
+/// name is an error that lists the hand's joints.
+pub(super) fn squeezed(
+    handles: &Handles,
+    closed: &[f64],
+    settings: &ValidationSettings,
+) -> Result<Vec<f64>, ValidationError> {
+    let mut target = closed.to_vec();
+    for name in &settings.squeeze_joints {
+        let k = handles
+            .hand_joints
+            .iter()
+            .position(|j| &j.name == name)
+            .ok_or_else(|| {
+                let valid: Vec<&str> = handles
+                    .hand_joints
+                    .iter()
+                    .map(|j| j.name.as_str())
+                    .collect();
+                ValidationError::BadSettings(format!(
+                    "squeeze joint `{name}` is not a hand joint (valid: {})",
+                    valid.join(", ")
+                ))
+            })?;
+        let (lo, hi) = handles.hand_joints[k].range;
+        target[k] = (closed[k] + settings.squeeze).clamp(lo, hi);
+    }
+    Ok(target)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scene::ObjectSpec;
+
+    #[test]
+    fn the_squeeze_presses_only_the_named_joints_within_their_ranges() {
+        let scene = Scene::build(&ObjectSpec::builtin("ball").unwrap()).unwrap();
+        let h = scene.handles();
+        let mut closed = vec![0.5; h.hand_joints.len()];
+        let ff_j3 = h
+            .hand_joints
+            .iter()
+            .position(|j| j.name == "ff_j3")
+            .unwrap();
+        closed[ff_j3] = h.hand_joints[ff_j3].range.1 - 0.01;
+        let settings = ValidationSettings::default();
+        let target = squeezed(h, &closed, &settings).unwrap();
+        for (k, j) in h.hand_joints.iter().enumerate() {
+            let pressed = settings.squeeze_joints.contains(&j.name);
+            let expected = match (pressed, k == ff_j3) {
+                (true, true) => j.range.1,
+                (true, false) => 0.5 + settings.squeeze,
+                (false, _) => 0.5,
+            };
+            assert!((target[k] - expected).abs() < 1e-12, "{}", j.name);
+        }
+    }
+}

@@ -1,0 +1,250 @@
+//! The whole validation of one grasp: staged execution, lift and hold,
+//! disturbance test.
+
+use std::time::Instant;
+
+use super::disturbance::{GraspedState, disturb};
+use super::grasp::Grasp;
+use super::lift::{LiftPlan, lift_and_hold};
+use super::report::{Failure, LiftReport, Stage, TrajectorySample, ValidationReport};
+use super::servos::{Servos, configuration, squeezed};
+use super::timeline::{FrameCallback, Timeline, minimum_jerk, steps_of};
+use super::{ValidationError, ValidationSettings};
+use crate::scene::{ContactDepth, Data, GeomSet, ObjectHandles, Scene, contact_depth};
+
+/// Robot–world overlap [m] above which the pre-grasp counts as a collision
+/// (a resting touch has a contact distance of about 0).
+const PREGRASP_TOLERANCE: f64 = 1e-4;
+
+/// Validates `grasp` in physics from the scene's start state; see
+/// [`validate_grasp_recorded`], which this calls without a frame callback.
+pub fn validate_grasp(
+    scene: &Scene,
+    grasp: &Grasp,
+    settings: &ValidationSettings,
+) -> Result<ValidationReport, ValidationError> {
+    validate_grasp_recorded(scene, grasp, settings, &mut |_, _| {})
+}
+
+/// Validates `grasp` in physics, calling `on_frame(stage, data)` every
+/// `frame_interval` of simulated time from the start of the close to the end of
+/// the hold (not during the disturbance test), for instance to render a video.
+///
+/// The stages, all driven through the robot's position servos:
+///
+/// 0. **Pre-grasp.** The arm is *placed* (not driven) at `grasp.arm` with the
+///    hand open, at rest, servos holding there: the one teleport, allowed only when
+///    the robot then overlaps nothing (else [`Failure::PreGraspCollision`] and
+///    nothing is simulated). The arm stays there until the lift.
+/// 1. **Close** (`close_duration`): the hand's targets move from the open shape to
+///    `grasp.hand_closed` along the minimum-jerk profile.
+/// 2. **Squeeze** (`squeeze_duration`): the flexion joints' targets move on by
+///    `squeeze` rad past the grasp, so that the servos press on the object.
+/// 3. **Settle** (`settle_duration`): targets held. Then the hand–object
+///    penetration is measured from the contacts' `dist`; above `max_penetration`
+///    the start is rejected ([`Failure::Penetration`]). The state is saved for the
+///    disturbance test.
+/// 4. **Lift** (`lift_duration`) along the IK-planned straight path of the palm,
+///    `lift_height` up, then **hold** (`hold_duration`). Success: the object rose
+///    at least `min_object_rise` above its start, and moved less than `max_slip`
+///    and turned less than `max_slip_angle_deg` relative to the palm during the hold.
+/// 5. **Disturbance test** (when enabled): six pushes from the saved state; see
+///    [`super::DisturbanceReport`].
+///
+/// A failed grasp is an `Ok` report with `success = false`; errors are for bad
+/// input and for an unstable simulation.
+pub fn validate_grasp_recorded(
+    scene: &Scene,
+    grasp: &Grasp,
+    settings: &ValidationSettings,
+    on_frame: FrameCallback,
+) -> Result<ValidationReport, ValidationError> {
+    let started = Instant::now();
+    let mut report = Validation::prepare(scene, grasp, settings)?.run(on_frame)?;
+    report.wall_ms = started.elapsed().as_secs_f64() * 1e3;
+    Ok(report)
+}
+
+/// A checked grasp with everything resolved against its scene.
+struct Validation<'a> {
+    scene: &'a Scene,
+    settings: &'a ValidationSettings,
+    object: ObjectHandles,
+    servos: Servos,
+    arm: &'a [f64],
+    open: Vec<f64>,
+    closed: &'a [f64],
+    squeezed: Vec<f64>,
+}
+
+impl<'a> Validation<'a> {
+    /// Checks the settings and the grasp, and resolves the object and the servos.
+    fn prepare(
+        scene: &'a Scene,
+        grasp: &'a Grasp,
+        settings: &'a ValidationSettings,
+    ) -> Result<Self, ValidationError> {
+        settings.validate()?;
+        let h = scene.handles();
+        grasp.check(h)?;
+        Ok(Self {
+            scene,
+            settings,
+            object: h.object.clone().ok_or(ValidationError::NoObject)?,
+            servos: Servos::resolve(h)?,
+            arm: &grasp.arm,
+            open: grasp.open_shape(h),
+            closed: &grasp.hand_closed,
+            squeezed: squeezed(h, &grasp.hand_closed, settings)?,
+        })
+    }
+
+    /// Stages 0–5 (see [`validate_grasp_recorded`]).
+    fn run(&self, on_frame: FrameCallback) -> Result<ValidationReport, ValidationError> {
+        let (scene, settings) = (self.scene, self.settings);
+        let data = self.pregrasp();
+        let object_start_z = data.xpos()[self.object.body.0][2];
+        if let Some(failure) = self.pregrasp_collision(&data) {
+            return Ok(rejected(failure, None, Vec::new(), &data));
+        }
+        let closed = configuration(scene, self.arm, self.closed);
+        let plan = LiftPlan::plan(scene, &closed, settings)?;
+        let mut timeline = Timeline::new(
+            data,
+            self.object.body,
+            settings.sample_interval,
+            settings.frame_interval,
+            on_frame,
+        );
+        self.close_and_squeeze(&mut timeline)?;
+        let grip = self.grip(timeline.data());
+        if grip.penetration > settings.max_penetration {
+            let failure = Failure::Penetration {
+                penetration: grip.penetration,
+                limit: settings.max_penetration,
+            };
+            let (trajectory, data) = timeline.finish();
+            return Ok(rejected(failure, Some(grip), trajectory, &data));
+        }
+        let grasped = GraspedState::save(timeline.data());
+        let palm_and_object = (scene.handles().palm, self.object.body);
+        let lift = lift_and_hold(
+            &mut timeline,
+            &plan,
+            &self.servos,
+            palm_and_object,
+            object_start_z,
+            settings,
+        )?;
+        let (trajectory, data) = timeline.finish();
+        let disturbance = match settings.disturbance {
+            true => Some(disturb(scene, self.object.body, &grasped, settings)?),
+            false => None,
+        };
+        let simulated_seconds =
+            data.time() + disturbance.as_ref().map_or(0.0, |d| d.simulated_seconds);
+        let failure = judge(&lift, settings);
+        Ok(ValidationReport {
+            success: failure.is_none(),
+            failure,
+            penetration: grip.penetration,
+            contacts: grip.contacts,
+            lift: Some(lift),
+            disturbance,
+            trajectory,
+            final_qpos: data.qpos().to_vec(),
+            simulated_seconds,
+            wall_ms: 0.0,
+        })
+    }
+
+    /// Stage 0: the start state with the arm at pre-grasp and the hand open, at
+    /// rest, the servos' targets there, `mj_forward` run.
+    fn pregrasp(&self) -> Data {
+        let mut data = self.scene.start_data();
+        let qpos = configuration(self.scene, self.arm, &self.open);
+        self.scene.reset(&mut data, &qpos);
+        self.servos.set_arm(data.ctrl_mut(), self.arm);
+        self.servos.set_hand(data.ctrl_mut(), &self.open);
+        data.forward();
+        data
+    }
+
+    /// The failure when the robot at pre-grasp overlaps anything else.
+    fn pregrasp_collision(&self, data: &Data) -> Option<Failure> {
+        let robot = GeomSet::robot(self.scene.model(), self.scene.handles());
+        let overlap = contact_depth(data, &robot, &robot.complement());
+        (overlap.penetration > PREGRASP_TOLERANCE).then_some(Failure::PreGraspCollision {
+            penetration: overlap.penetration,
+        })
+    }
+
+    /// Stages 1–3: close from the open shape to the grasp, squeeze, settle.
+    fn close_and_squeeze(&self, timeline: &mut Timeline) -> Result<(), ValidationError> {
+        let (settings, servos) = (self.settings, &self.servos);
+        let (open, closed, squeezed) = (&self.open, self.closed, &self.squeezed);
+        let dt = timeline.data().model_opt().timestep;
+        timeline.run(
+            Stage::Close,
+            steps_of(settings.close_duration, dt),
+            |s, ctrl| servos.set_hand_between(ctrl, open, closed, minimum_jerk(s)),
+        )?;
+        timeline.run(
+            Stage::Squeeze,
+            steps_of(settings.squeeze_duration, dt),
+            |s, ctrl| servos.set_hand_between(ctrl, closed, squeezed, minimum_jerk(s)),
+        )?;
+        timeline.run(
+            Stage::Settle,
+            steps_of(settings.settle_duration, dt),
+            |_, _| {},
+        )?;
+        Ok(())
+    }
+
+    /// The hand–object contacts in `data`.
+    fn grip(&self, data: &Data) -> ContactDepth {
+        let model = self.scene.model();
+        let hand = GeomSet::hand(model, self.scene.handles());
+        contact_depth(data, &hand, &GeomSet::single(model, self.object.geom))
+    }
+}
+
+/// The verdict on the lift and hold: not lifted first, then slipped.
+fn judge(lift: &LiftReport, settings: &ValidationSettings) -> Option<Failure> {
+    if lift.object_rise < settings.min_object_rise {
+        return Some(Failure::NotLifted {
+            rise: lift.object_rise,
+            required: settings.min_object_rise,
+        });
+    }
+    if lift.hold_slip >= settings.max_slip || lift.hold_angle_deg >= settings.max_slip_angle_deg {
+        return Some(Failure::Slipped {
+            slip: lift.hold_slip,
+            angle_deg: lift.hold_angle_deg,
+        });
+    }
+    None
+}
+
+/// The report of a start that was rejected before the lift, with the
+/// hand–object contacts when they were measured.
+fn rejected(
+    failure: Failure,
+    grip: Option<ContactDepth>,
+    trajectory: Vec<TrajectorySample>,
+    data: &Data,
+) -> ValidationReport {
+    ValidationReport {
+        success: false,
+        failure: Some(failure),
+        penetration: grip.map_or(0.0, |g| g.penetration),
+        contacts: grip.map_or(0, |g| g.contacts),
+        lift: None,
+        disturbance: None,
+        trajectory,
+        final_qpos: data.qpos().to_vec(),
+        simulated_seconds: data.time(),
+        wall_ms: 0.0,
+    }
+}
