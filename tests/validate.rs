@@ -142,12 +142,13 @@ fn the_ik_grasp_lifts_the_ball_and_resists_the_pushes() {
     // Measured: 6 of 6 under both rules (every push moved the ball < 1 cm).
     let disturbance = report.disturbance.as_ref().unwrap();
     assert!((disturbance.force - 1.0).abs() < 1e-9, "0.1 kg × 10 m/s²");
+    assert!(disturbance.release_displacement < 0.01, "{disturbance:?}");
     assert_eq!(disturbance.pushes.len(), 6);
     assert!(disturbance.passed >= 5, "{disturbance:?}");
     assert!(disturbance.passed_strict >= 5, "{disturbance:?}");
-    // 4 s of staged execution (0.5 close, 0.3 squeeze, 0.2 settle, 1 lift, 2 hold)
-    // plus 6 × 2 s of pushes.
-    assert!((report.simulated_seconds - 16.0).abs() < 1e-6);
+    // 4 s of staged execution (0.5 close, 0.3 squeeze, 0.2 settle, 1 lift, 2 hold),
+    // then 0.5 s of release and 6 × 2 s of pushes.
+    assert!((report.simulated_seconds - 16.5).abs() < 1e-6);
     assert_eq!(
         report.trajectory.len(),
         201,

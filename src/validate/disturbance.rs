@@ -37,41 +37,67 @@ impl GraspedState {
     }
 }
 
-/// Runs the six pushes, each from `grasped`, in the scene's [`weightless`] model
-/// (gravity off, the world's static geoms not colliding, so that nothing but the
-/// hand holds the object; the servos keep their grasp targets, so the hand is
-/// held still). The force F = m·a (m the object body's mass) is applied at the
-/// object's centre of mass through `xfrc_applied`. A push passes when, during
-/// its whole duration, the object's centre moves less than the displacement
-/// limit from where it started and the object turns less than the angle limit;
-/// a push stops early once it has failed both rules.
+/// Runs the disturbance test in the scene's [`weightless`] model: gravity off and
+/// the world's static geoms not colliding, so that nothing but the hand holds the
+/// object, and the servos keep their grasp targets, so the hand is held still.
+///
+/// The grasp was squeezed against the table under gravity, so it is not in
+/// equilibrium there: first the object is *released* for the release duration,
+/// without any push, and the grip finds its own equilibrium (how far the object
+/// went is reported). Then six pushes, each from that released state: the force
+/// F = m·a (m the object body's mass) at the object's centre of mass through
+/// `xfrc_applied`. A push passes when, during its whole duration, the object's
+/// centre moves less than the displacement limit from where the push started and
+/// the object turns less than the angle limit; a push stops early once it has
+/// failed both rules.
 pub(super) fn disturb(
     scene: &Scene,
     object: BodyId,
     grasped: &GraspedState,
     settings: &ValidationSettings,
 ) -> Result<DisturbanceReport, ValidationError> {
-    let model = Arc::new(weightless(scene.model()));
-    let mut data = MjData::new(model);
+    let mut data = MjData::new(Arc::new(weightless(scene.model())));
+    restore(&mut data, grasped)?;
+    let start = data.time();
+    let release = push(
+        &mut data,
+        object,
+        Vec3::zeros(),
+        settings.disturbance_release_duration,
+        None,
+    )?;
+    let released = GraspedState::save(&data);
+    let mut simulated_seconds = data.time() - start;
     let force = scene.model().body_mass()[object.0] * settings.disturbance_acceleration;
     let mut pushes = Vec::with_capacity(DIRECTIONS.len());
-    let mut simulated_seconds = 0.0;
     for (direction, axis) in DIRECTIONS {
-        data.set_state(&grasped.0, MjtState::mjSTATE_INTEGRATION as u32)
-            .map_err(|e| ValidationError::Internal(format!("restoring the grasp: {e}")))?;
-        data.forward();
+        restore(&mut data, &released)?;
         let start = data.time();
-        pushes.push(push(
+        let limits = (
+            settings.disturbance_max_displacement,
+            settings.disturbance_max_angle_deg.to_radians(),
+        );
+        let (displacement, angle) = push(
             &mut data,
             object,
-            direction,
             Vec3::from(axis) * force,
-            settings,
-        )?);
+            settings.disturbance_duration,
+            Some(limits),
+        )?;
         simulated_seconds += data.time() - start;
+        let turned_little = angle < limits.1;
+        pushes.push(Push {
+            direction,
+            displacement,
+            angle_deg: angle.to_degrees(),
+            passed: turned_little && displacement < settings.disturbance_max_displacement,
+            passed_strict: turned_little && displacement < settings.disturbance_strict_displacement,
+        });
     }
     Ok(DisturbanceReport {
         force,
+        release_displacement: release.0,
+        release_angle_deg: release.1.to_degrees(),
         passed: pushes.iter().filter(|p| p.passed).count(),
         passed_strict: pushes.iter().filter(|p| p.passed_strict).count(),
         pushes,
@@ -79,35 +105,37 @@ pub(super) fn disturb(
     })
 }
 
-/// One push of `force` [N] on `object`.
+/// Puts `data` in the saved state and runs `mj_forward`.
+fn restore(data: &mut Data, state: &GraspedState) -> Result<(), ValidationError> {
+    data.set_state(&state.0, MjtState::mjSTATE_INTEGRATION as u32)
+        .map_err(|e| ValidationError::Internal(format!("restoring the grasp: {e}")))?;
+    data.forward();
+    Ok(())
+}
+
+/// Pushes `object` with `force` [N] for `seconds` and returns the largest
+/// displacement [m] of its centre and rotation [rad] from where it started. With
+/// `limits` (displacement [m], angle [rad]) it stops as soon as one is reached.
 fn push(
     data: &mut Data,
     object: BodyId,
-    direction: &'static str,
     force: Vec3,
-    settings: &ValidationSettings,
-) -> Result<Push, ValidationError> {
+    seconds: f64,
+    limits: Option<(f64, f64)>,
+) -> Result<(f64, f64), ValidationError> {
     let b = object.0;
     let p0 = Vec3::from(data.xpos()[b]);
     let r0 = object_rotation(data, object);
     data.xfrc_applied_mut()[b] = [force.x, force.y, force.z, 0.0, 0.0, 0.0];
-    let max_angle = settings.disturbance_max_angle_deg.to_radians();
     let (mut displacement, mut angle): (f64, f64) = (0.0, 0.0);
-    let steps = steps_of(settings.disturbance_duration, data.model_opt().timestep);
+    let steps = steps_of(seconds, data.model_opt().timestep);
     for _ in 0..steps.div_ceil(CHECK_STEPS) {
         step_checked(data, CHECK_STEPS)?;
         displacement = displacement.max((Vec3::from(data.xpos()[b]) - p0).norm());
         angle = angle.max(r0.angle_to(&object_rotation(data, object)));
-        if displacement >= settings.disturbance_max_displacement || angle >= max_angle {
+        if limits.is_some_and(|(d, a)| displacement >= d || angle >= a) {
             break;
         }
     }
-    let turned_little = angle < max_angle;
-    Ok(Push {
-        direction,
-        displacement,
-        angle_deg: angle.to_degrees(),
-        passed: turned_little && displacement < settings.disturbance_max_displacement,
-        passed_strict: turned_little && displacement < settings.disturbance_strict_displacement,
-    })
+    Ok((displacement, angle))
 }

@@ -93,14 +93,19 @@ pub struct Push {
 pub struct DisturbanceReport {
     /// Magnitude of the force F = m·a [N].
     pub force: f64,
+    /// Largest displacement of the object's centre while it was released in the
+    /// weightless world, before the pushes [m].
+    pub release_displacement: f64,
+    /// Largest rotation of the object while it was released [deg].
+    pub release_angle_deg: f64,
     /// Pushes passed (0–6).
     pub passed: usize,
     /// Pushes passed under the stricter displacement rule (0–6).
     pub passed_strict: usize,
     /// Each push, in the order +x, −x, +y, −y, +z, −z.
     pub pushes: Vec<Push>,
-    /// Simulated time of all pushes [s] (less than 6 × the push duration when
-    /// failed pushes stopped early).
+    /// Simulated time of the release and the pushes [s] (less than the release
+    /// plus 6 × the push duration when failed pushes stopped early).
     pub simulated_seconds: f64,
 }
 

@@ -52,6 +52,10 @@ pub struct ValidationSettings {
     pub disturbance: bool,
     /// Acceleration a [m/s²] of the disturbing force F = m·a; default 10.
     pub disturbance_acceleration: f64,
+    /// Time the grasped object is left in the weightless world before the first
+    /// push, so that the grip (squeezed against the table under gravity) finds its
+    /// own equilibrium [s]; default 0.5.
+    pub disturbance_release_duration: f64,
     /// Duration of each push [s]; default 2.0.
     pub disturbance_duration: f64,
     /// Displacement [m] below which a push passes; default 0.05.
@@ -85,6 +89,7 @@ impl Default for ValidationSettings {
             max_slip_angle_deg: 15.0,
             disturbance: true,
             disturbance_acceleration: 10.0,
+            disturbance_release_duration: 0.5,
             disturbance_duration: 2.0,
             disturbance_max_displacement: 0.05,
             disturbance_strict_displacement: 0.02,
@@ -107,6 +112,10 @@ impl ValidationSettings {
             ("lift_duration", self.lift_duration),
             ("waypoint_spacing", self.waypoint_spacing),
             ("hold_duration", self.hold_duration),
+            (
+                "disturbance_release_duration",
+                self.disturbance_release_duration,
+            ),
             ("disturbance_duration", self.disturbance_duration),
             ("sample_interval", self.sample_interval),
             ("frame_interval", self.frame_interval),
