@@ -26,11 +26,11 @@ const DIRECTIONS: [(&str, [f64; 3]); 6] = [
 /// Steps between two measurements of the object during a push (10 ms).
 const CHECK_STEPS: usize = 5;
 
-/// The state that every push starts from: `mj_getState` with
+/// A saved simulation state (the grasp, the released grasp): `mj_getState` with
 /// `mjSTATE_INTEGRATION` (time, positions, velocities, controls, warm start, …).
-pub(super) struct GraspedState(Box<[f64]>);
+pub(super) struct SavedState(Box<[f64]>);
 
-impl GraspedState {
+impl SavedState {
     /// Saves `data`'s state.
     pub(super) fn save(data: &Data) -> Self {
         Self(data.state(MjtState::mjSTATE_INTEGRATION as u32))
@@ -53,7 +53,7 @@ impl GraspedState {
 pub(super) fn disturb(
     scene: &Scene,
     object: BodyId,
-    grasped: &GraspedState,
+    grasped: &SavedState,
     settings: &ValidationSettings,
 ) -> Result<DisturbanceReport, ValidationError> {
     let mut data = MjData::new(Arc::new(weightless(scene.model())));
@@ -66,7 +66,7 @@ pub(super) fn disturb(
         settings.disturbance_release_duration,
         None,
     )?;
-    let released = GraspedState::save(&data);
+    let released = SavedState::save(&data);
     let mut simulated_seconds = data.time() - start;
     let force = scene.model().body_mass()[object.0] * settings.disturbance_acceleration;
     let mut pushes = Vec::with_capacity(DIRECTIONS.len());
@@ -106,7 +106,7 @@ pub(super) fn disturb(
 }
 
 /// Puts `data` in the saved state and runs `mj_forward`.
-fn restore(data: &mut Data, state: &GraspedState) -> Result<(), ValidationError> {
+fn restore(data: &mut Data, state: &SavedState) -> Result<(), ValidationError> {
     data.set_state(&state.0, MjtState::mjSTATE_INTEGRATION as u32)
         .map_err(|e| ValidationError::Internal(format!("restoring the grasp: {e}")))?;
     data.forward();

@@ -3,7 +3,7 @@
 
 use std::time::Instant;
 
-use super::disturbance::{GraspedState, disturb};
+use super::disturbance::{SavedState, disturb};
 use super::grasp::Grasp;
 use super::lift::{LiftPlan, lift_and_hold};
 use super::report::{Failure, LiftReport, Stage, TrajectorySample, ValidationReport};
@@ -48,8 +48,10 @@ pub fn validate_grasp(
 ///    `lift_height` up, then **hold** (`hold_duration`). Success: the object rose
 ///    at least `min_object_rise` above its start, and moved less than `max_slip`
 ///    and turned less than `max_slip_angle_deg` relative to the palm during the hold.
-/// 5. **Disturbance test** (when enabled): six pushes from the saved state; see
-///    [`super::DisturbanceReport`].
+/// 5. **Disturbance test** (when enabled), from the saved state, with gravity off
+///    and the table out of the way: a release (`disturbance_release_duration`)
+///    in which the grip finds its own equilibrium, then six pushes of m·a along
+///    ±x, ±y, ±z (`disturbance_duration` each); see [`super::DisturbanceReport`].
 ///
 /// A failed grasp is an `Ok` report with `success = false`; errors are for bad
 /// input and for an unstable simulation.
@@ -126,7 +128,7 @@ impl<'a> Validation<'a> {
             let (trajectory, data) = timeline.finish();
             return Ok(rejected(failure, Some(grip), trajectory, &data));
         }
-        let grasped = GraspedState::save(timeline.data());
+        let grasped = SavedState::save(timeline.data());
         let palm_and_object = (scene.handles().palm, self.object.body);
         let lift = lift_and_hold(
             &mut timeline,
