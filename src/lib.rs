@@ -11,7 +11,7 @@
 //! | [`ik`] | Levenberg–Marquardt inverse kinematics for several sites at once | scene, math |
 //! | [`quality`] | contacts, friction cones, grasp matrix, Q+, Q−, Ferrari–Canny ε (pure mathematics) | nalgebra, clarabel, qhull |
 //! | [`synthesis`] | pre-grasp by IK, then the hand's joint-space objective: exact distances, then force closure | scene, ik, quality |
-//! | [`validate`] | stepping the servos in physics, holding, (later) lifting and disturbing | scene |
+//! | [`validate`] | staged grasp execution through the servos, IK-planned lift and hold, the disturbance test | scene, ik |
 //! | [`experiments`] | the demo and its report | everything above |
 //!
 //! The command-line program `dexgrasp` is a thin layer over this library.

@@ -21,7 +21,10 @@ impl TriangleMesh {
     pub fn read(path: &Path) -> Result<Self, SceneError> {
         let bytes = std::fs::read(path).map_err(|e| SceneError::io(path, e))?;
         let bad = |why: String| SceneError::BadObject(format!("mesh {}: {why}", path.display()));
-        let ext = path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase);
+        let ext = path
+            .extension()
+            .and_then(|e| e.to_str())
+            .map(str::to_ascii_lowercase);
         let mesh = match ext.as_deref() {
             Some("obj") => parse_obj(&String::from_utf8_lossy(&bytes)).map_err(bad)?,
             Some("stl") => parse_stl(&bytes).map_err(bad)?,
@@ -34,15 +37,25 @@ impl TriangleMesh {
     /// coordinates, bad indices, or all vertices in a plane.
     fn checked(self) -> Result<Self, String> {
         if self.vertices.len() < 4 {
-            return Err(format!("needs at least 4 vertices, has {}", self.vertices.len()));
+            return Err(format!(
+                "needs at least 4 vertices, has {}",
+                self.vertices.len()
+            ));
         }
         if self.vertices.len() > MAX_VERTICES {
-            return Err(format!("has {} vertices, more than {MAX_VERTICES}", self.vertices.len()));
+            return Err(format!(
+                "has {} vertices, more than {MAX_VERTICES}",
+                self.vertices.len()
+            ));
         }
         if self.vertices.iter().flatten().any(|v| !v.is_finite()) {
             return Err("has non-finite coordinates".into());
         }
-        if let Some(f) = self.faces.iter().find(|f| f.iter().any(|&i| i >= self.vertices.len())) {
+        if let Some(f) = self
+            .faces
+            .iter()
+            .find(|f| f.iter().any(|&i| i >= self.vertices.len()))
+        {
             return Err(format!("face {f:?} refers to a vertex that does not exist"));
         }
         let (lo, hi) = bounds(&self.vertices);
@@ -166,7 +179,8 @@ fn stl_binary(bytes: &[u8]) -> Result<Vec<[[f64; 3]; 3]>, String> {
     if bytes.len() < 84 + 50 * count {
         return Err(format!("says {count} triangles but is too short for them"));
     }
-    let f32_at = |o: usize| f32::from_le_bytes([bytes[o], bytes[o + 1], bytes[o + 2], bytes[o + 3]]) as f64;
+    let f32_at =
+        |o: usize| f32::from_le_bytes([bytes[o], bytes[o + 1], bytes[o + 2], bytes[o + 3]]) as f64;
     Ok((0..count)
         .map(|t| {
             let base = 84 + 50 * t + 12;
@@ -179,7 +193,8 @@ fn stl_binary(bytes: &[u8]) -> Result<Vec<[[f64; 3]; 3]>, String> {
 mod tests {
     use super::*;
 
-    const TETRA: &str = "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 2 3\nf 1 2 4\nf 1/1 3/3 4/4\nf -3 -2 -1\n";
+    const TETRA: &str =
+        "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 2 3\nf 1 2 4\nf 1/1 3/3 4/4\nf -3 -2 -1\n";
 
     #[test]
     fn obj_with_slashes_and_negative_indices() {
@@ -196,7 +211,10 @@ mod tests {
         let a = parse_stl(ascii.as_bytes()).unwrap();
         let mut bin = vec![0u8; 80];
         bin.extend(2u32.to_le_bytes());
-        for tri in [[[0., 0., 0.], [1., 0., 0.], [0., 1., 0.]], [[0., 0., 0.], [1., 0., 0.], [0., 0., 1.]]] {
+        for tri in [
+            [[0., 0., 0.], [1., 0., 0.], [0., 1., 0.]],
+            [[0., 0., 0.], [1., 0., 0.], [0., 0., 1.]],
+        ] {
             bin.extend([0u8; 12]);
             for v in tri {
                 for x in v {
@@ -214,8 +232,19 @@ mod tests {
     fn malformed_meshes_are_rejected() {
         assert!(parse_obj("v 0 0\n").is_err());
         assert!(parse_obj("v 0 0 0\nf 1 x 2\n").is_err());
-        assert!(parse_obj("v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\n").unwrap().checked().is_err(), "flat");
-        assert!(parse_obj("v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 2 9\n").unwrap().checked().is_err());
+        assert!(
+            parse_obj("v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\n")
+                .unwrap()
+                .checked()
+                .is_err(),
+            "flat"
+        );
+        assert!(
+            parse_obj("v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 2 9\n")
+                .unwrap()
+                .checked()
+                .is_err()
+        );
         assert!(stl_binary(&[0u8; 10]).is_err());
     }
 }

@@ -60,8 +60,14 @@ impl Shape {
         match self {
             Shape::Sphere { radius } => ("sphere", fmt_list(&[*radius])),
             Shape::Box { half_extents } => ("box", fmt_list(half_extents)),
-            Shape::Cylinder { radius, half_height } => ("cylinder", fmt_list(&[*radius, *half_height])),
-            Shape::Capsule { radius, half_length } => ("capsule", fmt_list(&[*radius, *half_length])),
+            Shape::Cylinder {
+                radius,
+                half_height,
+            } => ("cylinder", fmt_list(&[*radius, *half_height])),
+            Shape::Capsule {
+                radius,
+                half_length,
+            } => ("capsule", fmt_list(&[*radius, *half_length])),
             Shape::Ellipsoid { radii } => ("ellipsoid", fmt_list(radii)),
             Shape::Mesh { .. } => ("mesh", String::new()),
         }
@@ -72,8 +78,14 @@ impl Shape {
         match self {
             Shape::Sphere { radius } => vec![*radius],
             Shape::Box { half_extents } => half_extents.to_vec(),
-            Shape::Cylinder { radius, half_height } => vec![*radius, *half_height],
-            Shape::Capsule { radius, half_length } => vec![*radius, *half_length],
+            Shape::Cylinder {
+                radius,
+                half_height,
+            } => vec![*radius, *half_height],
+            Shape::Capsule {
+                radius,
+                half_length,
+            } => vec![*radius, *half_length],
             Shape::Ellipsoid { radii } => radii.to_vec(),
             Shape::Mesh { vertices, .. } => mesh_extents(vertices).to_vec(),
         }
@@ -84,8 +96,14 @@ impl Shape {
         match self {
             Shape::Sphere { radius } => *radius,
             Shape::Box { half_extents } => norm3(half_extents),
-            Shape::Cylinder { radius, half_height } => radius.hypot(*half_height),
-            Shape::Capsule { radius, half_length } => radius + half_length,
+            Shape::Cylinder {
+                radius,
+                half_height,
+            } => radius.hypot(*half_height),
+            Shape::Capsule {
+                radius,
+                half_length,
+            } => radius + half_length,
             Shape::Ellipsoid { radii } => radii.iter().copied().fold(0.0, f64::max),
             Shape::Mesh { vertices, .. } => vertices.iter().map(norm3).fold(0.0, f64::max),
         }
@@ -98,7 +116,10 @@ impl Shape {
             Shape::Sphere { radius } => *radius,
             Shape::Box { half_extents } => half_extents[2],
             Shape::Cylinder { half_height, .. } => *half_height,
-            Shape::Capsule { radius, half_length } => radius + half_length,
+            Shape::Capsule {
+                radius,
+                half_length,
+            } => radius + half_length,
             Shape::Ellipsoid { radii } => radii[2],
             Shape::Mesh { vertices, .. } => -vertices.iter().map(|v| v[2]).fold(0.0, f64::min),
         }
@@ -217,18 +238,27 @@ impl ObjectSpec {
             },
             "cylinder" => {
                 let [r, h] = params(rest, ["r", "h"])?;
-                Shape::Cylinder { radius: r, half_height: h / 2.0 }
+                Shape::Cylinder {
+                    radius: r,
+                    half_height: h / 2.0,
+                }
             }
             "capsule" => {
                 let [r, h] = params(rest, ["r", "h"])?;
-                Shape::Capsule { radius: r, half_length: h / 2.0 }
+                Shape::Capsule {
+                    radius: r,
+                    half_length: h / 2.0,
+                }
             }
             "ellipsoid" => Shape::Ellipsoid {
                 radii: params(rest, ["a", "b", "c"])?,
             },
             "mesh" => {
                 let mesh = super::TriangleMesh::read(std::path::Path::new(rest))?.centred();
-                Shape::Mesh { vertices: mesh.vertices, faces: mesh.faces }
+                Shape::Mesh {
+                    vertices: mesh.vertices,
+                    faces: mesh.faces,
+                }
             }
             _ => return Err(unknown()),
         };
@@ -349,10 +379,14 @@ pub const SHAPE_SPECS: &str = "sphere:r=…, box:hx=…,hy=…,hz=…, cylinder:
 
 /// `k1=v1,k2=v2,…` with exactly the keys `keys`, in any order, as numbers.
 fn params<const N: usize>(text: &str, keys: [&str; N]) -> Result<[f64; N], SceneError> {
-    let bad = |why: String| SceneError::BadObject(format!("`{text}`: {why} (expected {})", keys.join(", ")));
+    let bad = |why: String| {
+        SceneError::BadObject(format!("`{text}`: {why} (expected {})", keys.join(", ")))
+    };
     let mut values = [f64::NAN; N];
     for item in text.split(',').filter(|s| !s.is_empty()) {
-        let (k, v) = item.split_once('=').ok_or_else(|| bad(format!("`{item}` is not key=value")))?;
+        let (k, v) = item
+            .split_once('=')
+            .ok_or_else(|| bad(format!("`{item}` is not key=value")))?;
         let slot = keys
             .iter()
             .position(|key| *key == k.trim())
@@ -362,7 +396,12 @@ fn params<const N: usize>(text: &str, keys: [&str; N]) -> Result<[f64; N], Scene
             .parse()
             .map_err(|_| bad(format!("`{v}` is not a number")))?;
     }
-    if let Some(k) = keys.iter().zip(values).find(|(_, v)| v.is_nan()).map(|(k, _)| k) {
+    if let Some(k) = keys
+        .iter()
+        .zip(values)
+        .find(|(_, v)| v.is_nan())
+        .map(|(k, _)| k)
+    {
         return Err(bad(format!("missing `{k}`")));
     }
     Ok(values)
@@ -436,16 +475,40 @@ mod tests {
     #[test]
     fn shape_specs_parse_to_mujoco_sizes() {
         let c = ObjectSpec::parse("cylinder:r=0.03,h=0.12").unwrap();
-        assert_eq!(c.shape, Shape::Cylinder { radius: 0.03, half_height: 0.06 });
+        assert_eq!(
+            c.shape,
+            Shape::Cylinder {
+                radius: 0.03,
+                half_height: 0.06
+            }
+        );
         assert!((c.world_position()[2] - 0.96).abs() < 1e-12);
         let k = ObjectSpec::parse("capsule:h=0.06,r=0.025").unwrap();
-        assert_eq!(k.shape, Shape::Capsule { radius: 0.025, half_length: 0.03 });
-        assert_eq!(ObjectSpec::parse("box:hx=0.03,hy=0.04,hz=0.05").unwrap().label, "box");
+        assert_eq!(
+            k.shape,
+            Shape::Capsule {
+                radius: 0.025,
+                half_length: 0.03
+            }
+        );
+        assert_eq!(
+            ObjectSpec::parse("box:hx=0.03,hy=0.04,hz=0.05")
+                .unwrap()
+                .label,
+            "box"
+        );
         assert!(ObjectSpec::parse("ellipsoid:a=0.05,b=0.04,c=0.03").is_ok());
         assert!(ObjectSpec::parse("sphere:r=0.04").is_ok());
         for bad in [
-            "sphere:r=-0.04", "sphere:r=0", "sphere:radius=1", "box:hx=0.1,hy=0.1", "sphere:r=abc",
-            "cone:r=1", "sphere:r=5", "mesh:/nonexistent.obj", "mesh:/etc/hostname",
+            "sphere:r=-0.04",
+            "sphere:r=0",
+            "sphere:radius=1",
+            "box:hx=0.1,hy=0.1",
+            "sphere:r=abc",
+            "cone:r=1",
+            "sphere:r=5",
+            "mesh:/nonexistent.obj",
+            "mesh:/etc/hostname",
         ] {
             assert!(ObjectSpec::parse(bad).is_err(), "{bad} should be rejected");
         }
