@@ -329,21 +329,86 @@ fn quality_reports_metrics_and_rejects_bad_contacts() {
 }
 
 #[test]
-fn grasp_synthesises_force_closure_and_rejects_bad_heights() {
-    let out = dexgrasp(&["grasp", "--object", "cube", "--json"]);
+fn grasp_synthesises_validates_and_writes_its_files() {
+    let dir = temp_dir("grasp");
+    let out = dexgrasp(&[
+        "grasp",
+        "--object",
+        "ball",
+        "--json",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
     assert!(
         out.status.success(),
         "{}",
         String::from_utf8_lossy(&out.stderr)
     );
     let r: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
-    assert_eq!(r["success"], true, "{}", r["reason"]);
-    assert!(r["quality"]["q_minus"].as_f64().unwrap() < 0.0);
+    assert_eq!(r["success"], true, "{}", r["synthesis"]["reason"]);
+    assert!(r["q_minus"].as_f64().unwrap() < 0.0);
+    assert!(r["q_plus"].as_f64().unwrap() < 1e-5 && r["epsilon"].as_f64().unwrap() > 0.0);
+    assert_eq!(r["disturbance_passed"], 6);
+    assert!(r["synthesis_ms"].as_f64().unwrap() > 0.0);
+    assert!(r["total_ms"].as_f64().unwrap() >= r["synthesis_ms"].as_f64().unwrap());
     assert!(!r["loss_history"].as_array().unwrap().is_empty());
+    assert!(r["object_trajectory"].as_array().unwrap().len() > 10);
+    for f in r["files"].as_array().unwrap() {
+        assert!(dir.join(f.as_str().unwrap()).exists(), "{f}");
+    }
+    for f in [
+        "ball_scene.xml",
+        "ball_final_state.json",
+        "ball_lift.gif",
+        "ball_loss.png",
+        "ball_grasp_front.png",
+    ] {
+        assert!(dir.join(f).exists(), "{f} missing");
+    }
+    let state: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("ball_final_state.json")).unwrap())
+            .unwrap();
+    let z = state["object"][2].as_f64().unwrap();
+    assert!(z > 0.95 + 0.15, "the object ends lifted, z = {z}");
+    // The final state loads back into the exported scene.
+    let png = dir.join("end.png");
+    let again = dexgrasp(&[
+        "render",
+        "--model",
+        dir.join("ball_scene.xml").to_str().unwrap(),
+        "--qpos",
+        dir.join("ball_final_state.json").to_str().unwrap(),
+        "--out",
+        png.to_str().unwrap(),
+    ]);
+    assert!(
+        again.status.success(),
+        "{}",
+        String::from_utf8_lossy(&again.stderr)
+    );
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn grasp_failures_are_honest_and_bad_input_is_rejected() {
+    let out = dexgrasp(&[
+        "grasp",
+        "--object",
+        "sphere:r=0.3",
+        "--json",
+        "--no-validate",
+    ]);
+    assert!(out.status.success());
+    let r: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(r["success"], false);
+    assert!(r["synthesis"]["reason"].as_str().unwrap().len() > 10);
+    assert!(r["validation"].is_null());
     assert_one_line_error(&dexgrasp(&["grasp", "--height", "NaN"]), "height");
     assert_one_line_error(&dexgrasp(&["grasp", "--height", "-0.1"]), "height");
     assert_one_line_error(
         &dexgrasp(&["grasp", "--object", "teapot"]),
         "unknown object",
     );
+    assert_one_line_error(&dexgrasp(&["grasp", "--object", "sphere:r=-1"]), "positive");
+    assert_one_line_error(&dexgrasp(&["grasp", "--out", "/proc/nope"]), "/proc/nope");
 }

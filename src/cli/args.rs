@@ -91,6 +91,12 @@ pub enum Command {
         scene: SceneArgs,
         #[command(flatten)]
         synthesis: SynthesisArgs,
+        /// Skip the validation in physics.
+        #[arg(long)]
+        no_validate: bool,
+        /// Write pictures, the loss curve, a GIF of the lift, the scene and the final state here.
+        #[arg(long, value_name = "DIR")]
+        out: Option<PathBuf>,
         /// Print JSON.
         #[arg(long)]
         json: bool,
@@ -155,8 +161,8 @@ pub struct SynthesisArgs {
     /// Starting height of the palm above the object centre [m].
     #[arg(long, default_value_t = 0.14, allow_hyphen_values = true)]
     pub height: f64,
-    /// Shift of the palm target along the fingers [m].
-    #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
+    /// Shift of the palm target along the fingers [m] (negative: toward the wrist).
+    #[arg(long, default_value_t = -0.06, allow_hyphen_values = true)]
     pub palm_offset: f64,
     /// Seed (synthesis is deterministic; the seed is recorded).
     #[arg(long, default_value_t = 0)]

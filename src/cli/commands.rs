@@ -4,11 +4,13 @@ use anyhow::{Context, bail};
 use serde_json::json;
 
 use dexgrasp::experiments::{DemoOptions, IkBenchOptions, IkBenchReport, run_demo, run_ik_bench};
+use dexgrasp::experiments::{GraspOptions, run_grasp};
 use dexgrasp::ik::{IkResult, IkSettings, IkSolver, JointSelection, TargetSet};
 use dexgrasp::scene::{JointValues, Marker, ObjectSpec, Renderer, Scene};
+use dexgrasp::validate::ValidationSettings;
 
 use super::args::{BenchCommand, Command, SceneArgs, SynthesisArgs};
-use dexgrasp::synthesis::{SynthesisSettings, synthesize};
+use dexgrasp::synthesis::SynthesisSettings;
 
 pub fn dispatch(command: Command) -> anyhow::Result<()> {
     match command {
@@ -57,8 +59,10 @@ pub fn dispatch(command: Command) -> anyhow::Result<()> {
         Command::Grasp {
             scene,
             synthesis,
+            no_validate,
+            out,
             json,
-        } => grasp_cmd(&scene, &synthesis, json),
+        } => grasp_cmd(&scene, &synthesis, !no_validate, out.as_deref(), json),
         Command::Bench { what } => match what {
             BenchCommand::Ik {
                 n,
@@ -340,28 +344,37 @@ fn synthesis_settings(args: &SynthesisArgs) -> SynthesisSettings {
     }
 }
 
-fn grasp_cmd(args: &SceneArgs, synthesis: &SynthesisArgs, as_json: bool) -> anyhow::Result<()> {
+fn grasp_cmd(
+    args: &SceneArgs,
+    synthesis: &SynthesisArgs,
+    validate: bool,
+    out: Option<&std::path::Path>,
+    as_json: bool,
+) -> anyhow::Result<()> {
     let scene = scene(args)?;
-    let result = synthesize(&scene, &synthesis_settings(synthesis))?;
+    let options = GraspOptions {
+        synthesis: synthesis_settings(synthesis),
+        validation: validate.then(ValidationSettings::default),
+    };
+    let run = run_grasp(&scene, &options, out)?;
     if as_json {
-        println!("{}", serde_json::to_string_pretty(&result)?);
+        println!("{}", serde_json::to_string_pretty(&run)?);
         return Ok(());
     }
+    let s = &run.synthesis;
     println!(
-        "synthesis: {} in {:.1} ms, {} iterations (contact at {:?})",
-        if result.success {
-            "force closure"
-        } else {
-            "FAILED"
-        },
-        result.synthesis_ms,
-        result.iterations,
-        result.contact_iteration
+        "{}: {} (synthesis {:.1} ms, {} iterations, palm height {:.2} m; total {:.0} ms)",
+        run.object,
+        if run.success { "SUCCESS" } else { "FAILED" },
+        s.synthesis_ms,
+        s.iterations,
+        s.grasp_height,
+        run.total_ms
     );
-    if let Some(why) = &result.reason {
-        println!("reason: {why}");
+    if let Some(why) = &s.reason {
+        println!("synthesis: {why}");
     }
-    if let Some(q) = &result.quality {
+    if let Some(q) = &s.quality {
         println!(
             "Q+ = {:.3e}, Q- = {}, epsilon = {:.3e}, rank {} (mu {}, torque scale {})",
             q.q_plus,
@@ -372,8 +385,43 @@ fn grasp_cmd(args: &SceneArgs, synthesis: &SynthesisArgs, as_json: bool) -> anyh
             q.torque_scale
         );
     }
-    for f in &result.fingers {
+    for f in &s.fingers {
         println!("{:>7}: distance {:+.4} m", f.site, f.distance);
+    }
+    if let Some(v) = &run.validation {
+        println!(
+            "physics: {}; penetration {:.1} mm, {} hand-object contacts",
+            if v.success {
+                "lifted and held"
+            } else {
+                "did not hold"
+            },
+            v.penetration * 1e3,
+            v.contacts
+        );
+        if let Some(f) = &v.failure {
+            println!("failure: {}", serde_json::to_string(f)?);
+        }
+        if let Some(l) = &v.lift {
+            println!(
+                "lift: object rose {:.3} m, slipped {:.1} mm / {:.1} deg during the hold",
+                l.object_rise,
+                l.hold_slip * 1e3,
+                l.hold_angle_deg
+            );
+        }
+        if let Some(d) = &v.disturbance {
+            println!(
+                "disturbance: {}/6 (5 cm rule), {}/6 (2 cm rule)",
+                d.passed, d.passed_strict
+            );
+        }
+    }
+    for f in &run.files {
+        println!(
+            "wrote {}",
+            out.map_or_else(|| f.clone(), |d| d.join(f).display().to_string())
+        );
     }
     Ok(())
 }

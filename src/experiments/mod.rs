@@ -1,6 +1,7 @@
 //! Experiments and reports: seeded runs that produce tables, pictures and JSON.
 
 mod demo;
+mod grasp_run;
 mod ik_bench;
 mod ik_figures;
 mod plot;
@@ -8,6 +9,7 @@ mod progress;
 mod report;
 
 pub use demo::{DemoOptions, DemoSummary, ObjectDemo, machine, run_demo};
+pub use grasp_run::{GraspOptions, GraspRun, grasp_of, run_grasp};
 pub use ik_bench::{IkBenchOptions, IkBenchReport, ProblemStats, percentile, run_ik_bench};
 pub use ik_figures::{IkFigure, run_ik_figures};
 pub use plot::loss_curve;
@@ -29,6 +31,9 @@ pub enum ExperimentError {
     /// Synthesis could not run.
     #[error(transparent)]
     Synthesis(#[from] crate::synthesis::SynthesisError),
+    /// Validation in physics could not run.
+    #[error(transparent)]
+    Validation(#[from] crate::validate::ValidationError),
     /// Drawing a plot failed.
     #[error("plot {0}")]
     Plot(String),

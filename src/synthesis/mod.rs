@@ -31,7 +31,7 @@ use serde::Serialize;
 
 pub use objective::{FingerContact, GraspQuality};
 pub use optimize::synthesize;
-pub use pregrasp::{Approach, PreGrasp, pregrasp};
+pub use pregrasp::{Approach, PreGrasp, pregrasp, preshape};
 
 /// Settings of the synthesis, each with its default.
 #[derive(Debug, Clone, PartialEq)]
@@ -40,7 +40,9 @@ pub struct SynthesisSettings {
     pub height: f64,
     /// Approach direction and finger direction; default top-down, fingers along +x.
     pub approach: Approach,
-    /// Shift of the palm target along the finger direction [m]; default 0.
+    /// Shift of the palm target along the finger direction [m]; default −0.06:
+    /// the palm sits back toward the wrist so the object lies under the fingers
+    /// and the thumb (measured: ball and cube hold in physics from 0.12–0.14 m).
     pub palm_offset: f64,
     /// Friction coefficient μ of the metrics' cones; default 0.5 (half the simulated
     /// fingertip–object friction of 1.0, for margin).
@@ -51,6 +53,10 @@ pub struct SynthesisSettings {
     pub q_minus_directions: usize,
     /// Q+ below which the necessary condition counts as met; default 1e-5.
     pub q_plus_threshold: f64,
+    /// Margin of the sufficient condition: closure counts when Q− ≤ −margin;
+    /// default 1e-3. Grasps with Q− in (−1e-3, 0) are marginal and, in our
+    /// measurements, mostly drop the object in physics.
+    pub q_minus_margin: f64,
     /// Target gap g between fingertip and surface [m]; default 0.0005.
     pub gap: f64,
     /// A fingertip touches when |d − g| ≤ this [m]; default 0.002.
@@ -72,11 +78,12 @@ impl Default for SynthesisSettings {
         Self {
             height: 0.14,
             approach: Approach::default(),
-            palm_offset: 0.0,
+            palm_offset: -0.06,
             mu: 0.5,
             cone_edges: 8,
             q_minus_directions: 20,
             q_plus_threshold: 1e-5,
+            q_minus_margin: 1e-3,
             gap: 0.0005,
             touch_tolerance: 0.002,
             beta: 1.0,
@@ -99,6 +106,7 @@ impl SynthesisSettings {
         ];
         let non_negative = [
             ("mu", self.mu),
+            ("q_minus_margin", self.q_minus_margin),
             ("gap", self.gap),
             ("gamma", self.gamma),
             ("penetration_allowance", self.penetration_allowance),
@@ -152,7 +160,8 @@ pub enum SynthesisError {
 /// The outcome of a synthesis: the grasp and an honest account of it.
 #[derive(Debug, Clone, Serialize)]
 pub struct SynthesisResult {
-    /// Every fingertip touches and Q− < 0 (force closure by the sufficient condition).
+    /// Every fingertip touches and Q− ≤ −margin (force closure by the sufficient
+    /// condition, with margin).
     pub success: bool,
     /// Why it is not a success, when it is not.
     pub reason: Option<String>,

@@ -189,7 +189,7 @@ fn synthesize_at(
                 (loss, r, jac, c) = hand.loss(&x, term);
             }
             if term == Closure::QMinus {
-                if c < 0.0 {
+                if c <= -settings.q_minus_margin {
                     closed = true;
                     history.push(loss);
                     break;
@@ -244,7 +244,14 @@ fn synthesize_at(
         && quality
             .as_ref()
             .is_some_and(|q| q.q_minus.is_some_and(|v| v < 0.0));
-    let reason = (!success).then(|| failure_reason(&pre, contact_iteration, quality.as_ref()));
+    let reason = (!success).then(|| {
+        failure_reason(
+            &pre,
+            contact_iteration,
+            quality.as_ref(),
+            settings.q_minus_margin,
+        )
+    });
     let h = scene.handles();
     Ok(SynthesisResult {
         success,
@@ -278,6 +285,7 @@ fn failure_reason(
     pre: &super::PreGrasp,
     contact_iteration: Option<usize>,
     quality: Option<&super::GraspQuality>,
+    margin: f64,
 ) -> String {
     if !pre.converged {
         return format!(
@@ -295,7 +303,7 @@ fn failure_reason(
     match &quality.q_minus_reason {
         Some(why) => format!("no force closure: Q− not available ({why})"),
         None => format!(
-            "no force closure: Q− = {:.3e} is not negative (Q+ = {:.3e})",
+            "no force closure with margin: Q− = {:.3e} is not ≤ −{margin:.0e} (Q+ = {:.3e})",
             quality.q_minus.unwrap_or(f64::NAN),
             quality.q_plus
         ),
