@@ -101,6 +101,30 @@ pub enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// The starting-height table: one grasp per height, in parallel.
+    Sweep {
+        #[command(flatten)]
+        scene: SceneArgs,
+        /// Starting heights [m], comma-separated.
+        #[arg(
+            long,
+            value_delimiter = ',',
+            default_value = "0.12,0.13,0.14,0.16,0.18"
+        )]
+        heights: Vec<f64>,
+        /// Shift of the palm target along the fingers [m].
+        #[arg(long, default_value_t = -0.06, allow_hyphen_values = true)]
+        palm_offset: f64,
+        /// Skip the validation in physics.
+        #[arg(long)]
+        no_validate: bool,
+        /// Write sweep.md, sweep.json and sweep.png here.
+        #[arg(long, value_name = "DIR")]
+        out: Option<PathBuf>,
+        /// Print JSON.
+        #[arg(long)]
+        json: bool,
+    },
     /// Benchmarks.
     Bench {
         #[command(subcommand)]

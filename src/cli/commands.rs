@@ -4,7 +4,7 @@ use anyhow::{Context, bail};
 use serde_json::json;
 
 use dexgrasp::experiments::{DemoOptions, IkBenchOptions, IkBenchReport, run_demo, run_ik_bench};
-use dexgrasp::experiments::{GraspOptions, run_grasp};
+use dexgrasp::experiments::{GraspOptions, run_grasp, run_sweep, sweep_markdown, sweep_plot};
 use dexgrasp::ik::{IkResult, IkSettings, IkSolver, JointSelection, TargetSet};
 use dexgrasp::scene::{JointValues, Marker, ObjectSpec, Renderer, Scene};
 use dexgrasp::validate::ValidationSettings;
@@ -63,6 +63,21 @@ pub fn dispatch(command: Command) -> anyhow::Result<()> {
             out,
             json,
         } => grasp_cmd(&scene, &synthesis, !no_validate, out.as_deref(), json),
+        Command::Sweep {
+            scene,
+            heights,
+            palm_offset,
+            no_validate,
+            out,
+            json,
+        } => sweep_cmd(
+            &scene,
+            &heights,
+            palm_offset,
+            !no_validate,
+            out.as_deref(),
+            json,
+        ),
         Command::Bench { what } => match what {
             BenchCommand::Ik {
                 n,
@@ -455,5 +470,48 @@ fn quality_cmd(path: &std::path::Path, as_json: bool) -> anyhow::Result<()> {
         "force closure: {}",
         if report.force_closure { "yes" } else { "no" }
     );
+    Ok(())
+}
+
+fn sweep_cmd(
+    args: &SceneArgs,
+    heights: &[f64],
+    palm_offset: f64,
+    validate: bool,
+    out: Option<&std::path::Path>,
+    as_json: bool,
+) -> anyhow::Result<()> {
+    if heights.is_empty() {
+        bail!("--heights needs at least one height");
+    }
+    if let Some(h) = heights
+        .iter()
+        .find(|h| !(h.is_finite() && **h > 0.0 && **h <= 1.0))
+    {
+        bail!("heights must be in (0, 1] m, got {h}");
+    }
+    let scene = scene(args)?;
+    let options = GraspOptions {
+        synthesis: SynthesisSettings {
+            palm_offset,
+            ..SynthesisSettings::default()
+        },
+        validation: validate.then(ValidationSettings::default),
+    };
+    let rows = run_sweep(&scene, heights, &options)?;
+    let table = sweep_markdown(&rows);
+    if let Some(dir) = out {
+        std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+        std::fs::write(dir.join("sweep.md"), &table)
+            .with_context(|| format!("writing {}", dir.display()))?;
+        std::fs::write(dir.join("sweep.json"), serde_json::to_string_pretty(&rows)?)
+            .with_context(|| format!("writing {}", dir.display()))?;
+        sweep_plot(&rows, &dir.join("sweep.png"))?;
+    }
+    if as_json {
+        println!("{}", serde_json::to_string_pretty(&rows)?);
+    } else {
+        print!("{table}");
+    }
     Ok(())
 }

@@ -8,9 +8,13 @@ use std::time::Instant;
 use serde::Serialize;
 
 use super::{ExperimentError, IkFigure, Report, progress_bar, run_ik_figures};
+use super::{GraspOptions, GraspRun, SweepRow, run_grasp, run_sweep, sweep_markdown, sweep_plot};
 use crate::scene::{BUILTIN_OBJECTS, ObjectSpec, Renderer, Scene};
-use crate::synthesis::{SynthesisResult, SynthesisSettings, synthesize};
+use crate::validate::ValidationSettings;
 use crate::validate::{HoldReport, hold_start};
+
+/// The seed's Table I heights, and the wider range 0.10–0.20 m.
+const DEMO_HEIGHTS: [f64; 7] = [0.10, 0.12, 0.13, 0.14, 0.16, 0.18, 0.20];
 
 /// Settings of the demo.
 #[derive(Debug, Clone)]
@@ -45,8 +49,8 @@ pub struct ObjectDemo {
     pub scene_file: String,
     /// The hold of the start posture.
     pub hold: HoldReport,
-    /// The synthesised grasp (kinematic).
-    pub grasp: SynthesisResult,
+    /// The grasp: synthesis and validation in physics.
+    pub grasp: GraspRun,
     /// Picture files (relative to the output folder).
     pub pictures: Vec<String>,
 }
@@ -60,6 +64,8 @@ pub struct DemoSummary {
     pub objects: Vec<ObjectDemo>,
     /// The seed's IK experiments.
     pub ik_figures: Vec<IkFigure>,
+    /// The starting-height table (ball).
+    pub height_table: Vec<SweepRow>,
     /// Why pictures are missing, when they are.
     pub pictures_skipped: Option<String>,
     /// Wall-clock time of the whole demo [s].
@@ -70,17 +76,20 @@ pub struct DemoSummary {
 pub fn run_demo(options: &DemoOptions) -> Result<DemoSummary, ExperimentError> {
     let started = Instant::now();
     std::fs::create_dir_all(&options.out).map_err(|e| ExperimentError::io(&options.out, e))?;
-    let bar = progress_bar(BUILTIN_OBJECTS.len() as u64 + 1, "demo");
+    let bar = progress_bar(BUILTIN_OBJECTS.len() as u64 + 2, "demo");
+    let grasp_options = GraspOptions {
+        validation: Some(ValidationSettings::default()),
+        ..GraspOptions::default()
+    };
     let mut objects = Vec::new();
     let mut pictures_skipped = None;
     for name in BUILTIN_OBJECTS {
-        bar.set_message(format!("{name}: scene, hold, pictures"));
+        bar.set_message(format!("{name}: scene, hold, grasp, pictures"));
         let scene = Scene::build(&ObjectSpec::builtin(name)?)?;
         let scene_file = format!("scene_{name}.xml");
         scene.export(&options.out.join(&scene_file))?;
         let hold = hold_start(&scene, options.hold_seconds)?;
-        let grasp = synthesize(&scene, &SynthesisSettings::default())?;
-        let pictures = match render_start(&scene, name, &grasp, options) {
+        let pictures = match render_start(&scene, name, options) {
             Ok(files) => files,
             Err(e) => {
                 bar.println(format!("warning: pictures skipped: {e}"));
@@ -88,6 +97,8 @@ pub fn run_demo(options: &DemoOptions) -> Result<DemoSummary, ExperimentError> {
                 Vec::new()
             }
         };
+        let grasp_dir = pictures_skipped.is_none().then_some(options.out.as_path());
+        let grasp = run_grasp(&scene, &grasp_options, grasp_dir)?;
         objects.push(ObjectDemo {
             object: name.to_string(),
             scene_file,
@@ -102,11 +113,16 @@ pub fn run_demo(options: &DemoOptions) -> Result<DemoSummary, ExperimentError> {
     let pictures_dir = pictures_skipped.is_none().then_some(options.out.as_path());
     let ik_figures = run_ik_figures(&ball, pictures_dir)?;
     bar.inc(1);
+    bar.set_message("starting-height table");
+    let height_table = run_sweep(&ball, &DEMO_HEIGHTS, &grasp_options)?;
+    sweep_plot(&height_table, &options.out.join("sweep.png"))?;
+    bar.inc(1);
     bar.finish_and_clear();
     let summary = DemoSummary {
         machine: machine(),
         objects,
         ik_figures,
+        height_table,
         pictures_skipped,
         seconds: started.elapsed().as_secs_f64(),
     };
@@ -114,41 +130,22 @@ pub fn run_demo(options: &DemoOptions) -> Result<DemoSummary, ExperimentError> {
     Ok(summary)
 }
 
-/// Front and side pictures of the start state, then of the synthesised grasp
-/// (close-up, front, side) and its loss curve.
+/// Front and side pictures of the start state.
 fn render_start(
     scene: &Scene,
     name: &str,
-    grasp: &SynthesisResult,
     options: &DemoOptions,
 ) -> Result<Vec<String>, ExperimentError> {
     let mut renderer = Renderer::new(scene, options.width, options.height)?;
     let mut data = scene.start_data();
     let mut files = Vec::new();
-    let mut shoot = |data: &mut crate::scene::Data,
-                     camera: &str,
-                     file: String|
-     -> Result<(), ExperimentError> {
+    for camera in ["front", "side"] {
+        let file = format!("{name}_{camera}.png");
         renderer
-            .render(data, camera)?
+            .render(&mut data, camera)?
             .save_png(&options.out.join(&file))?;
         files.push(file);
-        Ok(())
-    };
-    for camera in ["front", "side"] {
-        shoot(&mut data, camera, format!("{name}_{camera}.png"))?;
     }
-    scene.reset(&mut data, &grasp.qpos);
-    for camera in ["closeup", "front", "side"] {
-        shoot(&mut data, camera, format!("{name}_grasp_{camera}.png"))?;
-    }
-    let plot = format!("{name}_loss.png");
-    super::loss_curve(
-        &options.out.join(&plot),
-        &format!("grasp synthesis loss, {name}"),
-        &[("loss", &grasp.loss_history)],
-    )?;
-    files.push(plot);
     Ok(files)
 }
 
@@ -197,7 +194,7 @@ fn report(summary: &DemoSummary) -> Report {
         ],
         &rows,
     );
-    grasp_section(&mut r, &summary.objects);
+    grasp_section(&mut r, &summary.objects, &summary.height_table);
     ik_section(&mut r, &summary.ik_figures);
     r.section("Pictures");
     match &summary.pictures_skipped {
@@ -216,53 +213,65 @@ fn report(summary: &DemoSummary) -> Report {
     r
 }
 
-fn grasp_section(r: &mut Report, objects: &[ObjectDemo]) {
-    r.section("Grasp synthesis (kinematic)");
+fn grasp_section(r: &mut Report, objects: &[ObjectDemo], heights: &[SweepRow]) {
+    r.section("Grasp synthesis and validation in physics");
     r.paragraph(
-        "Pre-grasp by the arm's IK 0.14 m above the object, then the hand's objective: exact \
-         fingertip distances (mj_geomDistance), then Q+ and Q− of the fingertip contacts \
-         (μ = 0.5). Physics validation of these grasps is not in this version yet.",
+        "Pre-grasp by the arm's IK 0.14 m above the object (palm 6 cm back toward the wrist), \
+         then the hand's objective: exact fingertip distances (mj_geomDistance), then Q+ and Q− \
+         of the fingertip contacts (μ = 0.5), closure when Q− ≤ −1e-3. Validation: close, \
+         squeeze 0.1 rad, lift 0.20 m along an IK-planned path, hold 2 s; then DexGraspBench's \
+         disturbance test (gravity off, a push of m·10 m/s² along ±x, ±y, ±z, 2 s each).",
     );
     let rows: Vec<Vec<String>> = objects
         .iter()
         .map(|o| {
             let g = &o.grasp;
-            let q = g.quality.as_ref();
+            let v = g.validation.as_ref();
             vec![
                 o.object.clone(),
                 if g.success { "yes".into() } else { "no".into() },
-                q.map_or("-".into(), |q| format!("{:.1e}", q.q_plus)),
-                q.and_then(|q| q.q_minus)
-                    .map_or("N/A".into(), |v| format!("{v:.2e}")),
-                q.map_or("-".into(), |q| format!("{:.2e}", q.epsilon)),
-                format!("{:.2}", g.grasp_height),
-                g.iterations.to_string(),
-                format!("{:.1}", g.synthesis_ms),
+                g.q_plus.map_or("-".into(), |q| format!("{q:.1e}")),
+                g.q_minus.map_or("N/A".into(), |q| format!("{q:.2e}")),
+                g.epsilon.map_or("-".into(), |e| format!("{e:.2e}")),
+                g.disturbance_passed
+                    .map_or("-".into(), |d| format!("{d}/6")),
+                g.disturbance_passed_strict
+                    .map_or("-".into(), |d| format!("{d}/6")),
+                v.map_or("-".into(), |v| format!("{:.1}", v.penetration * 1e3)),
+                format!("{:.0}", g.synthesis_ms),
+                format!("{:.0}", g.total_ms),
             ]
         })
         .collect();
     r.table(
         &[
             "object",
-            "force closure (Q− < 0)",
+            "lifted and held",
             "Q+",
             "Q−",
             "ε",
-            "palm height [m]",
-            "iterations",
-            "ms",
+            "disturbance (5 cm)",
+            "disturbance (2 cm)",
+            "penetration [mm]",
+            "synthesis ms",
+            "total ms",
         ],
         &rows,
     );
     for o in objects {
         let pics: Vec<(&str, &str)> = o
-            .pictures
+            .grasp
+            .files
             .iter()
-            .filter(|p| p.contains("_grasp_") || p.ends_with("_loss.png"))
-            .map(|p| (o.object.as_str(), p.as_str()))
+            .filter(|f| f.ends_with(".png") || f.ends_with(".gif"))
+            .map(|f| (o.object.as_str(), f.as_str()))
             .collect();
         r.pictures(&pics);
     }
+    r.section("Starting height (the seed's Table I, ball)");
+    r.paragraph("The seed succeeded at 0.13–0.16 m and failed at 0.12 and 0.18 m.");
+    r.paragraph(&sweep_markdown(heights));
+    r.pictures(&[("height table", "sweep.png")]);
 }
 
 fn ik_section(r: &mut Report, figures: &[IkFigure]) {

@@ -7,6 +7,7 @@ mod ik_figures;
 mod plot;
 mod progress;
 mod report;
+mod sweep;
 
 pub use demo::{DemoOptions, DemoSummary, ObjectDemo, machine, run_demo};
 pub use grasp_run::{GraspOptions, GraspRun, grasp_of, run_grasp};
@@ -15,6 +16,7 @@ pub use ik_figures::{IkFigure, run_ik_figures};
 pub use plot::loss_curve;
 pub use progress::progress_bar;
 pub use report::Report;
+pub use sweep::{SweepRow, run_sweep, sweep_markdown, sweep_plot};
 
 /// What can go wrong while running an experiment.
 #[derive(Debug, thiserror::Error)]

@@ -345,7 +345,7 @@ impl ObjectSpec {
         Ok(format!(
             r#"<body name="object" pos="{pos}" quat="{quat}">
       <freejoint name="object"/>
-      <geom name="object" type="{kind}" {shape} mass="{mass}" friction="{mu} 0.005 0.0001" condim="6" material="object"/>
+      <geom name="object" type="{kind}" {shape} mass="{mass}" friction="{mu} 0.005 0.0001" condim="6" priority="1" solref="0.004 1" solimp="0.95 0.99 0.001" material="object"/>
     </body>"#,
             pos = fmt_list(&p),
             quat = fmt_list(&self.quaternion),
