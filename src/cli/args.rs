@@ -162,6 +162,24 @@ pub struct SceneArgs {
 
 #[derive(Debug, Subcommand)]
 pub enum BenchCommand {
+    /// Randomised grasp trials: object position ±2 cm, yaw, mass 0.05–0.5 kg, friction 0.5–1.5.
+    Grasp {
+        /// The object (see `grasp --help`).
+        #[arg(long, default_value = "ball")]
+        object: String,
+        /// A file of object specs, one per line (# comments), run one after another.
+        #[arg(long, value_name = "FILE", conflicts_with = "object")]
+        objects: Option<PathBuf>,
+        /// Trials per object.
+        #[arg(long, default_value_t = 100)]
+        trials: usize,
+        /// Seed.
+        #[arg(long, default_value_t = 0)]
+        seed: u64,
+        /// Print JSON.
+        #[arg(long)]
+        json: bool,
+    },
     /// TRAC-IK's protocol: N random reachable targets per problem, 5 ms budget, 1e-5 tolerances.
     Ik {
         /// Samples per problem.

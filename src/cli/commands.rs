@@ -4,7 +4,9 @@ use anyhow::{Context, bail};
 use serde_json::json;
 
 use dexgrasp::experiments::{DemoOptions, IkBenchOptions, IkBenchReport, run_demo, run_ik_bench};
-use dexgrasp::experiments::{GraspOptions, run_grasp, run_sweep, sweep_markdown, sweep_plot};
+use dexgrasp::experiments::{
+    GraspOptions, run_grasp, run_sweep, run_trials, sweep_markdown, sweep_plot, trials_markdown,
+};
 use dexgrasp::ik::{IkResult, IkSettings, IkSolver, JointSelection, TargetSet};
 use dexgrasp::scene::{JointValues, Marker, ObjectSpec, Renderer, Scene};
 use dexgrasp::validate::ValidationSettings;
@@ -85,6 +87,13 @@ pub fn dispatch(command: Command) -> anyhow::Result<()> {
                 budget_ms,
                 json,
             } => bench_ik_cmd(n, seed, budget_ms, json),
+            BenchCommand::Grasp {
+                object,
+                objects,
+                trials,
+                seed,
+                json,
+            } => bench_grasp_cmd(&object, objects.as_deref(), trials, seed, json),
         },
         Command::Demo { out } => demo_cmd(out),
     }
@@ -512,6 +521,58 @@ fn sweep_cmd(
         println!("{}", serde_json::to_string_pretty(&rows)?);
     } else {
         print!("{table}");
+    }
+    Ok(())
+}
+
+fn bench_grasp_cmd(
+    object: &str,
+    objects: Option<&std::path::Path>,
+    trials: usize,
+    seed: u64,
+    as_json: bool,
+) -> anyhow::Result<()> {
+    if trials == 0 {
+        bail!("--trials must be at least 1");
+    }
+    let specs: Vec<String> = match objects {
+        Some(path) => std::fs::read_to_string(path)
+            .with_context(|| format!("reading {}", path.display()))?
+            .lines()
+            .map(str::trim)
+            .filter(|l| !l.is_empty() && !l.starts_with('#'))
+            .map(str::to_string)
+            .collect(),
+        None => vec![object.to_string()],
+    };
+    if specs.is_empty() {
+        bail!("the objects file names no object");
+    }
+    let parsed = specs
+        .iter()
+        .map(|s| ObjectSpec::parse(s).map(|o| (s.clone(), o)))
+        .collect::<Result<Vec<_>, _>>()?;
+    let options = GraspOptions {
+        validation: Some(ValidationSettings::default()),
+        ..GraspOptions::default()
+    };
+    let reports = parsed
+        .iter()
+        .map(|(name, spec)| run_trials(name, spec, trials, seed, &options))
+        .collect::<Result<Vec<_>, _>>()?;
+    if as_json {
+        let text = if reports.len() == 1 {
+            serde_json::to_string_pretty(&reports[0])?
+        } else {
+            serde_json::to_string_pretty(&reports)?
+        };
+        println!("{text}");
+    } else {
+        println!(
+            "{} trials per object, seed {seed}; {}",
+            trials, reports[0].machine
+        );
+        print!("{}", trials_markdown(&reports));
     }
     Ok(())
 }

@@ -8,6 +8,7 @@ mod plot;
 mod progress;
 mod report;
 mod sweep;
+mod trials;
 
 pub use demo::{DemoOptions, DemoSummary, ObjectDemo, machine, run_demo};
 pub use grasp_run::{GraspOptions, GraspRun, grasp_of, run_grasp};
@@ -17,6 +18,7 @@ pub use plot::loss_curve;
 pub use progress::progress_bar;
 pub use report::Report;
 pub use sweep::{SweepRow, run_sweep, sweep_markdown, sweep_plot};
+pub use trials::{Rate, Trial, TrialReport, run_trials, trials_markdown};
 
 /// What can go wrong while running an experiment.
 #[derive(Debug, thiserror::Error)]
