@@ -12,11 +12,16 @@
 //!      Solved by damped Gauss–Newton (Levenberg–Marquardt) within the joint limits;
 //!    - after all four fingertips touch (|dᵢ − g| ≤ touch tolerance), the
 //!      force-closure term from [`crate::quality`] is added: γ·Q+ until Q+ falls
-//!      below its threshold, then γ·Q− (Q− < 0 is sufficient for force closure);
-//!      its gradient is by finite differences over the hand joints (it is a
-//!      min-norm/LP value with no closed form), the distance term's stays analytic;
+//!      below its threshold (its gradient by finite differences over the hand
+//!      joints: a min-norm value with no closed form; the distance term's stays
+//!      analytic), then Q− decides: closure when Q− ≤ −margin (Q− < 0 is
+//!      sufficient for force closure);
 //!    - penetration deeper than the allowance and hand–table proximity are
 //!      penalised quadratically.
+//!
+//! 3. **Height search**: steps 1–2 run for palm heights from H down to 0.09 m in
+//!    1 cm steps; the grasp with the most negative Q− wins (lower palms wrap the
+//!    fingers further around the object and hold heavier objects).
 //!
 //! The result reports Q+, Q−, ε, rank, per-finger distance and penetration, the
 //! loss history and the time; when closure is not reached it says why.

@@ -15,8 +15,12 @@ use crate::scene::{Kinematics, RobotJoint, Scene};
 const MAX_STEP: f64 = 0.2;
 /// Finite-difference step of the closure term's gradient [rad].
 const FD_STEP: f64 = 1e-4;
-/// Iterations spent improving Q− after Q+ met its threshold without Q− < 0.
-const Q_MINUS_ITERATIONS: usize = 10;
+/// Gradient steps on γ·Q− after Q+ met its threshold without the margin: 0, so
+/// Q− is evaluated there, not descended. Its finite-difference gradient costs 16
+/// sets of K LPs a step (up to 0.3 s a grasp on the cube's degenerate contacts)
+/// and, in 20-trial runs of ball and cube, changed no outcome; the search over
+/// palm heights maximises the margin instead. Raise it to descend Q− too.
+const Q_MINUS_ITERATIONS: usize = 0;
 
 /// Which closure term is active.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -122,11 +126,13 @@ const MIN_HEIGHT: f64 = 0.09;
 const DESCENT: f64 = 0.01;
 
 /// Synthesises a grasp of the scene's object: pre-grasp by the arm's IK at the
-/// starting height, then the hand's optimisation (see the module documentation).
-/// When no force closure is found from there (the fingertips cannot reach, or
-/// their contacts do not close), the palm descends along the approach in 1 cm
-/// steps (not below 0.09 m) and tries again; the result's `grasp_height` says
-/// where it grasped (or, on failure, the last height tried).
+/// starting height H, then the hand's optimisation (see the module
+/// documentation). The approach is a search over the palm's height: the palm
+/// descends from H along the approach in 1 cm steps (not below 0.09 m), the hand
+/// is optimised at each, and the grasp with the largest closure margin (the most
+/// negative Q−) wins; the result's `grasp_height` says where. Lower palms wrap
+/// the fingers further around the object: in randomised trials (mass up to
+/// 0.5 kg) the ball held in 95 % of trials from 0.10 m against 35 % from 0.13 m.
 pub fn synthesize(
     scene: &Scene,
     settings: &SynthesisSettings,
@@ -134,16 +140,28 @@ pub fn synthesize(
     settings.validate()?;
     let started = Instant::now();
     let mut attempt = settings.clone();
-    loop {
-        let mut result = synthesize_at(scene, &attempt)?;
-        let lower = attempt.height - DESCENT;
-        if result.success || lower < MIN_HEIGHT - 1e-9 {
-            result.synthesis_ms = started.elapsed().as_secs_f64() * 1e3;
-            result.starting_height = settings.height;
-            return Ok(result);
+    let mut best: Option<SynthesisResult> = None;
+    while attempt.height >= MIN_HEIGHT - 1e-9 {
+        let result = synthesize_at(scene, &attempt)?;
+        if best.as_ref().is_none_or(|b| better(&result, b)) {
+            best = Some(result);
         }
-        attempt.height = lower;
+        attempt.height -= DESCENT;
     }
+    let mut result = match best {
+        Some(b) => b,
+        None => synthesize_at(scene, settings)?,
+    };
+    result.synthesis_ms = started.elapsed().as_secs_f64() * 1e3;
+    result.starting_height = settings.height;
+    Ok(result)
+}
+
+/// A success beats a failure; among equals, the more negative Q− wins (a
+/// missing Q− counts as +∞).
+fn better(a: &SynthesisResult, b: &SynthesisResult) -> bool {
+    let q = |r: &SynthesisResult| r.quality.as_ref().and_then(|q| q.q_minus).unwrap_or(f64::INFINITY);
+    (a.success && !b.success) || (a.success == b.success && q(a) < q(b))
 }
 
 /// One synthesis from the pre-grasp at `settings.height`.
@@ -195,7 +213,9 @@ fn synthesize_at(
                     break;
                 }
                 q_minus_iterations += 1;
-                if q_minus_iterations > Q_MINUS_ITERATIONS {
+                // Q− ≥ 1 is the stand-in for "not available": the origin left the
+                // hull, and this height will not close; the height search moves on.
+                if q_minus_iterations > Q_MINUS_ITERATIONS || c >= 1.0 {
                     history.push(loss);
                     break;
                 }
