@@ -33,6 +33,24 @@ pub fn angle_between(a: &Rotation3<f64>, b: &Rotation3<f64>) -> f64 {
     a.rotation_to(b).angle()
 }
 
+/// Checks named settings: every value in `positive` finite and > 0, every value
+/// in `non_negative` finite and ≥ 0. The error names the first that is not.
+pub fn check_settings(
+    positive: &[(&str, f64)],
+    non_negative: &[(&str, f64)],
+) -> Result<(), String> {
+    if let Some((name, v)) = positive.iter().find(|(_, v)| !(v.is_finite() && *v > 0.0)) {
+        return Err(format!("{name} must be finite and positive, got {v}"));
+    }
+    if let Some((name, v)) = non_negative
+        .iter()
+        .find(|(_, v)| !(v.is_finite() && *v >= 0.0))
+    {
+        return Err(format!("{name} must be finite and ≥ 0, got {v}"));
+    }
+    Ok(())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -47,6 +65,21 @@ mod tests {
         assert!((ex - Vec3::y()).norm() < 1e-12);
         let expected = Rotation3::from_axis_angle(&Vec3::z_axis(), FRAC_PI_2);
         assert!(angle_between(&r, &expected) < 1e-12);
+    }
+
+    #[test]
+    fn settings_checks_name_the_offender() {
+        assert!(check_settings(&[("a", 1.0)], &[("b", 0.0)]).is_ok());
+        assert!(
+            check_settings(&[("a", 0.0)], &[])
+                .unwrap_err()
+                .contains("a must be")
+        );
+        assert!(
+            check_settings(&[], &[("b", f64::NAN)])
+                .unwrap_err()
+                .contains("b must be")
+        );
     }
 
     #[test]

@@ -91,15 +91,8 @@ pub enum Command {
         scene: SceneArgs,
         #[command(flatten)]
         synthesis: SynthesisArgs,
-        /// Skip the validation in physics.
-        #[arg(long)]
-        no_validate: bool,
-        /// Write pictures, the loss curve, a GIF of the lift, the scene and the final state here.
-        #[arg(long, value_name = "DIR")]
-        out: Option<PathBuf>,
-        /// Print JSON.
-        #[arg(long)]
-        json: bool,
+        #[command(flatten)]
+        run: RunArgs,
     },
     /// The starting-height table: one grasp per height, in parallel.
     Sweep {
@@ -115,15 +108,8 @@ pub enum Command {
         /// Shift of the palm target along the fingers [m].
         #[arg(long, default_value_t = -0.06, allow_hyphen_values = true)]
         palm_offset: f64,
-        /// Skip the validation in physics.
-        #[arg(long)]
-        no_validate: bool,
-        /// Write sweep.md, sweep.json and sweep.png here.
-        #[arg(long, value_name = "DIR")]
-        out: Option<PathBuf>,
-        /// Print JSON.
-        #[arg(long)]
-        json: bool,
+        #[command(flatten)]
+        run: RunArgs,
     },
     /// Benchmarks.
     Bench {
@@ -209,4 +195,19 @@ pub struct SynthesisArgs {
     /// Seed (synthesis is deterministic; the seed is recorded).
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
+}
+
+/// How a grasp run reports: validation on or off, files, JSON.
+#[derive(Debug, Args)]
+pub struct RunArgs {
+    /// Skip the validation in physics.
+    #[arg(long)]
+    pub no_validate: bool,
+    /// Write the run's files here (grasp: pictures, loss curve, GIF of the lift,
+    /// scene, final state; sweep: sweep.md, sweep.json, sweep.png).
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
+    /// Print JSON.
+    #[arg(long)]
+    pub json: bool,
 }

@@ -11,7 +11,7 @@ use dexgrasp::ik::{IkResult, IkSettings, IkSolver, JointSelection, TargetSet};
 use dexgrasp::scene::{JointValues, Marker, ObjectSpec, Renderer, Scene};
 use dexgrasp::validate::ValidationSettings;
 
-use super::args::{BenchCommand, Command, SceneArgs, SynthesisArgs};
+use super::args::{BenchCommand, Command, RunArgs, SceneArgs, SynthesisArgs};
 use dexgrasp::synthesis::SynthesisSettings;
 
 pub fn dispatch(command: Command) -> anyhow::Result<()> {
@@ -61,25 +61,14 @@ pub fn dispatch(command: Command) -> anyhow::Result<()> {
         Command::Grasp {
             scene,
             synthesis,
-            no_validate,
-            out,
-            json,
-        } => grasp_cmd(&scene, &synthesis, !no_validate, out.as_deref(), json),
+            run,
+        } => grasp_cmd(&scene, &synthesis, &run),
         Command::Sweep {
             scene,
             heights,
             palm_offset,
-            no_validate,
-            out,
-            json,
-        } => sweep_cmd(
-            &scene,
-            &heights,
-            palm_offset,
-            !no_validate,
-            out.as_deref(),
-            json,
-        ),
+            run,
+        } => sweep_cmd(&scene, &heights, palm_offset, &run),
         Command::Bench { what } => match what {
             BenchCommand::Ik {
                 n,
@@ -371,10 +360,13 @@ fn synthesis_settings(args: &SynthesisArgs) -> SynthesisSettings {
 fn grasp_cmd(
     args: &SceneArgs,
     synthesis: &SynthesisArgs,
-    validate: bool,
-    out: Option<&std::path::Path>,
-    as_json: bool,
+    run_args: &RunArgs,
 ) -> anyhow::Result<()> {
+    let (validate, out, as_json) = (
+        !run_args.no_validate,
+        run_args.out.as_deref(),
+        run_args.json,
+    );
     let scene = scene(args)?;
     let options = GraspOptions {
         synthesis: synthesis_settings(synthesis),
@@ -486,10 +478,13 @@ fn sweep_cmd(
     args: &SceneArgs,
     heights: &[f64],
     palm_offset: f64,
-    validate: bool,
-    out: Option<&std::path::Path>,
-    as_json: bool,
+    run_args: &RunArgs,
 ) -> anyhow::Result<()> {
+    let (validate, out, as_json) = (
+        !run_args.no_validate,
+        run_args.out.as_deref(),
+        run_args.json,
+    );
     if heights.is_empty() {
         bail!("--heights needs at least one height");
     }

@@ -55,23 +55,16 @@ impl Default for IkSettings {
 impl IkSettings {
     /// Checks every setting.
     pub fn validate(&self) -> Result<(), IkError> {
-        let positive = [
-            ("position_tolerance", self.position_tolerance),
-            ("orientation_tolerance", self.orientation_tolerance),
-            ("max_step", self.max_step),
-            ("initial_damping", self.initial_damping),
-        ];
-        if let Some((name, v)) = positive.iter().find(|(_, v)| !(v.is_finite() && *v > 0.0)) {
-            return Err(IkError::BadSettings(format!(
-                "{name} must be finite and positive, got {v}"
-            )));
-        }
-        if !(self.posture_weight.is_finite() && self.posture_weight >= 0.0) {
-            return Err(IkError::BadSettings(format!(
-                "posture_weight must be finite and ≥ 0, got {}",
-                self.posture_weight
-            )));
-        }
+        crate::math::check_settings(
+            &[
+                ("position_tolerance", self.position_tolerance),
+                ("orientation_tolerance", self.orientation_tolerance),
+                ("max_step", self.max_step),
+                ("initial_damping", self.initial_damping),
+            ],
+            &[("posture_weight", self.posture_weight)],
+        )
+        .map_err(IkError::BadSettings)?;
         if self.max_iterations == 0 || self.descent_iterations == 0 {
             return Err(IkError::BadSettings(
                 "max_iterations must be at least 1".into(),

@@ -117,20 +117,8 @@ impl SynthesisSettings {
             ("penetration_allowance", self.penetration_allowance),
             ("table_clearance", self.table_clearance),
         ];
-        for (name, v) in positive {
-            if !(v.is_finite() && v > 0.0) {
-                return Err(SynthesisError::BadSettings(format!(
-                    "{name} must be finite and positive, got {v}"
-                )));
-            }
-        }
-        for (name, v) in non_negative {
-            if !(v.is_finite() && v >= 0.0) {
-                return Err(SynthesisError::BadSettings(format!(
-                    "{name} must be finite and ≥ 0, got {v}"
-                )));
-            }
-        }
+        crate::math::check_settings(&positive, &non_negative)
+            .map_err(SynthesisError::BadSettings)?;
         if !self.palm_offset.is_finite() {
             return Err(SynthesisError::BadSettings(
                 "palm_offset must be finite".into(),

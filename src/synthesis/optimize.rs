@@ -160,7 +160,12 @@ pub fn synthesize(
 /// A success beats a failure; among equals, the more negative Q− wins (a
 /// missing Q− counts as +∞).
 fn better(a: &SynthesisResult, b: &SynthesisResult) -> bool {
-    let q = |r: &SynthesisResult| r.quality.as_ref().and_then(|q| q.q_minus).unwrap_or(f64::INFINITY);
+    let q = |r: &SynthesisResult| {
+        r.quality
+            .as_ref()
+            .and_then(|q| q.q_minus)
+            .unwrap_or(f64::INFINITY)
+    };
     (a.success && !b.success) || (a.success == b.success && q(a) < q(b))
 }
 

@@ -120,11 +120,6 @@ impl ValidationSettings {
             ("sample_interval", self.sample_interval),
             ("frame_interval", self.frame_interval),
         ];
-        if let Some((name, v)) = positive.iter().find(|(_, v)| !(v.is_finite() && *v > 0.0)) {
-            return Err(ValidationError::BadSettings(format!(
-                "{name} must be finite and positive, got {v}"
-            )));
-        }
         let non_negative = [
             ("squeeze", self.squeeze),
             ("max_penetration", self.max_penetration),
@@ -142,14 +137,8 @@ impl ValidationSettings {
             ),
             ("disturbance_max_angle_deg", self.disturbance_max_angle_deg),
         ];
-        if let Some((name, v)) = non_negative
-            .iter()
-            .find(|(_, v)| !(v.is_finite() && *v >= 0.0))
-        {
-            return Err(ValidationError::BadSettings(format!(
-                "{name} must be finite and ≥ 0, got {v}"
-            )));
-        }
+        crate::math::check_settings(&positive, &non_negative)
+            .map_err(ValidationError::BadSettings)?;
         Ok(())
     }
 }
