@@ -8,10 +8,61 @@ use std::time::Instant;
 use serde::Serialize;
 
 use super::{ExperimentError, IkFigure, Report, progress_bar, run_ik_figures};
-use super::{GraspOptions, GraspRun, SweepRow, run_grasp, run_sweep, sweep_markdown, sweep_plot};
-use crate::scene::{BUILTIN_OBJECTS, ObjectSpec, Renderer, Scene};
+use super::{
+    GraspOptions, GraspRun, SweepRow, TrialReport, run_grasp, run_sweep, run_trials,
+    sweep_markdown, sweep_plot, trials_markdown,
+};
+use crate::scene::{ObjectSpec, Renderer, Scene};
 use crate::validate::ValidationSettings;
 use crate::validate::{HoldReport, hold_start};
+
+/// Trials per object in the demo's small trial table.
+const DEMO_TRIALS: usize = 10;
+
+/// A convex pebble (an ellipsoid with semi-axes 4.5, 3.5 and 3 cm sampled on 8
+/// meridians and 5 parallels, plus the poles) as OBJ text: the demo's mesh object.
+fn pebble_obj() -> String {
+    let (a, b, c) = (0.045, 0.035, 0.03);
+    let mut text = String::from("# dexgrasp demo pebble (convex)\n");
+    let rings = 5;
+    let meridians = 8;
+    text += &format!("v 0 0 {}\n", -c);
+    for i in 1..=rings {
+        let lat =
+            -std::f64::consts::FRAC_PI_2 + std::f64::consts::PI * i as f64 / (rings + 1) as f64;
+        for k in 0..meridians {
+            let lon = 2.0 * std::f64::consts::PI * k as f64 / meridians as f64;
+            text += &format!(
+                "v {:.5} {:.5} {:.5}\n",
+                a * lat.cos() * lon.cos(),
+                b * lat.cos() * lon.sin(),
+                c * lat.sin()
+            );
+        }
+    }
+    text += &format!("v 0 0 {c}\n");
+    let ring = |i: usize, k: usize| 2 + (i - 1) * meridians + k % meridians; // 1-based OBJ index
+    let top = 2 + rings * meridians;
+    for k in 0..meridians {
+        text += &format!("f 1 {} {}\n", ring(1, k + 1), ring(1, k));
+        text += &format!("f {top} {} {}\n", ring(rings, k), ring(rings, k + 1));
+        for i in 1..rings {
+            text += &format!(
+                "f {} {} {}\n",
+                ring(i, k),
+                ring(i, k + 1),
+                ring(i + 1, k + 1)
+            );
+            text += &format!(
+                "f {} {} {}\n",
+                ring(i, k),
+                ring(i + 1, k + 1),
+                ring(i + 1, k)
+            );
+        }
+    }
+    text
+}
 
 /// The seed's Table I heights, and the wider range 0.10–0.20 m.
 const DEMO_HEIGHTS: [f64; 7] = [0.10, 0.12, 0.13, 0.14, 0.16, 0.18, 0.20];
@@ -66,6 +117,8 @@ pub struct DemoSummary {
     pub ik_figures: Vec<IkFigure>,
     /// The starting-height table (ball).
     pub height_table: Vec<SweepRow>,
+    /// A small randomised-trial table (ball, cube).
+    pub trials: Vec<TrialReport>,
     /// Why pictures are missing, when they are.
     pub pictures_skipped: Option<String>,
     /// Wall-clock time of the whole demo [s].
@@ -76,16 +129,27 @@ pub struct DemoSummary {
 pub fn run_demo(options: &DemoOptions) -> Result<DemoSummary, ExperimentError> {
     let started = Instant::now();
     std::fs::create_dir_all(&options.out).map_err(|e| ExperimentError::io(&options.out, e))?;
-    let bar = progress_bar(BUILTIN_OBJECTS.len() as u64 + 2, "demo");
+    let pebble = options.out.join("pebble.obj");
+    std::fs::write(&pebble, pebble_obj()).map_err(|e| ExperimentError::io(&pebble, e))?;
+    let specs = [
+        "ball".to_string(),
+        "cube".to_string(),
+        "cylinder:r=0.03,h=0.12".to_string(),
+        format!("mesh:{}", pebble.display()),
+    ];
+    let bar = progress_bar(specs.len() as u64 + 3, "demo");
     let grasp_options = GraspOptions {
         validation: Some(ValidationSettings::default()),
         ..GraspOptions::default()
     };
     let mut objects = Vec::new();
     let mut pictures_skipped = None;
-    for name in BUILTIN_OBJECTS {
+    for spec in &specs {
+        let object = ObjectSpec::parse(spec)?;
+        let name = object.label.clone();
+        let name = name.as_str();
         bar.set_message(format!("{name}: scene, hold, grasp, pictures"));
-        let scene = Scene::build(&ObjectSpec::builtin(name)?)?;
+        let scene = Scene::build(&object)?;
         let scene_file = format!("scene_{name}.xml");
         scene.export(&options.out.join(&scene_file))?;
         let hold = hold_start(&scene, options.hold_seconds)?;
@@ -117,12 +181,19 @@ pub fn run_demo(options: &DemoOptions) -> Result<DemoSummary, ExperimentError> {
     let height_table = run_sweep(&ball, &DEMO_HEIGHTS, &grasp_options)?;
     sweep_plot(&height_table, &options.out.join("sweep.png"))?;
     bar.inc(1);
+    bar.set_message("randomised trials");
+    let trials = ["ball", "cube"]
+        .iter()
+        .map(|n| run_trials(n, &ObjectSpec::builtin(n)?, DEMO_TRIALS, 0, &grasp_options))
+        .collect::<Result<Vec<_>, _>>()?;
+    bar.inc(1);
     bar.finish_and_clear();
     let summary = DemoSummary {
         machine: machine(),
         objects,
         ik_figures,
         height_table,
+        trials,
         pictures_skipped,
         seconds: started.elapsed().as_secs_f64(),
     };
@@ -195,6 +266,12 @@ fn report(summary: &DemoSummary) -> Report {
         &rows,
     );
     grasp_section(&mut r, &summary.objects, &summary.height_table);
+    r.section("Randomised trials");
+    r.paragraph(&format!(
+        "{DEMO_TRIALS} trials per object, seed 0: position ±2 cm, yaw, mass 0.05–0.5 kg, friction \
+         0.5–1.5 (`dexgrasp bench grasp` runs more)."
+    ));
+    r.paragraph(&trials_markdown(&summary.trials));
     ik_section(&mut r, &summary.ik_figures);
     r.section("Pictures");
     match &summary.pictures_skipped {
