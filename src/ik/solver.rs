@@ -188,7 +188,7 @@ impl IkSolver {
     /// One Levenberg–Marquardt descent from `x`.
     fn descend(&mut self, p: &Problem, x: DVector<f64>, budget: &mut Budget) -> (Descent, Point) {
         let mut point = self.evaluate(p, x);
-        let mut jac = p.jacobian(&self.kinematics);
+        let mut jac = p.jacobian(&mut self.kinematics);
         let mut lambda = initial_lambda(&jac, self.settings.initial_damping);
         let mut nu = 2.0;
         let mut idle = 0;
@@ -230,7 +230,7 @@ impl IkSolver {
                     0
                 };
                 point = trial;
-                jac = p.jacobian(&self.kinematics);
+                jac = p.jacobian(&mut self.kinematics);
                 lambda *= (1.0 - (2.0 * rho - 1.0).powi(3)).max(1.0 / 3.0);
                 nu = 2.0;
                 if idle >= STALL_STEPS {
@@ -249,9 +249,8 @@ impl IkSolver {
     /// Sets the configuration and computes the residual, objective and convergence.
     fn evaluate(&mut self, p: &Problem, x: DVector<f64>) -> Point {
         self.kinematics.set_qpos(&p.write(&x));
-        let r = p.residual(&self.kinematics, &x);
+        let (r, converged) = p.residual(&self.kinematics, &x);
         let objective = 0.5 * r.norm_squared();
-        let converged = p.converged(&self.kinematics);
         Point {
             x,
             r,
@@ -420,12 +419,16 @@ impl<'t> Problem<'t> {
         )
     }
 
-    /// r: weighted site errors, then the posture rows.
-    fn residual(&self, kin: &Kinematics, x: &DVector<f64>) -> DVector<f64> {
+    /// r: weighted site errors, then the posture rows; and whether every site is
+    /// within tolerance.
+    fn residual(&self, kin: &Kinematics, x: &DVector<f64>) -> (DVector<f64>, bool) {
+        let (tp, to) = self.tolerance;
+        let mut converged = true;
         let mut r = DVector::zeros(self.rows());
         let mut row = 0;
         for t in self.targets {
             let e = t.error(kin);
+            converged &= e.position.norm() <= tp && e.orientation.norm() <= to;
             r.rows_mut(row, 3)
                 .copy_from(&(e.position * t.position_weight));
             row += 3;
@@ -439,11 +442,11 @@ impl<'t> Problem<'t> {
             r.rows_mut(row, x.len())
                 .copy_from(&((&self.rest - x) * self.posture));
         }
-        r
+        (r, converged)
     }
 
     /// J = ∂x/∂q, rows as in [`Problem::residual`], one column per selected joint.
-    fn jacobian(&self, kin: &Kinematics) -> DMatrix<f64> {
+    fn jacobian(&self, kin: &mut Kinematics) -> DMatrix<f64> {
         let nv = kin.nv();
         let mut jac = DMatrix::zeros(self.rows(), self.joints.len());
         let mut row = 0;
@@ -469,14 +472,6 @@ impl<'t> Problem<'t> {
             }
         }
         jac
-    }
-
-    fn converged(&self, kin: &Kinematics) -> bool {
-        let (tp, to) = self.tolerance;
-        self.targets.iter().all(|t| {
-            let e = t.error(kin);
-            e.position.norm() <= tp && e.orientation.norm() <= to
-        })
     }
 
     /// The damped step over the joints not blocked by a limit, capped at `max_step`;
