@@ -188,7 +188,7 @@ impl IkSolver {
     /// One Levenberg–Marquardt descent from `x`.
     fn descend(&mut self, p: &Problem, x: DVector<f64>, budget: &mut Budget) -> (Descent, Point) {
         let mut point = self.evaluate(p, x);
-        let mut jac = p.jacobian(&mut self.kinematics);
+        let mut jac = p.jacobian(&self.kinematics);
         let mut lambda = initial_lambda(&jac, self.settings.initial_damping);
         let mut nu = 2.0;
         let mut idle = 0;
@@ -230,7 +230,7 @@ impl IkSolver {
                     0
                 };
                 point = trial;
-                jac = p.jacobian(&mut self.kinematics);
+                jac = p.jacobian(&self.kinematics);
                 lambda *= (1.0 - (2.0 * rho - 1.0).powi(3)).max(1.0 / 3.0);
                 nu = 2.0;
                 if idle >= STALL_STEPS {
@@ -446,7 +446,7 @@ impl<'t> Problem<'t> {
     }
 
     /// J = ∂x/∂q, rows as in [`Problem::residual`], one column per selected joint.
-    fn jacobian(&self, kin: &mut Kinematics) -> DMatrix<f64> {
+    fn jacobian(&self, kin: &Kinematics) -> DMatrix<f64> {
         let nv = kin.nv();
         let mut jac = DMatrix::zeros(self.rows(), self.joints.len());
         let mut row = 0;

@@ -31,8 +31,6 @@ impl GeomDistance {
 /// and Jacobians. No dynamics are computed.
 pub struct Kinematics {
     data: Data,
-    /// Whether `mj_comPos` has run for the current `qpos` (Jacobians need it).
-    com_current: bool,
 }
 
 impl Kinematics {
@@ -40,7 +38,6 @@ impl Kinematics {
     pub fn new(scene: &Scene) -> Self {
         Self {
             data: scene.start_data(),
-            com_current: true,
         }
     }
 
@@ -54,19 +51,12 @@ impl Kinematics {
         self.data.qpos()
     }
 
-    /// Sets `qpos` (size `nq`) and runs `mj_kinematics`, so that poses are
-    /// current; `mj_comPos`, which Jacobians also need, runs when one is asked for.
+    /// Sets `qpos` (size `nq`) and runs `mj_kinematics` and `mj_comPos`, so that
+    /// site poses and Jacobians are current.
     pub fn set_qpos(&mut self, qpos: &[f64]) {
         self.data.qpos_mut().copy_from_slice(qpos);
         self.data.kinematics();
-        self.com_current = false;
-    }
-
-    fn ensure_com(&mut self) {
-        if !self.com_current {
-            self.data.com_pos();
-            self.com_current = true;
-        }
+        self.data.com_pos();
     }
 
     /// World position of a site [m].
@@ -81,8 +71,7 @@ impl Kinematics {
 
     /// The site's translational and rotational Jacobians (`mj_jacSite`), each
     /// 3 × nv, row-major, in the world frame: ṗ = Jp q̇ [m/s], ω = Jr q̇ [rad/s].
-    pub fn site_jacobian(&mut self, site: SiteId) -> (Vec<f64>, Vec<f64>) {
-        self.ensure_com();
+    pub fn site_jacobian(&self, site: SiteId) -> (Vec<f64>, Vec<f64>) {
         self.data.jac_site(true, true, site.0)
     }
 }
