@@ -104,10 +104,12 @@ pub enum QualityError {
         /// Qhull's first error line.
         message: String,
     },
-    /// Clarabel refused to set up or update the Q− linear program.
+    /// An LP solver refused to set up the Q− linear program. Not produced at present: Q−'s
+    /// exact simplex has no setup that can fail (it reports trouble per direction as
+    /// [`Reach::Failed`](super::Reach::Failed)); kept for API stability.
     #[error("LP solver setup failed: {message}")]
     Solver {
-        /// Clarabel's message.
+        /// The solver's message.
         message: String,
     },
 }

@@ -1,6 +1,7 @@
 //! Grasp quality: friction cones, the grasp matrix and three force-closure metrics.
 //!
-//! Pure mathematics over nalgebra, Clarabel and Qhull; nothing here touches MuJoCo.
+//! Pure mathematics over nalgebra and Qhull (the tests cross-check Q− against Clarabel);
+//! nothing here touches MuJoCo.
 //!
 //! # Model
 //! A [`Contact`] i has position pᵢ \[m\], inward unit normal nᵢ and tangents t₁, t₂ = n × t₁.
@@ -16,15 +17,16 @@
 //! * [`q_plus`]: Q+ = min{‖Gα‖₂ : α ≥ 0, Σα = 1}, the distance from the origin to W (Wolfe's
 //!   min-norm-point method, exact active set). Q+ = 0 is *necessary* for force closure.
 //! * [`q_minus`]: Q− = −minₖ rₖ, rₖ = max{r ≥ 0 : r·dₖ ∈ W} along K unit directions dₖ that
-//!   positively span ℝ⁶ ([`DirectionSet`], ±eᵢ first, default K = 20), one Clarabel LP each.
-//!   Q− < 0 is *sufficient* (the origin is strictly inside); Q− = 0 is marginal; no value
-//!   (with a reason) when some LP is infeasible, i.e. the origin is outside W.
+//!   positively span ℝ⁶ ([`DirectionSet`], ±eᵢ first, default K = 20), one small LP each,
+//!   solved exactly by a dense simplex warm-started across the directions. Q− < 0 is
+//!   *sufficient* (the origin is strictly inside); Q− = 0 is marginal; no value (with a
+//!   reason) when some LP is infeasible, i.e. the origin is outside W.
 //! * [`epsilon`]: Ferrari–Canny ε = max{ρ : B(0, ρ) ⊆ W} = minₓ dₓ over the facets
 //!   {w : nₓ·w = dₓ} of W (Qhull), 0 when the origin is not strictly inside or W is flat.
 //!   [`epsilon_upper_bound`] bounds it from above by the support function h(u) = maxᵢ u·gᵢ.
 //!
 //! They agree: Q+ > 0 ⇒ ε = 0 and Q− has no value; Q+ = 0 ⇔ every rₖ exists; and, since the
-//! directions contain ±eᵢ, ε ≤ −Q− ≤ √6 · ε (up to the LP tolerance [`REACH_TOL`]). [`evaluate`] computes all of them for a
+//! directions contain ±eᵢ, ε ≤ −Q− ≤ √6 · ε (up to [`REACH_TOL`]). [`evaluate`] computes all of them for a
 //! [`GraspInput`] and decides force closure as rank G = 6 and ε > [`FORCE_CLOSURE_TOL`].
 //!
 //! # Example
@@ -46,10 +48,13 @@ mod grasp_matrix;
 mod q_minus;
 mod q_plus;
 mod report;
+mod simplex;
 mod support;
 
 #[cfg(test)]
 mod properties;
+#[cfg(test)]
+mod reference;
 
 pub use contact::{Contact, FrictionCone, MAX_CONE_EDGES, MIN_VECTOR_NORM, ObjectSide};
 pub use directions::{

@@ -2,13 +2,14 @@
 
 use std::f64::consts::{PI, TAU};
 
-use nalgebra::{Rotation3, Vector3};
+use nalgebra::{Matrix6xX, Rotation3, Vector3};
 use proptest::prelude::*;
 use proptest::test_runner::{Config, RngSeed};
 
+use super::reference::clarabel_reach;
 use super::{
-    Contact, DirectionSet, FORCE_CLOSURE_TOL, FrictionCone, GraspMatrix, epsilon,
-    epsilon_upper_bound, evaluate_matrix, q_plus, sphere_directions,
+    Contact, DirectionSet, FORCE_CLOSURE_TOL, FrictionCone, GraspMatrix, Reach, Wrench, epsilon,
+    epsilon_upper_bound, evaluate_matrix, q_plus, reaches, sphere_directions,
 };
 
 /// A contact as raw vectors: position p \[m\], inward normal n, tangent t₁ ⟂ n.
@@ -111,6 +112,49 @@ fn raw_grasp(contacts: std::ops::RangeInclusive<usize>) -> impl Strategy<Value =
         )
 }
 
+/// 7–40 wrenches uniform in \[−1, 1\]⁶, shifted by up to 0.6 per coordinate so that the
+/// origin is inside, near the boundary or outside.
+fn raw_wrenches() -> impl Strategy<Value = GraspMatrix> {
+    (
+        prop::collection::vec(prop::array::uniform6(-1.0..1.0f64), 7..=40),
+        prop::array::uniform6(-0.6..0.6f64),
+    )
+        .prop_map(|(points, shift)| {
+            let columns: Vec<Wrench> = points
+                .iter()
+                .map(|p| Wrench::from_fn(|i, _| p[i] + shift[i]))
+                .collect();
+            GraspMatrix::from_wrenches(Matrix6xX::from_columns(&columns)).unwrap()
+        })
+}
+
+/// Every reach of the simplex equals Clarabel's to its accuracy, and infeasibility agrees.
+fn assert_reaches_match_clarabel(g: &GraspMatrix) -> Result<(), TestCaseError> {
+    let directions = DirectionSet::new(40).unwrap();
+    let exact = reaches(g, &directions).unwrap();
+    for (d, reach) in directions.as_slice().iter().zip(exact) {
+        match (reach, clarabel_reach(g, d)) {
+            (Reach::Distance(r), Some(reference)) => {
+                prop_assert!(
+                    (r - reference.max(0.0)).abs() <= 1e-6 * (1.0 + r),
+                    "r {} vs Clarabel {}",
+                    r,
+                    reference
+                );
+            }
+            (Reach::Infeasible, None) => {}
+            (reach, reference) => prop_assert!(
+                false,
+                "{:?} vs Clarabel {:?} along {:?}",
+                reach,
+                reference,
+                d
+            ),
+        }
+    }
+    Ok(())
+}
+
 fn rigid_motion() -> impl Strategy<Value = (Rotation3<f64>, Vector3<f64>)> {
     (unit_vector(), 0.0..PI, prop::array::uniform3(-1.0..1.0f64))
         .prop_map(|(axis, angle, t)| (Rotation3::new(axis * angle), Vector3::from(t)))
@@ -166,6 +210,13 @@ proptest! {
         }
         let directions: Vec<_> = sphere_directions(200).collect();
         prop_assert!(epsilon_upper_bound(&g, &directions) >= eps - 1e-12);
+    }
+
+    /// The exact simplex agrees with Clarabel's interior-point solution of the same LPs.
+    #[test]
+    fn reaches_match_clarabel(grasp in raw_grasp(2..=5), g in raw_wrenches()) {
+        assert_reaches_match_clarabel(&grasp.matrix())?;
+        assert_reaches_match_clarabel(&g)?;
     }
 
     /// No two point contacts resist torque about the line through them: rank ≤ 5, ε = 0.

@@ -1,18 +1,13 @@
 //! Q−: how far the hull of the wrenches reaches from the origin along K directions, one
-//! linear program per direction (Clarabel).
-
-use clarabel::algebra::CscMatrix;
-use clarabel::solver::{
-    DefaultSettings, DefaultSettingsBuilder, DefaultSolver, IPSolver, NonnegativeConeT,
-    SolverStatus,
-};
+//! small linear program per direction (an exact dense simplex, [`super::simplex`]).
 
 use super::directions::DirectionSet;
 use super::error::QualityError;
-use super::grasp_matrix::{GraspMatrix, Wrench};
+use super::grasp_matrix::GraspMatrix;
+use super::simplex::ReachSimplex;
 
-/// Reaches r ≤ 1e-7 (the LP's accuracy; wrench units) are reported as exactly 0, so that a
-/// solver residual never makes Q− negative for an origin on the hull's boundary.
+/// Reaches r ≤ 1e-7 (wrench units) are reported as exactly 0, so that a rounding residual
+/// never makes Q− negative for an origin on the hull's boundary.
 pub const REACH_TOL: f64 = 1e-7;
 
 /// The outcome of the LP along one direction d.
@@ -23,7 +18,7 @@ pub enum Reach {
     /// No r ≥ 0 has r·d in the hull: the ray from the origin misses it, so the origin is
     /// outside the hull.
     Infeasible,
-    /// Clarabel stopped without an answer (its status, e.g. `MaxIterations`).
+    /// The simplex stopped without an answer (floating-point trouble; the text says how).
     Failed(String),
 }
 
@@ -64,12 +59,13 @@ impl QMinus {
 /// the first direction without a solution and reports it as [`QMinus::Unavailable`].
 ///
 /// # Errors
-/// [`QualityError::Solver`] when Clarabel refuses the problem data (not expected for finite G).
+/// None at present: the exact simplex always answers (a [`Reach::Failed`] becomes
+/// [`QMinus::Unavailable`]). The `Result` keeps room for solver errors.
 pub fn q_minus(g: &GraspMatrix, directions: &DirectionSet) -> Result<QMinus, QualityError> {
-    let mut lp = ReachLp::new(g)?;
+    let mut lp = ReachSimplex::new(g);
     let mut min_reach = f64::INFINITY;
     for (k, d) in directions.as_slice().iter().enumerate() {
-        match lp.solve(d)? {
+        match lp.solve(d) {
             Reach::Distance(r) => min_reach = min_reach.min(r),
             Reach::Infeasible => {
                 return Ok(QMinus::Unavailable(format!(
@@ -92,110 +88,26 @@ pub fn q_minus(g: &GraspMatrix, directions: &DirectionSet) -> Result<QMinus, Qua
 /// rₖ for every direction dₖ: the LP max r s.t. r·dₖ = Gα, 1ᵀα = 1, α ≥ 0, r ≥ 0, with
 /// α ∈ ℝᴺ, over the hull conv{gᵢ} (units of the wrench rows; dₖ of unit length).
 ///
-/// Clarabel solves it in its dual form, which has 7 variables instead of N + 1:
-/// rₖ = min{t : u·gᵢ ≤ t for all i, u·dₖ ≥ 1} over u ∈ ℝ⁶, t ∈ ℝ (u is the normal of a
-/// supporting plane of the hull that the ray crosses at rₖ). The dual is always feasible; it
-/// is unbounded exactly when the primal is infeasible (the ray misses the hull).
+/// Solved exactly by a dense two-phase simplex with Bland's rule (no cycling) on its 7
+/// equality rows: phase 1, which finds weights α with Gα = 0 (the origin as a convex
+/// combination), does not involve dₖ and is done once; each direction then starts from that
+/// basis and pivots r in, typically a handful of pivots on a 7 × (N + 9) tableau. The answer is
+/// a vertex of the LP, accurate to rounding (≈1e-15 relative), not to an interior-point
+/// tolerance. When the origin is outside the hull, phase 1 continues per direction with r
+/// allowed, and ends [`Reach::Infeasible`] when the ray misses the hull.
 ///
 /// # Errors
 /// As [`q_minus`].
 pub fn reaches(g: &GraspMatrix, directions: &DirectionSet) -> Result<Vec<Reach>, QualityError> {
-    let mut lp = ReachLp::new(g)?;
-    directions.as_slice().iter().map(|d| lp.solve(d)).collect()
-}
-
-/// The dual LP of [`reaches`] in Clarabel's form: minimise qᵀz s.t. Az + s = b, s ∈ ℝ₊ᴺ⁺¹,
-/// with z = \[u; t\], q = \[0₆; 1\], A = \[\[Gᵀ, −1\]; \[−dᵀ, 0\]\] ((N + 1) × 7),
-/// b = \[0_N; −1\]. Only the last row, −dᵀ, changes between directions, so one factorisation
-/// pattern serves all K solves.
-struct ReachLp {
-    solver: DefaultSolver<f64>,
-    a_values: Vec<f64>,
-    /// Index in `a_values` of A\[N, j\] = −dⱼ, for j = 0..5.
-    d_slots: [usize; 6],
-}
-
-impl ReachLp {
-    fn new(g: &GraspMatrix) -> Result<Self, QualityError> {
-        let n = g.n_wrenches();
-        let a = constraint_matrix(g);
-        let d_slots = std::array::from_fn(|j| a.colptr[j] + n);
-        let a_values = a.nzval.clone();
-        let q = [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0];
-        let mut b = vec![0.0; n + 1];
-        b[n] = -1.0;
-        let cones = [NonnegativeConeT(n + 1)];
-        let p = CscMatrix::zeros((7, 7));
-        let solver = DefaultSolver::new(&p, &q, &a, &b, &cones, lp_settings()?).map_err(|e| {
-            QualityError::Solver {
-                message: e.to_string(),
-            }
-        })?;
-        Ok(Self {
-            solver,
-            a_values,
-            d_slots,
-        })
-    }
-
-    /// Solves for direction `d` (any non-zero length; r is in units of ‖d‖).
-    fn solve(&mut self, d: &Wrench) -> Result<Reach, QualityError> {
-        for (&slot, di) in self.d_slots.iter().zip(d.iter()) {
-            self.a_values[slot] = -di;
-        }
-        self.solver
-            .update_A(&self.a_values)
-            .map_err(|e| QualityError::Solver {
-                message: e.to_string(),
-            })?;
-        self.solver.solve();
-        let solution = &self.solver.solution;
-        Ok(match solution.status {
-            SolverStatus::Solved | SolverStatus::AlmostSolved => {
-                let r = solution.x[6];
-                Reach::Distance(if r <= REACH_TOL { 0.0 } else { r })
-            }
-            SolverStatus::DualInfeasible | SolverStatus::AlmostDualInfeasible => Reach::Infeasible,
-            status => Reach::Failed(format!("{status:?}")),
-        })
-    }
-}
-
-/// A of [`ReachLp`] for d = 0, with every entry stored (also zeros, and the six −dⱼ) so the
-/// sparsity pattern does not depend on the data: column j < 6 holds G\[j, ·\] then −dⱼ,
-/// column 6 holds −1 in rows 0..N.
-fn constraint_matrix(g: &GraspMatrix) -> CscMatrix<f64> {
-    let n = g.n_wrenches();
-    let (mut colptr, mut rowval, mut nzval) = (vec![0], Vec::new(), Vec::new());
-    for row in g.columns().row_iter() {
-        rowval.extend(0..=n);
-        nzval.extend(row.iter().copied().chain([0.0]));
-        colptr.push(rowval.len());
-    }
-    rowval.extend(0..n);
-    nzval.extend(std::iter::repeat_n(-1.0, n));
-    colptr.push(rowval.len());
-    CscMatrix::new(n + 1, 7, colptr, rowval, nzval)
-}
-
-/// Quiet Clarabel settings: presolve off (data updates require it) and iterative refinement
-/// off (it costs a third of the time on these 7-variable problems for no accuracy gain at
-/// the 1e-8 tolerances).
-fn lp_settings() -> Result<DefaultSettings<f64>, QualityError> {
-    DefaultSettingsBuilder::default()
-        .verbose(false)
-        .presolve_enable(false)
-        .iterative_refinement_enable(false)
-        .build()
-        .map_err(|e| QualityError::Solver {
-            message: e.to_string(),
-        })
+    let mut lp = ReachSimplex::new(g);
+    Ok(directions.as_slice().iter().map(|d| lp.solve(d)).collect())
 }
 
 #[cfg(test)]
 mod tests {
     use nalgebra::Matrix6xX;
 
+    use super::super::grasp_matrix::Wrench;
     use super::*;
 
     fn from_columns(cols: &[Wrench]) -> GraspMatrix {
@@ -261,6 +173,20 @@ mod tests {
             r[0]
         );
         assert_eq!(r[1], Reach::Infeasible);
+    }
+
+    /// The segment from e₀ to 3e₀ does not contain the origin: along +e₀ the ray enters it at
+    /// r = 1 and leaves at r = 3 (phase 1 per direction, then phase 2), along −e₀ it misses.
+    #[test]
+    fn ray_through_a_hull_away_from_the_origin() {
+        let g = from_columns(&[Wrench::ith(0, 1.0), Wrench::ith(0, 3.0)]);
+        let r = reaches(&g, &DirectionSet::default()).unwrap();
+        assert!(
+            matches!(r[0], Reach::Distance(x) if (x - 3.0).abs() < 1e-12),
+            "{:?}",
+            r[0]
+        );
+        assert!(r[1..].iter().all(|x| *x == Reach::Infeasible), "{r:?}");
     }
 
     /// Origin on the boundary (conv{±e₀}, a segment): rays off the segment stop at r = 0, so

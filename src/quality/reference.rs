@@ -1,0 +1,42 @@
+//! Reference implementations for the tests: the previous solver, kept to cross-check the
+//! exact method on random grasps (Clarabel's interior-point LP for Q−'s reaches).
+
+use clarabel::algebra::CscMatrix;
+use clarabel::solver::{
+    DefaultSettingsBuilder, DefaultSolver, IPSolver, NonnegativeConeT, SolverStatus,
+};
+
+use super::grasp_matrix::{GraspMatrix, Wrench};
+
+/// r(d) by Clarabel on the dual LP r = min{t : u·gᵢ ≤ t ∀i, u·d ≥ 1} over (u, t) ∈ ℝ⁷;
+/// `None` when the dual is unbounded (the ray misses the hull). Accurate to ≈1e-8.
+pub fn clarabel_reach(g: &GraspMatrix, d: &Wrench) -> Option<f64> {
+    let n = g.n_wrenches();
+    // Column j < 6 of A holds G[j, ·] then −dⱼ; column 6 holds −1 in rows 0..N.
+    let (mut colptr, mut rowval, mut nzval) = (vec![0], Vec::new(), Vec::new());
+    for (row, dj) in g.columns().row_iter().zip(d.iter()) {
+        rowval.extend(0..=n);
+        nzval.extend(row.iter().copied().chain([-dj]));
+        colptr.push(rowval.len());
+    }
+    rowval.extend(0..n);
+    nzval.extend(std::iter::repeat_n(-1.0, n));
+    colptr.push(rowval.len());
+    let a = CscMatrix::new(n + 1, 7, colptr, rowval, nzval);
+    let mut b = vec![0.0; n + 1];
+    b[n] = -1.0;
+    let q = [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0];
+    let settings = DefaultSettingsBuilder::default()
+        .verbose(false)
+        .build()
+        .unwrap();
+    let p = CscMatrix::zeros((7, 7));
+    let cones = [NonnegativeConeT(n + 1)];
+    let mut solver = DefaultSolver::new(&p, &q, &a, &b, &cones, settings).unwrap();
+    solver.solve();
+    match solver.solution.status {
+        SolverStatus::Solved | SolverStatus::AlmostSolved => Some(solver.solution.x[6]),
+        SolverStatus::DualInfeasible | SolverStatus::AlmostDualInfeasible => None,
+        status => panic!("Clarabel stopped with {status:?}"),
+    }
+}
