@@ -1,11 +1,11 @@
 //! Ferrari–Canny ε (L1): the largest origin-centred ball inside the hull of the wrenches,
-//! from the hull's facets (Qhull).
+//! from the hull's facets (double description, [`super::hull`]).
 
 use nalgebra::Matrix6xX;
-use qhull::QhBuilder;
 
 use super::error::QualityError;
 use super::grasp_matrix::{GraspMatrix, numerical_rank};
+use super::hull::facets;
 
 /// The Ferrari–Canny quality of a wrench set, with the reason when it is zero.
 #[derive(Debug, Clone, PartialEq)]
@@ -58,18 +58,21 @@ impl Epsilon {
 /// the origin; ε = 0 when some dₓ ≤ 0 (origin not strictly inside).
 ///
 /// Wrench sets whose affine hull is lower-dimensional ([`numerical_rank`] of the centred
-/// columns < 6, e.g. two contacts, or rank G < 6) are [`Epsilon::Flat`] without calling
-/// Qhull. Otherwise Qhull computes the 6-D hull with its default options (in 6-D that is
-/// `Qx`, exact pre-merging of nearly coplanar facets; facets are merged, not triangulated).
+/// columns < 6, e.g. two contacts, or rank G < 6) are [`Epsilon::Flat`]. Otherwise every
+/// facet of the 6-D hull is computed exactly (not triangulated, not merged) by the
+/// double-description method on the cone of supporting half-spaces {(u, t) : u·gᵢ ≤ t},
+/// whose extreme rays are the facets (nₓ, dₓ). For 4 contacts × 8 edges (N = 32, ≈500
+/// facets) that takes ≈0.2 ms; the facet count, and so the cost, grows quickly with N.
 ///
 /// # Errors
-/// [`QualityError::Hull`] when Qhull fails on a full-dimensional set (precision trouble).
+/// [`QualityError::Hull`] when the facet computation fails on a numerically full-dimensional
+/// set (seven independent rows (gᵢ, −1) not found, or a degenerate ray).
 pub fn epsilon(g: &GraspMatrix) -> Result<Epsilon, QualityError> {
     let affine_rank = numerical_rank(&centred(g.columns()));
     if affine_rank < 6 {
         return Ok(Epsilon::Flat { affine_rank });
     }
-    let (signed_distance, facets) = nearest_facet_plane(g.columns())?;
+    let (signed_distance, facets) = nearest_facet_plane(g)?;
     Ok(if signed_distance > 0.0 {
         Epsilon::Inside {
             radius: signed_distance,
@@ -88,29 +91,14 @@ fn centred(columns: &Matrix6xX<f64>) -> Matrix6xX<f64> {
     c
 }
 
-/// (minₓ dₓ, number of facets) of the hull of the columns; Qhull's facet hyperplane is
-/// nₓ·w + offsetₓ = 0 with outward unit nₓ, so dₓ = −offsetₓ.
-fn nearest_facet_plane(columns: &Matrix6xX<f64>) -> Result<(f64, usize), QualityError> {
-    let hull = QhBuilder::default()
-        .build_managed(6, columns.as_slice().to_vec())
-        .map_err(|e| QualityError::Hull {
-            message: e
-                .to_string()
-                .lines()
-                .next()
-                .unwrap_or("unknown Qhull error")
-                .to_owned(),
-        })?;
-    let distances: Vec<f64> = hull.facets().map(|f| -f.offset()).collect();
-    if distances.is_empty() {
-        return Err(QualityError::Hull {
-            message: "Qhull returned no facets".to_owned(),
-        });
-    }
-    Ok((
-        distances.iter().copied().fold(f64::INFINITY, f64::min),
-        distances.len(),
-    ))
+/// (minₓ dₓ, number of facets) of the hull of the columns.
+fn nearest_facet_plane(g: &GraspMatrix) -> Result<(f64, usize), QualityError> {
+    let facets = facets(g)?;
+    let nearest = facets
+        .iter()
+        .map(|f| f.offset)
+        .fold(f64::INFINITY, f64::min);
+    Ok((nearest, facets.len()))
 }
 
 #[cfg(test)]
@@ -153,7 +141,7 @@ mod tests {
     }
 
     #[test]
-    fn flat_sets_never_reach_qhull() {
+    fn flat_sets_skip_the_hull() {
         // Six frictionless contacts at the face centres of a cube: all wrenches are [±eᵢ; 0]
         // (the lines of action pass through c), an octahedron in the 3-D force subspace.
         let contacts: Vec<Contact> = (0..6)

@@ -98,10 +98,11 @@ pub enum QualityError {
         /// The maximum.
         max: usize,
     },
-    /// Qhull failed on a full-dimensional wrench set (precision trouble).
+    /// The facet computation failed on a numerically full-dimensional wrench set
+    /// (precision trouble).
     #[error("convex hull failed: {message}")]
     Hull {
-        /// Qhull's first error line.
+        /// What went wrong.
         message: String,
     },
     /// An LP solver refused to set up the Q− linear program. Not produced at present: Q−'s

@@ -1,7 +1,7 @@
 //! Grasp quality: friction cones, the grasp matrix and three force-closure metrics.
 //!
-//! Pure mathematics over nalgebra and Qhull (the tests cross-check Q− against Clarabel);
-//! nothing here touches MuJoCo.
+//! Pure mathematics over nalgebra (the tests cross-check against Clarabel and Qhull); nothing
+//! here touches MuJoCo.
 //!
 //! # Model
 //! A [`Contact`] i has position pᵢ \[m\], inward unit normal nᵢ and tangents t₁, t₂ = n × t₁.
@@ -22,12 +22,14 @@
 //!   *sufficient* (the origin is strictly inside); Q− = 0 is marginal; no value (with a
 //!   reason) when some LP is infeasible, i.e. the origin is outside W.
 //! * [`epsilon`]: Ferrari–Canny ε = max{ρ : B(0, ρ) ⊆ W} = minₓ dₓ over the facets
-//!   {w : nₓ·w = dₓ} of W (Qhull), 0 when the origin is not strictly inside or W is flat.
-//!   [`epsilon_upper_bound`] bounds it from above by the support function h(u) = maxᵢ u·gᵢ.
+//!   {w : nₓ·w = dₓ} of W (all of them, exactly, by the double-description method), 0 when
+//!   the origin is not strictly inside or W is flat. [`epsilon_upper_bound`] bounds it from
+//!   above by the support function h(u) = maxᵢ u·gᵢ.
 //!
 //! They agree: Q+ > 0 ⇒ ε = 0 and Q− has no value; Q+ = 0 ⇔ every rₖ exists; and, since the
-//! directions contain ±eᵢ, ε ≤ −Q− ≤ √6 · ε (up to [`REACH_TOL`]). [`evaluate`] computes all of them for a
-//! [`GraspInput`] and decides force closure as rank G = 6 and ε > [`FORCE_CLOSURE_TOL`].
+//! directions contain ±eᵢ, ε ≤ −Q− ≤ √6 · ε (up to [`REACH_TOL`]). [`evaluate`] computes all
+//! of them for a [`GraspInput`] and decides force closure as rank G = 6 and
+//! ε > [`FORCE_CLOSURE_TOL`].
 //!
 //! # Example
 //! ```
@@ -45,6 +47,7 @@ mod directions;
 mod epsilon;
 mod error;
 mod grasp_matrix;
+mod hull;
 mod q_minus;
 mod q_plus;
 mod report;

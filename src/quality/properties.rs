@@ -6,10 +6,10 @@ use nalgebra::{Matrix6xX, Rotation3, Vector3};
 use proptest::prelude::*;
 use proptest::test_runner::{Config, RngSeed};
 
-use super::reference::clarabel_reach;
+use super::reference::{clarabel_reach, qhull_nearest_facet};
 use super::{
-    Contact, DirectionSet, FORCE_CLOSURE_TOL, FrictionCone, GraspMatrix, Reach, Wrench, epsilon,
-    epsilon_upper_bound, evaluate_matrix, q_plus, reaches, sphere_directions,
+    Contact, DirectionSet, Epsilon, FORCE_CLOSURE_TOL, FrictionCone, GraspMatrix, Reach, Wrench,
+    epsilon, epsilon_upper_bound, evaluate_matrix, q_plus, reaches, sphere_directions,
 };
 
 /// A contact as raw vectors: position p \[m\], inward normal n, tangent t₁ ⟂ n.
@@ -128,6 +128,34 @@ fn raw_wrenches() -> impl Strategy<Value = GraspMatrix> {
         })
 }
 
+/// The nearest facet plane dₓ of [`epsilon`] (ε, or the negative signed distance), and the
+/// number of facets when the origin is inside; `None` for a flat set.
+fn nearest_facet(g: &GraspMatrix) -> Option<(f64, Option<usize>)> {
+    match epsilon(g).unwrap() {
+        Epsilon::Inside { radius, facets } => Some((radius, Some(facets))),
+        Epsilon::NotInside { signed_distance } => Some((signed_distance, None)),
+        Epsilon::Flat { .. } => None,
+    }
+}
+
+/// ε (or the signed distance) of the double description equals Qhull's, and so does the
+/// number of facets when the origin is inside.
+fn assert_epsilon_matches_qhull(g: &GraspMatrix) -> Result<(), TestCaseError> {
+    if let Some((d, facets)) = nearest_facet(g) {
+        let (qhull_d, qhull_facets) = qhull_nearest_facet(g);
+        prop_assert!(
+            (d - qhull_d).abs() <= 1e-9 * (1.0 + d.abs()),
+            "dₓ {} vs Qhull {}",
+            d,
+            qhull_d
+        );
+        if let Some(count) = facets {
+            prop_assert_eq!(count, qhull_facets);
+        }
+    }
+    Ok(())
+}
+
 /// Every reach of the simplex equals Clarabel's to its accuracy, and infeasibility agrees.
 fn assert_reaches_match_clarabel(g: &GraspMatrix) -> Result<(), TestCaseError> {
     let directions = DirectionSet::new(40).unwrap();
@@ -210,6 +238,22 @@ proptest! {
         }
         let directions: Vec<_> = sphere_directions(200).collect();
         prop_assert!(epsilon_upper_bound(&g, &directions) >= eps - 1e-12);
+    }
+
+    /// The exact facets agree with Qhull's on grasps and on random wrench sets.
+    #[test]
+    fn epsilon_matches_qhull(grasp in raw_grasp(2..=5), g in raw_wrenches()) {
+        assert_epsilon_matches_qhull(&grasp.matrix())?;
+        assert_epsilon_matches_qhull(&g)?;
+    }
+
+    /// More than 64 wrenches (multi-word bit sets of tight constraints): 9–12 contacts × 8.
+    #[test]
+    fn epsilon_matches_qhull_for_many_wrenches(grasp in raw_grasp(9..=12)) {
+        let grasp = RawGrasp { mu: grasp.mu.max(0.1), edges: 8, ..grasp };
+        let g = grasp.matrix();
+        prop_assert!(g.n_wrenches() > 64);
+        assert_epsilon_matches_qhull(&g)?;
     }
 
     /// The exact simplex agrees with Clarabel's interior-point solution of the same LPs.

@@ -1,10 +1,12 @@
-//! Reference implementations for the tests: the previous solver, kept to cross-check the
-//! exact method on random grasps (Clarabel's interior-point LP for Q−'s reaches).
+//! Reference implementations for the tests: the previous solvers, kept to cross-check the
+//! exact methods on random grasps (Clarabel's interior-point LP for Q−'s reaches, Qhull's
+//! hull for ε).
 
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::{
     DefaultSettingsBuilder, DefaultSolver, IPSolver, NonnegativeConeT, SolverStatus,
 };
+use qhull::QhBuilder;
 
 use super::grasp_matrix::{GraspMatrix, Wrench};
 
@@ -39,4 +41,17 @@ pub fn clarabel_reach(g: &GraspMatrix, d: &Wrench) -> Option<f64> {
         SolverStatus::DualInfeasible | SolverStatus::AlmostDualInfeasible => None,
         status => panic!("Clarabel stopped with {status:?}"),
     }
+}
+
+/// (minₓ dₓ, number of facets) over the facets {w : nₓ·w = dₓ} of conv{gᵢ} by Qhull (default
+/// options: merged facets), for a full-dimensional G.
+pub fn qhull_nearest_facet(g: &GraspMatrix) -> (f64, usize) {
+    let hull = QhBuilder::default()
+        .build_managed(6, g.columns().as_slice().to_vec())
+        .unwrap();
+    let distances: Vec<f64> = hull.facets().map(|f| -f.offset()).collect();
+    (
+        distances.iter().copied().fold(f64::INFINITY, f64::min),
+        distances.len(),
+    )
 }

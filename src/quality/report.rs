@@ -155,7 +155,7 @@ pub fn evaluate(input: &GraspInput) -> Result<QualityReport, QualityError> {
 /// ε ≈ 3 ms (Qhull's 6-D hull of 32 points dominates).
 ///
 /// # Errors
-/// [`QualityError::Solver`] or [`QualityError::Hull`] when Clarabel or Qhull fail.
+/// [`QualityError::Hull`] when the facet computation fails (precision trouble).
 pub fn evaluate_matrix(
     g: &GraspMatrix,
     directions: &DirectionSet,
