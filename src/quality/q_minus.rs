@@ -88,12 +88,12 @@ pub fn q_minus(g: &GraspMatrix, directions: &DirectionSet) -> Result<QMinus, Qua
 /// rₖ for every direction dₖ: the LP max r s.t. r·dₖ = Gα, 1ᵀα = 1, α ≥ 0, r ≥ 0, with
 /// α ∈ ℝᴺ, over the hull conv{gᵢ} (units of the wrench rows; dₖ of unit length).
 ///
-/// Solved exactly by a dense two-phase simplex with Bland's rule (no cycling) on its 7
-/// equality rows: phase 1, which finds weights α with Gα = 0 (the origin as a convex
-/// combination), does not involve dₖ and is done once; each direction then starts from that
-/// basis and pivots r in, typically a handful of pivots on a 7 × (N + 9) tableau. The answer is
-/// a vertex of the LP, accurate to rounding (≈1e-15 relative), not to an interior-point
-/// tolerance. When the origin is outside the hull, phase 1 continues per direction with r
+/// Solved exactly by a dense two-phase simplex on its 7 equality rows (Dantzig's rule,
+/// Bland's on degenerate runs, so no cycling): phase 1, which finds weights α with Gα = 0 (the
+/// origin as a convex combination), does not involve dₖ and is done once; each direction then
+/// starts from that basis and pivots r in, about 6 pivots on a 7 × (N + 9) tableau for
+/// N = 32. The answer is a vertex of the LP, accurate to rounding (≈1e-15 relative), not to an
+/// interior-point tolerance. When the origin is outside the hull, phase 1 continues per direction with r
 /// allowed, and ends [`Reach::Infeasible`] when the ray misses the hull.
 ///
 /// # Errors

@@ -22,7 +22,10 @@ const COST_TOL: f64 = 1e-12;
 /// Phase 1 ends feasible when the artificial variables sum to at most this.
 const FEASIBILITY_TOL: f64 = 1e-9;
 
-/// Pivots allowed per phase, per column of the tableau (Bland's rule cannot cycle, so this
+/// A pivot row with right-hand side at most this is degenerate: the step is 0.
+const DEGENERATE_TOL: f64 = 1e-12;
+
+/// Pivots allowed per phase, per column of the tableau (the pivot rule cannot cycle, so this
 /// only guards against floating-point trouble).
 const PIVOTS_PER_COLUMN: usize = 50;
 
@@ -139,16 +142,23 @@ impl Tableau {
         }
     }
 
-    /// Bland's rule: the first column with reduced cost cⱼ − c_Bᵀ B⁻¹aⱼ < −[`COST_TOL`].
-    fn entering(&self, phase: Phase) -> Option<usize> {
+    /// The entering column: one with reduced cost cⱼ − c_Bᵀ B⁻¹aⱼ < −[`COST_TOL`], the most
+    /// negative (Dantzig's rule), or the first (Bland's rule, which cannot cycle) when `bland`.
+    fn entering(&self, phase: Phase, bland: bool) -> Option<usize> {
         let basic_cost: [f64; ROWS] = std::array::from_fn(|i| self.cost(phase, self.basis[i]));
-        self.candidates(phase).find(|&j| {
+        let mut improving = self.candidates(phase).filter_map(|j| {
             let reduced = self.cost(phase, j)
                 - (0..ROWS)
                     .map(|i| basic_cost[i] * self.at(i, j))
                     .sum::<f64>();
-            reduced < -COST_TOL
-        })
+            (reduced < -COST_TOL).then_some((j, reduced))
+        });
+        if bland {
+            improving.next()
+        } else {
+            improving.min_by(|a, b| a.1.total_cmp(&b.1))
+        }
+        .map(|(j, _)| j)
     }
 
     /// The pivot row for entering column j: the minimum ratio bᵢ/tᵢⱼ over tᵢⱼ > [`PIVOT_TOL`],
@@ -192,13 +202,23 @@ impl Tableau {
         self.basis[p] = j;
     }
 
-    /// Pivots until no column improves `phase`'s objective.
+    /// Pivots until no column improves `phase`'s objective. Dantzig's rule, switching to
+    /// Bland's after [`ROWS`] degenerate pivots in a row (bₚ ≤ [`DEGENERATE_TOL`] in the pivot
+    /// row, so the objective does not move) until one moves it: Bland's rule cannot cycle,
+    /// so every degenerate run ends, and the objective strictly decreases between runs, so no
+    /// basis repeats.
     fn run(&mut self, phase: Phase) -> Result<(), Stop> {
+        let mut degenerate = 0;
         for _ in 0..PIVOTS_PER_COLUMN * self.width {
-            let Some(j) = self.entering(phase) else {
+            let Some(j) = self.entering(phase, degenerate >= ROWS) else {
                 return Ok(());
             };
             let p = self.leaving(phase, j).ok_or(Stop::Unbounded)?;
+            degenerate = if self.rhs(p) <= DEGENERATE_TOL {
+                degenerate + 1
+            } else {
+                0
+            };
             self.pivot(p, j);
         }
         Err(Stop::IterationLimit)
