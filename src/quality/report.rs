@@ -151,8 +151,8 @@ pub fn evaluate(input: &GraspInput) -> Result<QualityReport, QualityError> {
 
 /// Q+, Q− over `directions`, ε, rank and the force-closure verdict of G.
 ///
-/// Cost for 4 contacts × 8 edges (N = 32), one core: Q+ ≈ 3 µs, Q− (K = 20) ≈ 1.3 ms,
-/// ε ≈ 3 ms (Qhull's 6-D hull of 32 points dominates).
+/// Cost for 4 contacts × 8 edges (N = 32), one core: Q+ ≈ 4 µs, Q− (K = 20) ≈ 60 µs,
+/// ε ≈ 0.3 ms (its ≈540 hull facets dominate).
 ///
 /// # Errors
 /// [`QualityError::Hull`] when the facet computation fails (precision trouble).
