@@ -147,39 +147,18 @@ impl Cone {
         &self.incidence[k * self.words..(k + 1) * self.words]
     }
 
-    /// Intersects the cone with {x : a·x ≤ 0}, constraint `index`.
+    /// Intersects the cone with {x : a·x ≤ 0}, constraint `index`: rays with a·x > 0 are
+    /// dropped, rays with a·x = 0 (within [`ZERO_TOL`]) become tight on it, and every
+    /// adjacent pair (p, q) with a·p > 0 > a·q adds the crossing of its 2-face.
     fn add(&mut self, index: usize, a: &Ray) {
         let values: Vec<f64> = self.rays.iter().map(|x| a.dot(x)).collect();
-        let plus: Vec<usize> = (0..values.len())
-            .filter(|&k| values[k] > ZERO_TOL)
-            .collect();
         let mut next = Self {
             words: self.words,
             rays: Vec::with_capacity(self.rays.len()),
             incidence: Vec::with_capacity(self.incidence.len()),
         };
+        self.push_crossings(index, &values, &mut next);
         let mut bits = vec![0u64; self.words];
-        if !plus.is_empty() {
-            let tight = TightRays::new(self);
-            let mut minus = vec![0u64; tight.words];
-            (0..values.len())
-                .filter(|&k| values[k] < -ZERO_TOL)
-                .for_each(|k| set_bit(&mut minus, k));
-            let (mut candidates, mut scratch) = (vec![0u64; tight.words], vec![0u64; tight.words]);
-            let mut rows = Vec::with_capacity(DIM);
-            for &p in &plus {
-                rows.clear();
-                rows.extend(ones(self.bits(p)));
-                tight.sharing(&rows, &minus, &mut candidates);
-                for q in ones(&candidates) {
-                    if self.adjacent(p, q, &tight, &mut bits, &mut scratch) {
-                        let ray = values[p] * self.rays[q] - values[q] * self.rays[p];
-                        set_bit(&mut bits, index);
-                        next.push(ray.normalize(), &bits);
-                    }
-                }
-            }
-        }
         for (k, &value) in values.iter().enumerate() {
             if value <= ZERO_TOL {
                 bits.copy_from_slice(self.bits(k));
@@ -190,6 +169,37 @@ impl Cone {
             }
         }
         *self = next;
+    }
+
+    /// Pushes onto `next` the ray x = (a·p) q − (a·q) p, where a·x = 0, for every adjacent
+    /// pair with a·p > [`ZERO_TOL`] and a·q < −[`ZERO_TOL`] (`values` holds a·x per ray); it
+    /// is tight on the constraints p and q share and on `index`.
+    fn push_crossings(&self, index: usize, values: &[f64], next: &mut Self) {
+        let plus: Vec<usize> = (0..values.len())
+            .filter(|&k| values[k] > ZERO_TOL)
+            .collect();
+        if plus.is_empty() {
+            return;
+        }
+        let tight = TightRays::new(self);
+        let mut minus = vec![0u64; tight.words];
+        (0..values.len())
+            .filter(|&k| values[k] < -ZERO_TOL)
+            .for_each(|k| set_bit(&mut minus, k));
+        let (mut candidates, mut scratch) = (vec![0u64; tight.words], vec![0u64; tight.words]);
+        let (mut rows, mut bits) = (Vec::with_capacity(DIM), vec![0u64; self.words]);
+        for &p in &plus {
+            rows.clear();
+            rows.extend(ones(self.bits(p)));
+            tight.sharing(&rows, &minus, &mut candidates);
+            for q in ones(&candidates) {
+                if self.adjacent(p, q, &tight, &mut bits, &mut scratch) {
+                    let ray = values[p] * self.rays[q] - values[q] * self.rays[p];
+                    set_bit(&mut bits, index);
+                    next.push(ray.normalize(), &bits);
+                }
+            }
+        }
     }
 
     /// Whether rays p and q, which share at least DIM − 2 tight constraints, span a 2-face:

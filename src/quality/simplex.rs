@@ -7,6 +7,8 @@
 //! when the origin lies in the hull, is solved once; every direction starts from its basis B,
 //! whose inverse turns the new r column into B⁻¹\[−d; 0\] without refactorising.
 
+use nalgebra::Matrix6xX;
+
 use super::grasp_matrix::{GraspMatrix, Wrench};
 use super::q_minus::{REACH_TOL, Reach};
 
@@ -77,7 +79,7 @@ struct Tableau {
 
 impl Tableau {
     /// The starting tableau \[A | I | b\] with d = 0 and the artificials basic (B = I).
-    fn new(columns: &nalgebra::Matrix6xX<f64>, scale: f64) -> Self {
+    fn new(columns: &Matrix6xX<f64>, scale: f64) -> Self {
         let n = columns.ncols();
         let width = n + 1 + ROWS + 1;
         let mut t = vec![0.0; ROWS * width];
