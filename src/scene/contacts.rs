@@ -66,6 +66,36 @@ impl GeomSet {
     pub fn contains(&self, geom: GeomId) -> bool {
         self.member.get(geom.0).copied().unwrap_or(false)
     }
+
+    /// The geoms in this set or in `other`.
+    pub fn union(&self, other: &Self) -> Self {
+        Self {
+            member: self
+                .member
+                .iter()
+                .zip(&other.member)
+                .map(|(a, b)| *a || *b)
+                .collect(),
+        }
+    }
+
+    /// The world height [m] of the set's lowest point in `data` (as of its last
+    /// `mj_forward` or `mj_step`), bounded by each geom's box `geom_aabb` (centre
+    /// c and half-sizes h in the geom's frame): for a geom at x with orientation
+    /// R, its lowest z is (x + R c)_z − Σⱼ |R_zj| hⱼ. Exact for boxes, and never
+    /// above the true lowest point for any shape. `None` for an empty set.
+    pub fn lowest_z(&self, model: &MjModel, data: &Data) -> Option<f64> {
+        let (aabb, xpos, xmat) = (model.geom_aabb(), data.geom_xpos(), data.geom_xmat());
+        (0..self.member.len())
+            .filter(|&g| self.member[g])
+            .map(|g| {
+                let [cx, cy, cz, hx, hy, hz] = aabb[g];
+                let rz = [xmat[g][6], xmat[g][7], xmat[g][8]];
+                let centre = xpos[g][2] + rz[0] * cx + rz[1] * cy + rz[2] * cz;
+                centre - (rz[0].abs() * hx + rz[1].abs() * hy + rz[2].abs() * hz)
+            })
+            .reduce(f64::min)
+    }
 }
 
 /// The contacts between two geom sets in the current state.
@@ -147,5 +177,33 @@ mod tests {
         // Nothing between the hand and the ball at the start.
         let hand = GeomSet::hand(model, h);
         assert_eq!(contact_depth(&data, &hand, &object).contacts, 0);
+    }
+
+    #[test]
+    fn the_lowest_point_is_the_bottom_of_the_resting_object() {
+        let scene = Scene::build(&ObjectSpec::builtin("cube").unwrap()).unwrap();
+        let (model, h) = (scene.model(), scene.handles());
+        let mut data = scene.start_data();
+        let object = GeomSet::single(model, h.object.as_ref().unwrap().geom);
+        let bottom = object.lowest_z(model, &data).unwrap();
+        assert!(
+            (bottom - crate::scene::TABLE_TOP_Z).abs() < 1e-9,
+            "{bottom}"
+        );
+        // Turned 45° about x, the cube's half-width 0.04 m reaches 0.04·√2 down.
+        let o = h.object.as_ref().unwrap();
+        let mut qpos = scene.start().qpos.clone();
+        let half = std::f64::consts::FRAC_PI_8;
+        qpos[o.qpos_adr + 3..o.qpos_adr + 7].copy_from_slice(&[half.cos(), half.sin(), 0.0, 0.0]);
+        scene.reset(&mut data, &qpos);
+        let turned = object.lowest_z(model, &data).unwrap();
+        let centre = data.xpos()[o.body.0][2];
+        assert!(
+            (centre - turned - 0.04 * 2f64.sqrt()).abs() < 1e-9,
+            "{turned}"
+        );
+        let hand = GeomSet::hand(model, h);
+        let both = hand.union(&object).lowest_z(model, &data).unwrap();
+        assert!((both - turned.min(hand.lowest_z(model, &data).unwrap())).abs() < 1e-12);
     }
 }

@@ -1,5 +1,8 @@
 //! The open-top container that objects are placed into.
 
+use mujoco_rs::prelude::{MjModel, MjtObjBase};
+
+use super::handles::CONTAINER;
 use super::object::{TABLE_TOP_Z, fmt_list};
 
 /// An open-top box standing on the table: a floor plate and four walls.
@@ -40,6 +43,30 @@ impl ContainerSpec {
         let dx = (p[0] - self.center_xy[0]).abs();
         let dy = (p[1] - self.center_xy[1]).abs();
         dx < self.inner_half && dy < self.inner_half && p[2] > TABLE_TOP_Z && p[2] < self.rim_z()
+    }
+
+    /// The container of a compiled model, read back from what
+    /// [`Self::body_mjcf`] wrote: the body `container` (a child of the world
+    /// standing on the table top, z = [`TABLE_TOP_Z`]) gives the centre, its geom
+    /// `container_floor` (half-sizes (a + t, a + t, t/2)) the inner half-width a
+    /// and the wall thickness t, and `container_wall_px` (half-height h/2) the
+    /// height h [m]. `None` when the model has no such container.
+    pub(crate) fn from_model(model: &MjModel) -> Option<Self> {
+        let body = model.name_to_id(MjtObjBase::mjOBJ_BODY, CONTAINER)?;
+        let size = |name: &str| {
+            let g = model.name_to_id(MjtObjBase::mjOBJ_GEOM, &format!("{CONTAINER}_{name}"))?;
+            (model.geom_bodyid()[g] as usize == body).then(|| model.geom_size()[g])
+        };
+        let (floor, wall) = (size("floor")?, size("wall_px")?);
+        let [x, y, z] = model.body_pos()[body];
+        let on_table = model.body_parentid()[body] == 0 && (z - TABLE_TOP_Z).abs() < 1e-9;
+        let wall_thickness = 2.0 * floor[2];
+        on_table.then_some(Self {
+            center_xy: [x, y],
+            inner_half: floor[0] - wall_thickness,
+            wall: wall_thickness,
+            height: 2.0 * wall[2],
+        })
     }
 
     /// The MJCF `<body name="container">` with its five box geoms.

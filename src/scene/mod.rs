@@ -203,7 +203,8 @@ impl Scene {
 
     /// Loads a user's scene from an MJCF file. It must have the sites `palm`,
     /// `ff_tip`, `mf_tip`, `rf_tip` and `th_tip`; the start state is its keyframe
-    /// `start` if it has one, else `qpos0`.
+    /// `start` if it has one, else `qpos0`. A `container` body as dexgrasp
+    /// exports it becomes the scene's [`Scene::container`].
     pub fn load(path: &Path) -> Result<Self, SceneError> {
         logging::route_mujoco_messages();
         let text = std::fs::read_to_string(path).map_err(|e| SceneError::io(path, e))?;
@@ -215,12 +216,12 @@ impl Scene {
         let start = Start::of_model(&model, &handles);
         let mjcf = compose::save_mjcf(&spec)?;
         Ok(Self {
+            container: ContainerSpec::from_model(&model),
             model: Arc::new(model),
             handles,
             start,
             mjcf,
             object: None,
-            container: None,
         })
     }
 
@@ -244,7 +245,9 @@ impl Scene {
         self.object.as_ref()
     }
 
-    /// The container spec, for scenes that [`Scene::build`] composed.
+    /// The container spec: the default one for scenes that [`Scene::build`]
+    /// composed, and for loaded scenes the one read back from a `container` body
+    /// as dexgrasp writes it (an exported scene), else `None`.
     pub fn container(&self) -> Option<&ContainerSpec> {
         self.container.as_ref()
     }
@@ -384,6 +387,20 @@ mod tests {
         assert!(
             max_diff(&scene.start().ctrl, &again.start().ctrl) < 1e-9,
             "start ctrl survives export"
+        );
+        let (c, d) = (scene.container().unwrap(), again.container().unwrap());
+        let fields = |c: &ContainerSpec| {
+            [
+                c.center_xy[0],
+                c.center_xy[1],
+                c.inner_half,
+                c.wall,
+                c.height,
+            ]
+        };
+        assert!(
+            max_diff(&fields(c), &fields(d)) < 1e-12,
+            "the container survives export: {d:?}"
         );
         let (da, db) = (scene.start_data(), again.start_data());
         for s in 0..a.nsite as usize {
