@@ -4,13 +4,18 @@
 //! [`validate_grasp`] takes a [`Grasp`] (arm and hand joint values, as synthesis
 //! produces them) through staged execution (pre-grasp → close → squeeze →
 //! settle), an IK-planned lift and a hold, and DexGraspBench's disturbance test,
-//! and returns a [`ValidationReport`]. [`hold_start`] checks that the servos hold
-//! the start posture.
+//! and returns a [`ValidationReport`]. [`place_object`] takes the same grasp
+//! through the grasp, lift and hold, carries the object over the scene's
+//! container, opens the hand and checks that it comes to rest inside
+//! ([`PlaceReport`]). [`hold_start`] checks that the servos hold the start
+//! posture.
 
 mod disturbance;
 mod grasp;
 mod hold;
 mod lift;
+mod path;
+mod place;
 mod report;
 mod servos;
 mod settings;
@@ -20,10 +25,12 @@ mod validation;
 
 pub use grasp::Grasp;
 pub use hold::{HoldReport, hold_start};
+pub use place::{place_object, place_object_recorded};
 pub use report::{
-    DisturbanceReport, Failure, LiftReport, Push, Stage, TrajectorySample, ValidationReport,
+    CarryReport, DisturbanceReport, Failure, LiftReport, PlaceFailure, PlaceReport, Push, Stage,
+    TrajectorySample, ValidationReport,
 };
-pub use settings::{ALLEGRO_FLEXION_JOINTS, ValidationSettings};
+pub use settings::{ALLEGRO_FLEXION_JOINTS, PlaceSettings, ValidationSettings};
 pub use simulate::{SimulationError, step_checked};
 pub use timeline::FrameCallback;
 pub use validation::{validate_grasp, validate_grasp_recorded};
@@ -34,6 +41,11 @@ pub enum ValidationError {
     /// The scene has no object to grasp.
     #[error("the scene has no object to grasp (a body `object` with a free joint)")]
     NoObject,
+    /// The scene has no container to place the object into.
+    #[error(
+        "the scene has no container to place into (a body `container` with the geoms `container_floor` and `container_wall_px` standing on the table, as dexgrasp composes it)"
+    )]
+    NoContainer,
     /// A grasp with the wrong number of joint values.
     #[error("grasp `{what}`: expected {expected} joint values, got {found}")]
     GraspSize {
@@ -71,8 +83,8 @@ pub enum ValidationError {
     /// Bad settings.
     #[error("validation settings: {0}")]
     BadSettings(String),
-    /// The lift could not be planned.
-    #[error("planning the lift: {0}")]
+    /// The lift or the carry could not be planned.
+    #[error("planning the palm's path: {0}")]
     Ik(#[from] crate::ik::IkError),
     /// The simulation became unstable.
     #[error(transparent)]

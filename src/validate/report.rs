@@ -16,6 +16,14 @@ pub enum Stage {
     Lift,
     /// The arm holds the palm at the top.
     Hold,
+    /// The arm carries the object over the container (placement).
+    Carry,
+    /// The hand opens over the container (placement).
+    Open,
+    /// The open hand rises away from the released object (placement).
+    Retreat,
+    /// The released object falls and comes to rest (placement).
+    Fall,
 }
 
 /// Why a grasp failed.
@@ -146,5 +154,98 @@ pub struct ValidationReport {
     /// Simulated time, disturbance pushes included [s].
     pub simulated_seconds: f64,
     /// Wall-clock time of the whole validation [ms].
+    pub wall_ms: f64,
+}
+
+/// Why a placement failed.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(tag = "reason", rename_all = "snake_case")]
+pub enum PlaceFailure {
+    /// The grasp was rejected, or the lift and hold failed; nothing was carried.
+    Grasp {
+        /// What went wrong.
+        failure: Failure,
+    },
+    /// The carry's IK plan misses the palm's path by more than the limit (the
+    /// container is out of reach with the grasp's palm orientation); the carry
+    /// was not run.
+    Unreachable {
+        /// Largest palm position error of the plan [m].
+        ik_max_error: f64,
+        /// The accepted error [m].
+        limit: f64,
+    },
+    /// At the end the object's centre is not inside the container's inner walls
+    /// below its rim.
+    Outside {
+        /// The object's centre, world frame [m].
+        position: [f64; 3],
+    },
+    /// Inside the container, but not at rest by the end of the fall duration.
+    Moving {
+        /// Speed bound ‖v‖ + ‖ω‖ ρ of the object's points at the end [m/s].
+        speed: f64,
+        /// The speed under which it counts as at rest [m/s].
+        limit: f64,
+    },
+}
+
+/// The carry over the container.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct CarryReport {
+    /// The palm's commanded path: its corners from the top of the lift to the
+    /// release point, world frame [m].
+    pub corners: Vec<[f64; 3]>,
+    /// IK waypoints over all legs.
+    pub waypoints: usize,
+    /// Largest palm position error of the plan over the waypoints [m].
+    pub ik_max_error: f64,
+    /// Duration of the carry [s].
+    pub duration: f64,
+    /// Robot–container or object–container contacts seen during the carry (at
+    /// any time step); 0 when the path cleared the walls.
+    pub container_contacts: usize,
+    /// Displacement of the object relative to the palm during the carry [m].
+    pub slip: f64,
+}
+
+/// Everything a placement found.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct PlaceReport {
+    /// Lifted, held, carried, released, and at rest inside the container.
+    pub success: bool,
+    /// The lift and hold succeeded (as in [`ValidationReport::success`]).
+    pub lift_success: bool,
+    /// At the end, the object's centre is inside the container's inner walls and
+    /// below its rim (`ContainerSpec::contains`).
+    pub inside_container: bool,
+    /// After the release, the object's points stayed slower than the rest speed
+    /// for the rest duration (false when it was not released).
+    pub at_rest: bool,
+    /// Why not, when it failed.
+    pub failure: Option<PlaceFailure>,
+    /// Deepest hand–object penetration at the start of the lift [m].
+    pub penetration: f64,
+    /// Hand–object contacts at the start of the lift.
+    pub contacts: usize,
+    /// The lift and hold; `None` when the grasp was rejected.
+    pub lift: Option<LiftReport>,
+    /// The carry; `None` when it was not run.
+    pub carry: Option<CarryReport>,
+    /// The object's centre at the end, world frame [m].
+    pub object_final_position: [f64; 3],
+    /// Speed bound ‖v‖ + ‖ω‖ ρ of the object's points at the end [m/s].
+    pub object_final_speed: f64,
+    /// Time from the end of the retreat to the end [s]: until the object came
+    /// to rest, or the whole fall duration.
+    pub fall_seconds: f64,
+    /// The object's pose from the start of the close to the end, every
+    /// `sample_interval`.
+    pub trajectory: Vec<TrajectorySample>,
+    /// The whole state `qpos` (size nq) at the end, for `JointValues::from_qpos`.
+    pub final_qpos: Vec<f64>,
+    /// Simulated time [s].
+    pub simulated_seconds: f64,
+    /// Wall-clock time of the whole placement [ms].
     pub wall_ms: f64,
 }

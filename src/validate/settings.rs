@@ -143,6 +143,95 @@ impl ValidationSettings {
     }
 }
 
+/// Settings of [`super::place_object`]: the grasp, lift and hold of
+/// [`ValidationSettings`] (its disturbance test is not run), then the carry over
+/// the container, the release and the fall. Durations in simulated seconds,
+/// lengths in metres.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PlaceSettings {
+    /// The staged grasp, lift and hold; default [`ValidationSettings::default`].
+    pub grasp: ValidationSettings,
+    /// Height [m] of the lowest point of the hand and the object above the
+    /// container's rim while the palm moves across to the container; default 0.05.
+    pub carry_clearance: f64,
+    /// Height [m] of that lowest point above the rim where the hand opens; at most
+    /// [`Self::carry_clearance`]; default 0.02.
+    pub release_clearance: f64,
+    /// Peak palm speed v_max along each straight leg of the carry [m/s]; default 0.3.
+    pub carry_speed: f64,
+    /// Peak palm acceleration a_max along each leg [m/s²]; default 1.0.
+    pub carry_acceleration: f64,
+    /// Largest palm position error [m] of the carry's IK waypoints; a carry that
+    /// misses by more is not run (the container is out of reach); default 0.005.
+    pub max_carry_ik_error: f64,
+    /// Opening the hand from the squeezed grasp to its open pre-shape [s]; default 0.5.
+    pub open_duration: f64,
+    /// Rise of the open hand's palm after the release [m], so that nothing but
+    /// the container holds the object; default 0.10.
+    pub retreat_height: f64,
+    /// Longest time the released object is given, from the end of the retreat,
+    /// to come to rest [s]; default 3.0.
+    pub fall_duration: f64,
+    /// Speed bound [m/s] under which the object counts as at rest: ‖v‖ + ‖ω‖ ρ,
+    /// with v its centre's velocity, ω its angular velocity and ρ its bounding
+    /// radius, bounds the speed of every point of it; default 0.02. (A ball keeps
+    /// rolling at a few mm/s for seconds under the objects' small rolling
+    /// friction, 10⁻⁴ m, which this bound, twice its centre's speed for a rolling
+    /// ball, accepts.)
+    pub rest_speed: f64,
+    /// Time the object must stay under the rest speed to count as at rest; the
+    /// fall ends then [s]; default 0.5.
+    pub rest_duration: f64,
+}
+
+impl Default for PlaceSettings {
+    fn default() -> Self {
+        Self {
+            grasp: ValidationSettings::default(),
+            carry_clearance: 0.05,
+            release_clearance: 0.02,
+            carry_speed: 0.3,
+            carry_acceleration: 1.0,
+            max_carry_ik_error: 0.005,
+            open_duration: 0.5,
+            retreat_height: 0.10,
+            fall_duration: 3.0,
+            rest_speed: 0.02,
+            rest_duration: 0.5,
+        }
+    }
+}
+
+impl PlaceSettings {
+    /// Checks the grasp's settings and these: every one finite and positive (the
+    /// clearances may be 0), and the release no higher than the carry.
+    pub fn validate(&self) -> Result<(), ValidationError> {
+        self.grasp.validate()?;
+        let positive = [
+            ("carry_speed", self.carry_speed),
+            ("carry_acceleration", self.carry_acceleration),
+            ("max_carry_ik_error", self.max_carry_ik_error),
+            ("open_duration", self.open_duration),
+            ("retreat_height", self.retreat_height),
+            ("fall_duration", self.fall_duration),
+            ("rest_speed", self.rest_speed),
+            ("rest_duration", self.rest_duration),
+        ];
+        if let Some((name, v)) = positive.iter().find(|(_, v)| !(v.is_finite() && *v > 0.0)) {
+            return Err(ValidationError::BadSettings(format!(
+                "{name} must be finite and positive, got {v}"
+            )));
+        }
+        let (carry, release) = (self.carry_clearance, self.release_clearance);
+        if !(release.is_finite() && carry.is_finite() && 0.0 <= release && release <= carry) {
+            return Err(ValidationError::BadSettings(format!(
+                "the clearances must satisfy 0 ≤ release_clearance ≤ carry_clearance, got {release} and {carry}"
+            )));
+        }
+        Ok(())
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -161,5 +250,34 @@ mod tests {
             ..ValidationSettings::default()
         };
         assert!(bad.validate().unwrap_err().to_string().contains("squeeze"));
+    }
+
+    #[test]
+    fn place_settings_check_their_own_values_and_the_grasp_s() {
+        assert!(PlaceSettings::default().validate().is_ok());
+        let bad = PlaceSettings {
+            release_clearance: 0.1,
+            ..PlaceSettings::default()
+        };
+        let err = bad.validate().unwrap_err().to_string();
+        assert!(err.contains("release_clearance ≤ carry_clearance"), "{err}");
+        let bad = PlaceSettings {
+            fall_duration: 0.0,
+            ..PlaceSettings::default()
+        };
+        assert!(
+            bad.validate()
+                .unwrap_err()
+                .to_string()
+                .contains("fall_duration")
+        );
+        let mut bad = PlaceSettings::default();
+        bad.grasp.lift_height = -1.0;
+        assert!(
+            bad.validate()
+                .unwrap_err()
+                .to_string()
+                .contains("lift_height")
+        );
     }
 }

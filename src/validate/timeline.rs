@@ -67,7 +67,18 @@ impl<'a> Timeline<'a> {
         &mut self,
         stage: Stage,
         steps: usize,
+        control: impl FnMut(f64, &mut [f64]),
+    ) -> Result<(), SimulationError> {
+        self.run_observed(stage, steps, control, |_| {})
+    }
+
+    /// [`Self::run`], calling `observe` with the state after every step.
+    pub(super) fn run_observed(
+        &mut self,
+        stage: Stage,
+        steps: usize,
         mut control: impl FnMut(f64, &mut [f64]),
+        mut observe: impl FnMut(&Data),
     ) -> Result<(), SimulationError> {
         if self.steps == 0 {
             self.record(stage);
@@ -77,6 +88,7 @@ impl<'a> Timeline<'a> {
             step_checked(&mut self.data, 1)?;
             self.steps += 1;
             self.record(stage);
+            observe(&self.data);
         }
         Ok(())
     }

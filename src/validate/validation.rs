@@ -5,7 +5,8 @@ use std::time::Instant;
 
 use super::disturbance::{SavedState, disturb};
 use super::grasp::Grasp;
-use super::lift::{LiftPlan, lift_and_hold};
+use super::lift::{lift_and_hold, plan_lift};
+use super::path::PalmPath;
 use super::report::{Failure, LiftReport, Stage, TrajectorySample, ValidationReport};
 use super::servos::{Servos, configuration, squeezed};
 use super::timeline::{FrameCallback, Timeline, minimum_jerk, steps_of};
@@ -68,20 +69,56 @@ pub fn validate_grasp_recorded(
 }
 
 /// A checked grasp with everything resolved against its scene.
-struct Validation<'a> {
-    scene: &'a Scene,
-    settings: &'a ValidationSettings,
-    object: ObjectHandles,
-    servos: Servos,
+pub(super) struct Validation<'a> {
+    pub(super) scene: &'a Scene,
+    pub(super) settings: &'a ValidationSettings,
+    pub(super) object: ObjectHandles,
+    pub(super) servos: Servos,
     arm: &'a [f64],
-    open: Vec<f64>,
+    pub(super) open: Vec<f64>,
     closed: &'a [f64],
-    squeezed: Vec<f64>,
+    pub(super) squeezed: Vec<f64>,
+}
+
+/// How far the staged grasp got.
+pub(super) enum Staged<'f> {
+    /// Rejected before the lift.
+    Rejected(Rejection),
+    /// Lifted and held (whether or not it held on), the timeline still running.
+    Lifted(Lifted<'f>),
+}
+
+/// A start rejected before the lift, and where it stopped.
+pub(super) struct Rejection {
+    /// Why.
+    pub(super) failure: Failure,
+    /// The hand–object contacts, when they were measured.
+    pub(super) grip: Option<ContactDepth>,
+    /// The object's trajectory so far.
+    pub(super) trajectory: Vec<TrajectorySample>,
+    /// The state where it stopped.
+    pub(super) data: Data,
+}
+
+/// The state after the lift and hold.
+pub(super) struct Lifted<'f> {
+    /// The timeline, at the end of the hold.
+    pub(super) timeline: Timeline<'f>,
+    /// The lift's path; its end is where the arm's targets are now.
+    pub(super) path: PalmPath,
+    /// The hand–object contacts at the start of the lift.
+    pub(super) grip: ContactDepth,
+    /// The state at the start of the lift, for the disturbance test.
+    pub(super) grasped: SavedState,
+    /// The lift and hold.
+    pub(super) lift: LiftReport,
+    /// The verdict on the lift and hold ([`judge`]).
+    pub(super) failure: Option<Failure>,
 }
 
 impl<'a> Validation<'a> {
     /// Checks the settings and the grasp, and resolves the object and the servos.
-    fn prepare(
+    pub(super) fn prepare(
         scene: &'a Scene,
         grasp: &'a Grasp,
         settings: &'a ValidationSettings,
@@ -103,14 +140,55 @@ impl<'a> Validation<'a> {
 
     /// Stages 0–5 (see [`validate_grasp_recorded`]).
     fn run(&self, on_frame: FrameCallback) -> Result<ValidationReport, ValidationError> {
+        let lifted = match self.grasp_and_lift(on_frame)? {
+            Staged::Rejected(rejection) => return Ok(rejected(rejection)),
+            Staged::Lifted(lifted) => lifted,
+        };
+        let (trajectory, data) = lifted.timeline.finish();
+        let disturbance = match self.settings.disturbance {
+            true => Some(disturb(
+                self.scene,
+                self.object.body,
+                &lifted.grasped,
+                self.settings,
+            )?),
+            false => None,
+        };
+        let simulated_seconds =
+            data.time() + disturbance.as_ref().map_or(0.0, |d| d.simulated_seconds);
+        Ok(ValidationReport {
+            success: lifted.failure.is_none(),
+            failure: lifted.failure,
+            penetration: lifted.grip.penetration,
+            contacts: lifted.grip.contacts,
+            lift: Some(lifted.lift),
+            disturbance,
+            trajectory,
+            final_qpos: data.qpos().to_vec(),
+            simulated_seconds,
+            wall_ms: 0.0,
+        })
+    }
+
+    /// Stages 0–4: pre-grasp, close, squeeze, settle, lift and hold, calling
+    /// `on_frame` from the start of the close.
+    pub(super) fn grasp_and_lift<'f>(
+        &self,
+        on_frame: FrameCallback<'f>,
+    ) -> Result<Staged<'f>, ValidationError> {
         let (scene, settings) = (self.scene, self.settings);
         let data = self.pregrasp();
         let object_start_z = data.xpos()[self.object.body.0][2];
         if let Some(failure) = self.pregrasp_collision(&data) {
-            return Ok(rejected(failure, None, Vec::new(), &data));
+            return Ok(Staged::Rejected(Rejection {
+                failure,
+                grip: None,
+                trajectory: Vec::new(),
+                data,
+            }));
         }
         let closed = configuration(scene, self.arm, self.closed);
-        let plan = LiftPlan::plan(scene, &closed, settings)?;
+        let path = plan_lift(scene, &closed, settings)?;
         let mut timeline = Timeline::new(
             data,
             self.object.body,
@@ -126,38 +204,31 @@ impl<'a> Validation<'a> {
                 limit: settings.max_penetration,
             };
             let (trajectory, data) = timeline.finish();
-            return Ok(rejected(failure, Some(grip), trajectory, &data));
+            return Ok(Staged::Rejected(Rejection {
+                failure,
+                grip: Some(grip),
+                trajectory,
+                data,
+            }));
         }
         let grasped = SavedState::save(timeline.data());
         let palm_and_object = (scene.handles().palm, self.object.body);
         let lift = lift_and_hold(
             &mut timeline,
-            &plan,
+            &path,
             &self.servos,
             palm_and_object,
             object_start_z,
             settings,
         )?;
-        let (trajectory, data) = timeline.finish();
-        let disturbance = match settings.disturbance {
-            true => Some(disturb(scene, self.object.body, &grasped, settings)?),
-            false => None,
-        };
-        let simulated_seconds =
-            data.time() + disturbance.as_ref().map_or(0.0, |d| d.simulated_seconds);
-        let failure = judge(&lift, settings);
-        Ok(ValidationReport {
-            success: failure.is_none(),
-            failure,
-            penetration: grip.penetration,
-            contacts: grip.contacts,
-            lift: Some(lift),
-            disturbance,
-            trajectory,
-            final_qpos: data.qpos().to_vec(),
-            simulated_seconds,
-            wall_ms: 0.0,
-        })
+        Ok(Staged::Lifted(Lifted {
+            failure: judge(&lift, settings),
+            timeline,
+            path,
+            grip,
+            grasped,
+            lift,
+        }))
     }
 
     /// Stage 0: the start state with the arm at pre-grasp and the hand open, at
@@ -231,12 +302,13 @@ fn judge(lift: &LiftReport, settings: &ValidationSettings) -> Option<Failure> {
 
 /// The report of a start that was rejected before the lift, with the
 /// hand–object contacts when they were measured.
-fn rejected(
-    failure: Failure,
-    grip: Option<ContactDepth>,
-    trajectory: Vec<TrajectorySample>,
-    data: &Data,
-) -> ValidationReport {
+fn rejected(rejection: Rejection) -> ValidationReport {
+    let Rejection {
+        failure,
+        grip,
+        trajectory,
+        data,
+    } = rejection;
     ValidationReport {
         success: false,
         failure: Some(failure),
