@@ -94,6 +94,21 @@ pub enum Command {
         #[command(flatten)]
         run: RunArgs,
     },
+    /// Pick and place: synthesise a grasp, lift, carry the object over the
+    /// container, open the hand, and check that it comes to rest inside.
+    Place {
+        #[command(flatten)]
+        scene: SceneArgs,
+        #[command(flatten)]
+        synthesis: SynthesisArgs,
+        /// Write pictures (grasp, object at rest in the container), the loss curve,
+        /// a GIF from the lift to the rest, the scene and the final state here.
+        #[arg(long, value_name = "DIR")]
+        out: Option<PathBuf>,
+        /// Print JSON.
+        #[arg(long)]
+        json: bool,
+    },
     /// The starting-height table: one grasp per height, in parallel.
     Sweep {
         #[command(flatten)]

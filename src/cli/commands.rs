@@ -7,6 +7,7 @@ use dexgrasp::experiments::{DemoOptions, IkBenchOptions, IkBenchReport, run_demo
 use dexgrasp::experiments::{
     GraspOptions, run_grasp, run_sweep, run_trials, sweep_markdown, sweep_plot, trials_markdown,
 };
+use dexgrasp::experiments::{PlaceOptions, PlaceRun, run_place};
 use dexgrasp::ik::{IkResult, IkSettings, IkSolver, JointSelection, TargetSet};
 use dexgrasp::scene::{JointValues, Marker, ObjectSpec, Renderer, Scene};
 use dexgrasp::validate::ValidationSettings;
@@ -63,6 +64,12 @@ pub fn dispatch(command: Command) -> anyhow::Result<()> {
             synthesis,
             run,
         } => grasp_cmd(&scene, &synthesis, &run),
+        Command::Place {
+            scene,
+            synthesis,
+            out,
+            json,
+        } => place_cmd(&scene, &synthesis, out.as_deref(), json),
         Command::Sweep {
             scene,
             heights,
@@ -438,6 +445,77 @@ fn grasp_cmd(
             "wrote {}",
             out.map_or_else(|| f.clone(), |d| d.join(f).display().to_string())
         );
+    }
+    Ok(())
+}
+
+fn place_cmd(
+    args: &SceneArgs,
+    synthesis: &SynthesisArgs,
+    out: Option<&std::path::Path>,
+    as_json: bool,
+) -> anyhow::Result<()> {
+    let scene = scene(args)?;
+    let options = PlaceOptions {
+        synthesis: synthesis_settings(synthesis),
+        ..PlaceOptions::default()
+    };
+    let run = run_place(&scene, &options, out)?;
+    if as_json {
+        println!("{}", serde_json::to_string_pretty(&run)?);
+    } else {
+        print_place(&run)?;
+        for f in &run.files {
+            println!(
+                "wrote {}",
+                out.map_or_else(|| f.clone(), |d| d.join(f).display().to_string())
+            );
+        }
+    }
+    Ok(())
+}
+
+fn print_place(run: &PlaceRun) -> anyhow::Result<()> {
+    let s = &run.synthesis;
+    println!(
+        "{}: {} (synthesis {:.1} ms, {} iterations; total {:.0} ms)",
+        run.object,
+        if run.success { "PLACED" } else { "FAILED" },
+        s.synthesis_ms,
+        s.iterations,
+        run.total_ms
+    );
+    if let Some(why) = &s.reason {
+        println!("synthesis: {why}");
+    }
+    let Some(p) = &run.place else {
+        return Ok(());
+    };
+    println!(
+        "lift: {}; inside the container: {}; at rest: {}",
+        if p.lift_success { "held" } else { "failed" },
+        if p.inside_container { "yes" } else { "no" },
+        if p.at_rest { "yes" } else { "no" },
+    );
+    if let Some(c) = &p.carry {
+        println!(
+            "carry: {} legs, {} IK waypoints (max error {:.1e} m), {:.2} s, {} steps touching the container, slip {:.1} mm",
+            c.corners.len().saturating_sub(1),
+            c.waypoints,
+            c.ik_max_error,
+            c.duration,
+            c.container_contacts,
+            c.slip * 1e3
+        );
+    }
+    let [x, y, z] = p.object_final_position;
+    println!(
+        "object at ({x:.3}, {y:.3}, {z:.3}) m, moving at {:.1} mm/s, {:.2} s after the retreat",
+        p.object_final_speed * 1e3,
+        p.fall_seconds
+    );
+    if let Some(f) = &p.failure {
+        println!("failure: {}", serde_json::to_string(f)?);
     }
     Ok(())
 }

@@ -7,12 +7,16 @@ use std::time::Instant;
 
 use serde::Serialize;
 
-use super::{ExperimentError, loss_curve};
-use crate::scene::{Data, JointValues, Renderer, Scene};
+use super::ExperimentError;
+use super::files::OutputDir;
+use crate::scene::{Data, Scene};
 use crate::synthesis::{SynthesisResult, SynthesisSettings, preshape, synthesize};
 use crate::validate::{
     Grasp, Stage, TrajectorySample, ValidationReport, ValidationSettings, validate_grasp_recorded,
 };
+
+/// The cameras of the grasp's pictures.
+pub(super) const GRASP_CAMERAS: [&str; 3] = ["front", "side", "closeup"];
 
 /// The outcome of one grasp, as `dexgrasp grasp --json` prints it.
 #[derive(Debug, Clone, Serialize)]
@@ -136,77 +140,24 @@ pub fn run_grasp(
     Ok(run)
 }
 
-/// Pictures (front, side of the grasp; the lift's last frame), loss curve, GIF,
-/// scene and final state.
+/// Scene, loss curve, final state, pictures (front, side and close-up of the
+/// grasp; the lift's last frame) and the GIF of the lift.
 fn write_files(
     scene: &Scene,
     run: &GraspRun,
     frames: &[Vec<f64>],
     dir: &Path,
 ) -> Result<Vec<String>, ExperimentError> {
-    std::fs::create_dir_all(dir).map_err(|e| ExperimentError::io(dir, e))?;
-    let mut files = Vec::new();
-    let name = &run.object;
-    let scene_file = format!("{name}_scene.xml");
-    scene.export(&dir.join(&scene_file))?;
-    files.push(scene_file);
-    let plot = format!("{name}_loss.png");
-    loss_curve(
-        &dir.join(&plot),
-        &format!("grasp synthesis loss, {name}"),
-        &[("loss", &run.loss_history)],
-    )?;
-    files.push(plot);
+    let mut out = OutputDir::create(dir, scene, &run.object)?;
+    out.scene()?;
+    out.loss_curve(&run.loss_history)?;
     if let Some(v) = &run.validation {
-        let state = format!("{name}_final_state.json");
-        let values = JointValues::from_qpos(scene.model(), &v.final_qpos);
-        let text = serde_json::to_string_pretty(&values)
-            .map_err(|e| ExperimentError::Plot(e.to_string()))?;
-        std::fs::write(dir.join(&state), text)
-            .map_err(|e| ExperimentError::io(&dir.join(&state), e))?;
-        files.push(state);
+        out.final_state(&v.final_qpos)?;
     }
-    let mut renderer = Renderer::new(scene, 640, 480)?;
-    let mut data = scene.start_data();
-    scene.reset(&mut data, &run.synthesis.qpos);
-    for camera in ["front", "side", "closeup"] {
-        let file = format!("{name}_grasp_{camera}.png");
-        renderer
-            .render(&mut data, camera)?
-            .save_png(&dir.join(&file))?;
-        files.push(file);
-    }
+    out.pictures(&run.synthesis.qpos, "grasp", &GRASP_CAMERAS)?;
     if let Some(last) = frames.last() {
-        scene.reset(&mut data, last);
-        let file = format!("{name}_lift_front.png");
-        renderer
-            .render(&mut data, "front")?
-            .save_png(&dir.join(&file))?;
-        files.push(file);
-        let video = format!("{name}_lift.gif");
-        write_gif(scene, frames, &dir.join(&video))?;
-        files.push(video);
+        out.pictures(last, "lift", &["front"])?;
+        out.gif(frames, "lift", "closeup")?;
     }
-    Ok(files)
-}
-
-/// The recorded frames as an animated GIF (320 × 240, close-up camera).
-fn write_gif(scene: &Scene, frames: &[Vec<f64>], path: &Path) -> Result<(), ExperimentError> {
-    let (w, h) = (320u16, 240u16);
-    let mut renderer = Renderer::new(scene, u32::from(w), u32::from(h))?;
-    let file = std::fs::File::create(path).map_err(|e| ExperimentError::io(path, e))?;
-    let gif_err = |e: gif::EncodingError| ExperimentError::Plot(format!("{}: {e}", path.display()));
-    let mut encoder =
-        gif::Encoder::new(std::io::BufWriter::new(file), w, h, &[]).map_err(gif_err)?;
-    encoder.set_repeat(gif::Repeat::Infinite).map_err(gif_err)?;
-    let mut data = scene.start_data();
-    // Every second recorded frame: 0.08 s apart, played at that speed.
-    for qpos in frames.iter().step_by(2) {
-        scene.reset(&mut data, qpos);
-        let image = renderer.render(&mut data, "closeup")?;
-        let mut frame = gif::Frame::from_rgb_speed(w, h, &image.rgb, 10);
-        frame.delay = 8;
-        encoder.write_frame(&frame).map_err(gif_err)?;
-    }
-    Ok(())
+    Ok(out.files())
 }

@@ -1,9 +1,11 @@
 //! Experiments and reports: seeded runs that produce tables, pictures and JSON.
 
 mod demo;
+mod files;
 mod grasp_run;
 mod ik_bench;
 mod ik_figures;
+mod place_run;
 mod plot;
 mod progress;
 mod report;
@@ -14,6 +16,7 @@ pub use demo::{DemoOptions, DemoSummary, ObjectDemo, machine, run_demo};
 pub use grasp_run::{GraspOptions, GraspRun, grasp_of, run_grasp};
 pub use ik_bench::{IkBenchOptions, IkBenchReport, ProblemStats, percentile, run_ik_bench};
 pub use ik_figures::{IkFigure, run_ik_figures};
+pub use place_run::{PlaceOptions, PlaceRun, run_place};
 pub use plot::loss_curve;
 pub use progress::progress_bar;
 pub use report::Report;
