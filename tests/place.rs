@@ -158,6 +158,33 @@ fn an_exported_scene_places_and_without_its_container_is_an_error() {
 }
 
 #[test]
+fn a_container_out_of_reach_is_an_honest_failure() {
+    let dir = temp_dir("far");
+    let scene = scene_of("cube");
+    let exported = dir.join("scene.xml");
+    scene.export(&exported).unwrap();
+    let text = std::fs::read_to_string(&exported).unwrap();
+    let far = text.replace(
+        r#"<body name="container" pos="0.85 0.22 0.9">"#,
+        r#"<body name="container" pos="0.85 1.8 0.9">"#,
+    );
+    assert_ne!(far, text);
+    let moved = dir.join("far.xml");
+    std::fs::write(&moved, far).unwrap();
+    let far_scene = Scene::load(&moved).unwrap();
+    let grasp = synthesised_grasp(&scene);
+    let report = place_object(&far_scene, &grasp, &PlaceSettings::default()).unwrap();
+    assert!(report.lift_success && !report.success && !report.inside_container);
+    assert!(
+        matches!(report.failure, Some(PlaceFailure::Unreachable { ik_max_error, limit }) if ik_max_error > limit),
+        "{:?}",
+        report.failure
+    );
+    assert!(report.carry.is_none(), "nothing was carried");
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
 fn bad_input_is_an_error_with_a_reason() {
     let scene = scene_of("ball");
     let good = synthesised_grasp(&scene);

@@ -44,7 +44,7 @@ pub fn place_object(
 ///    with `settings.grasp` (no disturbance test). When they fail, nothing is
 ///    carried ([`PlaceFailure::Grasp`]).
 /// 2. **Carry** along a palm path of straight legs, the palm's orientation kept,
-///    each leg's IK waypoints `waypoint_spacing` apart ([`PalmPath`]). With d the
+///    each leg's IK waypoints `waypoint_spacing` apart, as in the lift. With d the
 ///    height of the palm site above the lowest point of the hand and the object
 ///    at the end of the hold (measured, [`GeomSet::lowest_z`]), δ the object's
 ///    horizontal offset from the palm, c the container's centre and z_rim its
