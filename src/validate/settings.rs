@@ -217,15 +217,13 @@ impl PlaceSettings {
             ("rest_speed", self.rest_speed),
             ("rest_duration", self.rest_duration),
         ];
-        if let Some((name, v)) = positive.iter().find(|(_, v)| !(v.is_finite() && *v > 0.0)) {
-            return Err(ValidationError::BadSettings(format!(
-                "{name} must be finite and positive, got {v}"
-            )));
-        }
         let (carry, release) = (self.carry_clearance, self.release_clearance);
-        if !(release.is_finite() && carry.is_finite() && 0.0 <= release && release <= carry) {
+        let non_negative = [("carry_clearance", carry), ("release_clearance", release)];
+        crate::math::check_settings(&positive, &non_negative)
+            .map_err(ValidationError::BadSettings)?;
+        if release > carry {
             return Err(ValidationError::BadSettings(format!(
-                "the clearances must satisfy 0 ≤ release_clearance ≤ carry_clearance, got {release} and {carry}"
+                "release_clearance ≤ carry_clearance is required, got {release} > {carry}"
             )));
         }
         Ok(())
