@@ -1,6 +1,6 @@
 //! Synthesis and validation together, the height sweep, and the trial statistics.
 
-use dexgrasp::experiments::{GraspOptions, run_grasp, run_sweep, run_trials};
+use dexgrasp::experiments::{GraspOptions, TrialTask, run_grasp, run_sweep, run_trials};
 use dexgrasp::scene::{ObjectSpec, Scene};
 use dexgrasp::validate::ValidationSettings;
 
@@ -55,8 +55,9 @@ fn sweep_is_deterministic_and_covers_the_seed_heights() {
 #[test]
 fn trials_with_the_same_seed_give_the_same_table() {
     let ball = ObjectSpec::builtin("ball").unwrap();
-    let a = run_trials("ball", &ball, 3, 5, &validated()).unwrap();
-    let b = run_trials("ball", &ball, 3, 5, &validated()).unwrap();
+    let task = TrialTask::Grasp(validated());
+    let a = run_trials("ball", &ball, 3, 5, &task).unwrap();
+    let b = run_trials("ball", &ball, 3, 5, &task).unwrap();
     let key = |r: &dexgrasp::experiments::TrialReport| {
         r.trial_list
             .iter()

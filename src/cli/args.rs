@@ -174,6 +174,9 @@ pub enum BenchCommand {
         /// Trials per object.
         #[arg(long, default_value_t = 100)]
         trials: usize,
+        /// Pick and place each grasp into the container instead of the disturbance test.
+        #[arg(long)]
+        place: bool,
         /// Seed.
         #[arg(long, default_value_t = 0)]
         seed: u64,

@@ -7,7 +7,7 @@ use dexgrasp::experiments::{DemoOptions, IkBenchOptions, IkBenchReport, run_demo
 use dexgrasp::experiments::{
     GraspOptions, run_grasp, run_sweep, run_trials, sweep_markdown, sweep_plot, trials_markdown,
 };
-use dexgrasp::experiments::{PlaceOptions, PlaceRun, run_place};
+use dexgrasp::experiments::{PlaceOptions, PlaceRun, TrialTask, run_place};
 use dexgrasp::ik::{IkResult, IkSettings, IkSolver, JointSelection, TargetSet};
 use dexgrasp::scene::{JointValues, Marker, ObjectSpec, Renderer, Scene};
 use dexgrasp::validate::ValidationSettings;
@@ -87,9 +87,10 @@ pub fn dispatch(command: Command) -> anyhow::Result<()> {
                 object,
                 objects,
                 trials,
+                place,
                 seed,
                 json,
-            } => bench_grasp_cmd(&object, objects.as_deref(), trials, seed, json),
+            } => bench_grasp_cmd(&object, objects.as_deref(), trials, place, seed, json),
         },
         Command::Demo { out } => demo_cmd(out),
     }
@@ -602,6 +603,7 @@ fn bench_grasp_cmd(
     object: &str,
     objects: Option<&std::path::Path>,
     trials: usize,
+    place: bool,
     seed: u64,
     as_json: bool,
 ) -> anyhow::Result<()> {
@@ -625,13 +627,17 @@ fn bench_grasp_cmd(
         .iter()
         .map(|s| ObjectSpec::parse(s).map(|o| (s.clone(), o)))
         .collect::<Result<Vec<_>, _>>()?;
-    let options = GraspOptions {
-        validation: Some(ValidationSettings::default()),
-        ..GraspOptions::default()
+    let task = if place {
+        TrialTask::Place(PlaceOptions::default())
+    } else {
+        TrialTask::Grasp(GraspOptions {
+            validation: Some(ValidationSettings::default()),
+            ..GraspOptions::default()
+        })
     };
     let reports = parsed
         .iter()
-        .map(|(name, spec)| run_trials(name, spec, trials, seed, &options))
+        .map(|(name, spec)| run_trials(name, spec, trials, seed, &task))
         .collect::<Result<Vec<_>, _>>()?;
     if as_json {
         let text = if reports.len() == 1 {

@@ -7,7 +7,10 @@ use std::time::Instant;
 
 use serde::Serialize;
 
-use super::{ExperimentError, IkFigure, Report, progress_bar, run_ik_figures};
+use super::{
+    ExperimentError, IkFigure, PlaceOptions, PlaceRun, Report, TrialTask, progress_bar,
+    run_ik_figures, run_place,
+};
 use super::{
     GraspOptions, GraspRun, SweepRow, TrialReport, run_grasp, run_sweep, run_trials,
     sweep_markdown, sweep_plot, trials_markdown,
@@ -119,6 +122,8 @@ pub struct DemoSummary {
     pub height_table: Vec<SweepRow>,
     /// A small randomised-trial table (ball, cube).
     pub trials: Vec<TrialReport>,
+    /// Ball and cube picked and placed into the container (files in `place/`).
+    pub placements: Vec<PlaceRun>,
     /// Why pictures are missing, when they are.
     pub pictures_skipped: Option<String>,
     /// Wall-clock time of the whole demo [s].
@@ -137,7 +142,7 @@ pub fn run_demo(options: &DemoOptions) -> Result<DemoSummary, ExperimentError> {
         "cylinder:r=0.03,h=0.12".to_string(),
         format!("mesh:{}", pebble.display()),
     ];
-    let bar = progress_bar(specs.len() as u64 + 3, "demo");
+    let bar = progress_bar(specs.len() as u64 + 5, "demo");
     let grasp_options = GraspOptions {
         validation: Some(ValidationSettings::default()),
         ..GraspOptions::default()
@@ -172,6 +177,15 @@ pub fn run_demo(options: &DemoOptions) -> Result<DemoSummary, ExperimentError> {
         });
         bar.inc(1);
     }
+    let place_dir = options.out.join("place");
+    let mut placements = Vec::new();
+    for name in ["ball", "cube"] {
+        bar.set_message(format!("{name} into the container"));
+        let scene = Scene::build(&ObjectSpec::builtin(name)?)?;
+        let dir = pictures_skipped.is_none().then_some(place_dir.as_path());
+        placements.push(run_place(&scene, &PlaceOptions::default(), dir)?);
+        bar.inc(1);
+    }
     bar.set_message("IK figures");
     let ball = Scene::build(&ObjectSpec::builtin("ball")?)?;
     let pictures_dir = pictures_skipped.is_none().then_some(options.out.as_path());
@@ -184,7 +198,15 @@ pub fn run_demo(options: &DemoOptions) -> Result<DemoSummary, ExperimentError> {
     bar.set_message("randomised trials");
     let trials = ["ball", "cube"]
         .iter()
-        .map(|n| run_trials(n, &ObjectSpec::builtin(n)?, DEMO_TRIALS, 0, &grasp_options))
+        .map(|n| {
+            run_trials(
+                n,
+                &ObjectSpec::builtin(n)?,
+                DEMO_TRIALS,
+                0,
+                &TrialTask::Grasp(grasp_options.clone()),
+            )
+        })
         .collect::<Result<Vec<_>, _>>()?;
     bar.inc(1);
     bar.finish_and_clear();
@@ -194,6 +216,7 @@ pub fn run_demo(options: &DemoOptions) -> Result<DemoSummary, ExperimentError> {
         ik_figures,
         height_table,
         trials,
+        placements,
         pictures_skipped,
         seconds: started.elapsed().as_secs_f64(),
     };
@@ -266,6 +289,7 @@ fn report(summary: &DemoSummary) -> Report {
         &rows,
     );
     grasp_section(&mut r, &summary.objects, &summary.height_table);
+    place_section(&mut r, &summary.placements);
     r.section("Randomised trials");
     r.paragraph(&format!(
         "{DEMO_TRIALS} trials per object, seed 0: position ±2 cm, yaw, mass 0.05–0.5 kg, friction \
@@ -349,6 +373,59 @@ fn grasp_section(r: &mut Report, objects: &[ObjectDemo], heights: &[SweepRow]) {
     r.paragraph("The seed succeeded at 0.13–0.16 m and failed at 0.12 and 0.18 m.");
     r.paragraph(&sweep_markdown(heights));
     r.pictures(&[("height table", "sweep.png")]);
+}
+
+fn place_section(r: &mut Report, placements: &[PlaceRun]) {
+    r.section("Pick and place into the container");
+    r.paragraph(
+        "Grasp, lift and hold as above, then carry over the container along an IK-planned \
+         palm path that clears its walls, open the hand, and wait until the object rests.",
+    );
+    let rows: Vec<Vec<String>> = placements
+        .iter()
+        .map(|p| {
+            vec![
+                p.object.clone(),
+                if p.lift_success {
+                    "yes".into()
+                } else {
+                    "no".into()
+                },
+                if p.inside_container {
+                    "yes".into()
+                } else {
+                    "no".into()
+                },
+                p.object_final_position.map_or("-".into(), |q| {
+                    format!("({:.3}, {:.3}, {:.3})", q[0], q[1], q[2])
+                }),
+                format!("{:.0}", p.total_ms),
+            ]
+        })
+        .collect();
+    r.table(
+        &[
+            "object",
+            "lifted",
+            "inside the container",
+            "final position [m]",
+            "ms",
+        ],
+        &rows,
+    );
+    for p in placements {
+        let pics: Vec<String> = p
+            .files
+            .iter()
+            .filter(|f| f.ends_with(".png") || f.ends_with(".gif"))
+            .map(|f| format!("place/{f}"))
+            .collect();
+        let pics: Vec<(&str, &str)> = pics
+            .iter()
+            .map(|f| (p.object.as_str(), f.as_str()))
+            .collect();
+        r.pictures(&pics);
+    }
 }
 
 fn ik_section(r: &mut Report, figures: &[IkFigure]) {

@@ -14,9 +14,21 @@ use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 use serde::Serialize;
 
-use super::{ExperimentError, GraspOptions, machine, percentile, progress_bar, run_grasp};
+use super::{
+    ExperimentError, GraspOptions, PlaceOptions, machine, percentile, progress_bar, run_grasp,
+    run_place,
+};
 use crate::math::{Vec3, wxyz};
 use crate::scene::{ObjectSpec, Scene};
+
+/// What each trial does.
+#[derive(Debug, Clone)]
+pub enum TrialTask {
+    /// Synthesise and validate a grasp (lift, hold, disturbance test).
+    Grasp(GraspOptions),
+    /// Synthesise a grasp, then pick and place it into the container.
+    Place(PlaceOptions),
+}
 
 /// One trial's draw and outcome.
 #[derive(Debug, Clone, Serialize)]
@@ -33,6 +45,8 @@ pub struct Trial {
     pub friction: f64,
     /// Lifted and held.
     pub success: bool,
+    /// With `--place`: the object came to rest inside the container.
+    pub inside_container: Option<bool>,
     /// Disturbance directions passed (5 cm rule), when validated.
     pub disturbance_passed: Option<usize>,
     /// The same, 2 cm rule.
@@ -93,6 +107,10 @@ pub struct TrialReport {
     pub success_rate: f64,
     /// Its 95 % interval.
     pub success_ci: Rate,
+    /// With `--place`: of the trials that lifted, the fraction placed inside the container.
+    pub place_rate: Option<f64>,
+    /// Its 95 % interval.
+    pub place_ci: Option<Rate>,
     /// Trials passing all 6 disturbance directions (5 cm rule).
     pub full_disturbance_rate: f64,
     /// Its 95 % interval.
@@ -126,7 +144,7 @@ fn trial_rng(seed: u64, index: usize) -> ChaCha8Rng {
 
 fn run_trial(
     base: &ObjectSpec,
-    options: &GraspOptions,
+    task: &TrialTask,
     seed: u64,
     index: usize,
 ) -> Result<Trial, ExperimentError> {
@@ -147,19 +165,44 @@ fn run_trial(
         .with_mass(mass)?
         .with_friction(friction)?;
     let scene = Scene::build(&object)?;
-    let run = run_grasp(&scene, options, None)?;
-    Ok(Trial {
+    let trial = Trial {
         index,
         position,
         yaw,
         mass,
         friction,
-        success: run.success,
-        disturbance_passed: run.disturbance_passed,
-        disturbance_passed_strict: run.disturbance_passed_strict,
-        penetration: run.validation.as_ref().map(|v| v.penetration),
-        synthesis_ms: run.synthesis_ms,
-        total_ms: run.total_ms,
+        success: false,
+        inside_container: None,
+        disturbance_passed: None,
+        disturbance_passed_strict: None,
+        penetration: None,
+        synthesis_ms: 0.0,
+        total_ms: 0.0,
+    };
+    Ok(match task {
+        TrialTask::Grasp(options) => {
+            let run = run_grasp(&scene, options, None)?;
+            Trial {
+                success: run.success,
+                disturbance_passed: run.disturbance_passed,
+                disturbance_passed_strict: run.disturbance_passed_strict,
+                penetration: run.validation.as_ref().map(|v| v.penetration),
+                synthesis_ms: run.synthesis_ms,
+                total_ms: run.total_ms,
+                ..trial
+            }
+        }
+        TrialTask::Place(options) => {
+            let run = run_place(&scene, options, None)?;
+            Trial {
+                success: run.lift_success && run.synthesis.success,
+                inside_container: Some(run.success),
+                penetration: run.place.as_ref().map(|p| p.penetration),
+                synthesis_ms: run.synthesis_ms,
+                total_ms: run.total_ms,
+                ..trial
+            }
+        }
     })
 }
 
@@ -169,7 +212,7 @@ pub fn run_trials(
     object: &ObjectSpec,
     trials: usize,
     seed: u64,
-    options: &GraspOptions,
+    task: &TrialTask,
 ) -> Result<TrialReport, ExperimentError> {
     let started = Instant::now();
     let bar = progress_bar(trials as u64, "trials");
@@ -177,7 +220,7 @@ pub fn run_trials(
     let list = (0..trials)
         .into_par_iter()
         .map(|i| {
-            let t = run_trial(object, options, seed, i);
+            let t = run_trial(object, task, seed, i);
             bar.inc(1);
             t
         })
@@ -207,6 +250,14 @@ fn summarise(name: &str, seed: u64, list: Vec<Trial>, wall: f64) -> TrialReport 
     let synth = sorted(&|t| Some(t.synthesis_ms));
     let total = sorted(&|t| Some(t.total_ms));
     let success_ci = Rate::wilson(successes, n);
+    let placed = list
+        .iter()
+        .filter(|t| t.success && t.inside_container == Some(true))
+        .count();
+    let place_ci = list
+        .iter()
+        .any(|t| t.inside_container.is_some())
+        .then(|| Rate::wilson(placed, successes));
     let full_disturbance_ci = Rate::wilson(full, n);
     TrialReport {
         object: name.to_string(),
@@ -214,6 +265,8 @@ fn summarise(name: &str, seed: u64, list: Vec<Trial>, wall: f64) -> TrialReport 
         seed,
         success_rate: success_ci.rate,
         success_ci,
+        place_rate: place_ci.map(|r| r.rate),
+        place_ci,
         full_disturbance_rate: full_disturbance_ci.rate,
         full_disturbance_ci,
         disturbance_histogram: histogram,
