@@ -9,7 +9,7 @@
 //! | [`math`] | rotations, rotation vectors, small helpers | nalgebra |
 //! | [`scene`] | the only MuJoCo user: robot and object models, composition, named handles, simulation state, export, rendering | math, mujoco-rs |
 //! | [`ik`] | Levenberg–Marquardt inverse kinematics for several sites at once | scene, math |
-//! | [`quality`] | contacts, friction cones, grasp matrix, Q+, Q−, Ferrari–Canny ε (pure mathematics) | nalgebra, clarabel, qhull |
+//! | [`quality`] | contacts, friction cones, grasp matrix, Q+, Q−, Ferrari–Canny ε (pure mathematics) | nalgebra |
 //! | [`synthesis`] | pre-grasp by IK, then the hand's joint-space objective: exact distances, then force closure | scene, ik, quality |
 //! | [`validate`] | staged grasp execution through the servos, IK-planned lift and hold, the disturbance test | scene, ik |
 //! | [`experiments`] | the demo and its report | everything above |

@@ -285,7 +285,7 @@ fn summarise(name: &str, seed: u64, list: Vec<Trial>, wall: f64) -> TrialReport 
 /// The reports as one Markdown table.
 pub fn trials_markdown(reports: &[TrialReport]) -> String {
     let mut out = String::from(
-        "| object | trials | lift & hold [95 % CI] | 6/6 disturbance [95 % CI] | disturbance 0…6 | median penetration [mm] | synthesis ms (median / p95) | validated grasp ms (median / p95) | grasps/s |\n|---|---|---|---|---|---|---|---|---|\n",
+        "| object | trials | lift & hold [95 % CI] | placed inside, of lifted [95 % CI] | 6/6 disturbance [95 % CI] | disturbance 0…6 | median penetration [mm] | synthesis ms (median / p95) | validated ms (median / p95) | per second |\n|---|---|---|---|---|---|---|---|---|---|\n",
     );
     let pct = |r: &Rate| {
         format!(
@@ -296,13 +296,23 @@ pub fn trials_markdown(reports: &[TrialReport]) -> String {
         )
     };
     for r in reports {
+        let placing = r.place_ci.is_some();
+        let (disturbance, histogram) = if placing {
+            ("-".to_string(), "-".to_string())
+        } else {
+            (
+                pct(&r.full_disturbance_ci),
+                format!("{:?}", r.disturbance_histogram),
+            )
+        };
         out += &format!(
-            "| {} | {} | {} | {} | {:?} | {:.2} | {:.0} / {:.0} | {:.0} / {:.0} | {:.1} |\n",
+            "| {} | {} | {} | {} | {} | {} | {:.2} | {:.0} / {:.0} | {:.0} / {:.0} | {:.1} |\n",
             r.object,
             r.trials,
             pct(&r.success_ci),
-            pct(&r.full_disturbance_ci),
-            r.disturbance_histogram,
+            r.place_ci.as_ref().map_or("-".to_string(), pct),
+            disturbance,
+            histogram,
             r.median_penetration * 1e3,
             r.median_synthesis_ms,
             r.p95_synthesis_ms,
