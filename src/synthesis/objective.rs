@@ -198,6 +198,19 @@ impl HandGeometry {
         }))
     }
 
+    /// The smallest signed distance [m] between any hand geom and the object or
+    /// the table at the kinematics' configuration (searched up to 1 cm).
+    pub fn clearance(&self, kin: &mut Kinematics) -> f64 {
+        let obstacles: Vec<GeomId> = std::iter::once(self.object).chain(self.table).collect();
+        let mut least = PENALTY_RANGE;
+        for &g in &self.all {
+            for &o in &obstacles {
+                least = least.min(kin.geom_distance(g, o, PENALTY_RANGE).distance);
+            }
+        }
+        least
+    }
+
     /// Per-finger distances, for the report.
     pub fn fingers(&self, kin: &mut Kinematics) -> Vec<FingerContact> {
         self.tip_distances(kin)
