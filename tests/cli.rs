@@ -412,3 +412,17 @@ fn grasp_failures_are_honest_and_bad_input_is_rejected() {
     assert_one_line_error(&dexgrasp(&["grasp", "--object", "sphere:r=-1"]), "positive");
     assert_one_line_error(&dexgrasp(&["grasp", "--out", "/proc/nope"]), "/proc/nope");
 }
+
+/// A pose with negative coordinates is one comma-separated value, so a flag after it
+/// stays a flag.
+#[test]
+fn a_negative_pose_is_followed_by_more_flags() {
+    let out = dexgrasp(&["scene", "--pose", "1.0,-0.25,0.95", "--json"]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let summary: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(summary["object_position"][1].as_f64(), Some(-0.25));
+}

@@ -146,15 +146,15 @@ fn the_ik_grasp_lifts_the_ball_and_resists_the_pushes() {
     assert_eq!(disturbance.pushes.len(), 6);
     assert!(disturbance.passed >= 5, "{disturbance:?}");
     assert!(disturbance.passed_strict >= 5, "{disturbance:?}");
-    // 4 s of staged execution (0.5 close, 0.3 squeeze, 0.2 settle, 1 lift, 2 hold),
+    // 5 s of staged execution (0.5 close, 0.3 squeeze, 0.2 settle, 2 lift, 2 hold),
     // then 0.5 s of release and 6 × 2 s of pushes.
-    assert!((report.simulated_seconds - 16.5).abs() < 1e-6);
+    assert!((report.simulated_seconds - 17.5).abs() < 1e-6);
     assert_eq!(
         report.trajectory.len(),
-        201,
-        "every 20 ms from t = 0 to 4 s"
+        251,
+        "every 20 ms from t = 0 to 5 s"
     );
-    assert_eq!(frames.len(), 101, "every 40 ms from t = 0 to 4 s");
+    assert_eq!(frames.len(), 126, "every 40 ms from t = 0 to 5 s");
     assert!(frames.iter().any(|(s, _)| *s == Stage::Lift));
     assert_eq!(frames.last().map(|f| f.0), Some(Stage::Hold));
     let end = report.trajectory.last().unwrap();

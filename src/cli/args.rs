@@ -153,7 +153,13 @@ pub struct SceneArgs {
     #[arg(long, allow_hyphen_values = true)]
     pub friction: Option<f64>,
     /// Object pose: x,y,z[,qw,qx,qy,qz] in the world frame [m].
-    #[arg(long, value_delimiter = ',', num_args = 1.., allow_hyphen_values = true)]
+    #[arg(
+        long,
+        value_delimiter = ',',
+        num_args = 1,
+        allow_hyphen_values = true,
+        value_name = "X,Y,Z[,QW,QX,QY,QZ]"
+    )]
     pub pose: Option<Vec<f64>>,
     /// Load this MJCF scene instead of composing ours (it must have the sites
     /// palm, ff_tip, mf_tip, rf_tip, th_tip).

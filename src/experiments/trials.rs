@@ -20,6 +20,7 @@ use super::{
 };
 use crate::math::{Vec3, wxyz};
 use crate::scene::{ObjectSpec, Scene};
+use crate::synthesis::SynthesisResult;
 
 /// What each trial does.
 #[derive(Debug, Clone)]
@@ -57,6 +58,8 @@ pub struct Trial {
     pub synthesis_ms: f64,
     /// Synthesis and validation [ms].
     pub total_ms: f64,
+    /// Why the trial failed (synthesis or physics), one line; `None` on success.
+    pub failure: Option<String>,
 }
 
 /// A rate with its 95 % Wilson score interval.
@@ -178,6 +181,7 @@ fn run_trial(
         penetration: None,
         synthesis_ms: 0.0,
         total_ms: 0.0,
+        failure: None,
     };
     Ok(match task {
         TrialTask::Grasp(options) => {
@@ -189,6 +193,10 @@ fn run_trial(
                 penetration: run.validation.as_ref().map(|v| v.penetration),
                 synthesis_ms: run.synthesis_ms,
                 total_ms: run.total_ms,
+                failure: failure_of(
+                    &run.synthesis,
+                    run.validation.as_ref().and_then(|v| v.failure.as_ref()),
+                ),
                 ..trial
             }
         }
@@ -200,10 +208,25 @@ fn run_trial(
                 penetration: run.place.as_ref().map(|p| p.penetration),
                 synthesis_ms: run.synthesis_ms,
                 total_ms: run.total_ms,
+                failure: failure_of(
+                    &run.synthesis,
+                    run.place.as_ref().and_then(|p| p.failure.as_ref()),
+                ),
                 ..trial
             }
         }
     })
+}
+
+/// The first thing that went wrong: the synthesis's reason, else the physics'.
+fn failure_of(
+    synthesis: &SynthesisResult,
+    physics: Option<&impl std::fmt::Display>,
+) -> Option<String> {
+    match &synthesis.reason {
+        Some(why) => Some(format!("synthesis: {why}")),
+        None => physics.map(|f| format!("physics: {f}")),
+    }
 }
 
 /// Runs `trials` randomised trials of `object` (the label `name` in the report).

@@ -20,8 +20,9 @@
 //!      penalised quadratically.
 //!
 //! 3. **Height search**: steps 1–2 run for palm heights from H down to 0.09 m in
-//!    1 cm steps; the grasp with the most negative Q− wins (lower palms wrap the
-//!    fingers further around the object and hold heavier objects).
+//!    1 cm steps; the lowest palm whose open hand clears the object and the
+//!    table and whose grasp closes wins (lower palms wrap the fingers further
+//!    around the object and hold heavier objects).
 //!
 //! The result reports Q+, Q−, ε, rank, per-finger distance and penetration, the
 //! loss history and the time; when closure is not reached it says why.

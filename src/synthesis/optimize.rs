@@ -1,5 +1,6 @@
 //! The hand optimisation: damped Gauss–Newton on the distance residuals, with
-//! the closure term's finite-difference gradient added once all fingertips touch.
+//! the Q+ term's finite-difference gradient added once all fingertips touch,
+//! and Q− as the verdict once Q+ meets its threshold.
 
 use std::time::Instant;
 
@@ -15,22 +16,18 @@ use crate::scene::{Kinematics, RobotJoint, Scene};
 const MAX_STEP: f64 = 0.2;
 /// Finite-difference step of the closure term's gradient [rad].
 const FD_STEP: f64 = 1e-4;
-/// Gradient steps on γ·Q− after Q+ met its threshold without the margin: 0, so
-/// Q− is evaluated there, not descended. Its finite-difference gradient costs 16
-/// sets of K LPs a step (up to 0.3 s a grasp on the cube's degenerate contacts)
-/// and, in 20-trial runs of ball and cube, changed no outcome; the search over
-/// palm heights maximises the margin instead. Raise it to descend Q− too.
-const Q_MINUS_ITERATIONS: usize = 0;
 
-/// Which closure term is active.
+/// Which closure term is active. Q− is not descended: once Q+ meets its
+/// threshold, Q− is evaluated once and decides. Descending Q− by finite
+/// differences cost 16 sets of K LPs a step (up to 0.3 s a grasp on the cube's
+/// degenerate contacts) and, in 20-trial runs of ball and cube, changed no
+/// outcome; the search over palm heights looks for closure instead.
 #[derive(Debug, Clone, Copy, PartialEq)]
 enum Closure {
     /// Not all fingertips touch yet: distances only.
     None,
     /// γ·Q+ until Q+ ≤ threshold.
     QPlus,
-    /// γ·Q− (more negative is better).
-    QMinus,
 }
 
 /// The state of the optimisation in hand-joint coordinates.
@@ -65,8 +62,8 @@ impl Hand<'_> {
         )
     }
 
-    /// The closure value at `x` for the active term (0 without one). Q− that is not
-    /// available counts as Q+ + 1 (worse than any available Q− ≤ 1).
+    /// The closure value at `x` for the active term: 0 without one, else Q+
+    /// (1 when the contacts are undefined).
     fn closure(&mut self, x: &DVector<f64>, term: Closure) -> f64 {
         self.set(x);
         match term {
@@ -75,16 +72,12 @@ impl Hand<'_> {
                 .geometry
                 .q_plus(&mut self.kinematics, self.settings)
                 .unwrap_or(1.0),
-            Closure::QMinus => self.q_minus_value().unwrap_or_else(|| {
-                1.0 + self
-                    .geometry
-                    .q_plus(&mut self.kinematics, self.settings)
-                    .unwrap_or(1.0)
-            }),
         }
     }
 
-    fn q_minus_value(&mut self) -> Option<f64> {
+    /// Q− at `x`, `None` when it is not available.
+    fn q_minus_at(&mut self, x: &DVector<f64>) -> Option<f64> {
+        self.set(x);
         let contacts = self.geometry.contacts(&mut self.kinematics)?;
         let cone = FrictionCone::new(self.settings.mu, self.settings.cone_edges).ok()?;
         let centre = self.kinematics.body_position(self.geometry.object_body);
@@ -196,7 +189,6 @@ fn synthesize_at(
     let mut lambda = 1e-3;
     let mut history = Vec::new();
     let mut contact_iteration = None;
-    let mut q_minus_iterations = 0;
     let mut iterations = 0;
     let (mut loss, mut r, mut jac, mut c) = hand.loss(&x, term);
     let mut closed = false;
@@ -204,30 +196,17 @@ fn synthesize_at(
         iterations += 1;
         if hand.touching(&r) {
             contact_iteration.get_or_insert(iterations);
-            let next = match term {
-                Closure::None => Closure::QPlus,
-                Closure::QPlus if hand.closure(&x, Closure::QPlus) <= settings.q_plus_threshold => {
-                    Closure::QMinus
-                }
-                other => other,
-            };
-            if next != term {
-                term = next;
+            if term == Closure::None {
+                term = Closure::QPlus;
                 (loss, r, jac, c) = hand.loss(&x, term);
             }
-            if term == Closure::QMinus {
-                if c <= -settings.q_minus_margin {
-                    closed = true;
-                    history.push(loss);
-                    break;
-                }
-                q_minus_iterations += 1;
-                // Q− ≥ 1 is the stand-in for "not available": the origin left the
-                // hull, and this height will not close; the height search moves on.
-                if q_minus_iterations > Q_MINUS_ITERATIONS || c >= 1.0 {
-                    history.push(loss);
-                    break;
-                }
+            if c <= settings.q_plus_threshold {
+                // The necessary condition holds: Q− decides, and this height is done.
+                closed = hand
+                    .q_minus_at(&x)
+                    .is_some_and(|q| q <= -settings.q_minus_margin);
+                history.push(loss);
+                break;
             }
         } else if term != Closure::None {
             term = Closure::None;

@@ -60,6 +60,36 @@ pub enum Failure {
     },
 }
 
+impl std::fmt::Display for Failure {
+    /// One line, lengths in mm and angles in degrees.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Failure::PreGraspCollision { penetration } => write!(
+                f,
+                "the open hand overlaps the world at the pre-grasp by {:.1} mm",
+                penetration * 1e3
+            ),
+            Failure::Penetration { penetration, limit } => write!(
+                f,
+                "the hand penetrates the object by {:.1} mm (limit {:.1} mm)",
+                penetration * 1e3,
+                limit * 1e3
+            ),
+            Failure::NotLifted { rise, required } => write!(
+                f,
+                "the object rose {:.0} mm, not the {:.0} mm required",
+                rise * 1e3,
+                required * 1e3
+            ),
+            Failure::Slipped { slip, angle_deg } => write!(
+                f,
+                "the object slipped in the hand by {:.0} mm and {angle_deg:.0}°",
+                slip * 1e3
+            ),
+        }
+    }
+}
+
 /// The lift and the hold.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct LiftReport {
@@ -188,6 +218,33 @@ pub enum PlaceFailure {
         /// The speed under which it counts as at rest [m/s].
         limit: f64,
     },
+}
+
+impl std::fmt::Display for PlaceFailure {
+    /// One line, lengths in mm.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            PlaceFailure::Grasp { failure } => failure.fmt(f),
+            PlaceFailure::Unreachable {
+                ik_max_error,
+                limit,
+            } => write!(
+                f,
+                "the carry's plan misses the path by {:.0} mm (limit {:.0} mm)",
+                ik_max_error * 1e3,
+                limit * 1e3
+            ),
+            PlaceFailure::Outside { position } => write!(
+                f,
+                "the object came to rest outside the container at ({:.3}, {:.3}, {:.3}) m",
+                position[0], position[1], position[2]
+            ),
+            PlaceFailure::Moving { speed, limit } => write!(
+                f,
+                "the object is still moving at {speed:.2} m/s (rest below {limit:.2} m/s)"
+            ),
+        }
+    }
 }
 
 /// The carry over the container.
