@@ -412,3 +412,122 @@ fn grasp_failures_are_honest_and_bad_input_is_rejected() {
     assert_one_line_error(&dexgrasp(&["grasp", "--object", "sphere:r=-1"]), "positive");
     assert_one_line_error(&dexgrasp(&["grasp", "--out", "/proc/nope"]), "/proc/nope");
 }
+
+#[test]
+fn mjcf_objects_compose_export_and_reload() {
+    let dir = temp_dir("mjcf");
+    let example = concat!(env!("CARGO_MANIFEST_DIR"), "/assets/objects/hex_prism.xml");
+    let xml = dir.join("scene.xml");
+    let out = dexgrasp(&[
+        "scene",
+        "--object",
+        &format!("mjcf:{example}"),
+        "--export",
+        xml.to_str().unwrap(),
+        "--json",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let summary: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(summary["object"], "hex_prism");
+    let z = summary["object_position"][2].as_f64().unwrap();
+    assert!(
+        (z - 0.945).abs() < 1e-6,
+        "the prism stands on the table: {z}"
+    );
+    let text = std::fs::read_to_string(&xml).unwrap();
+    assert!(
+        text.contains("vertex="),
+        "the mesh is inlined in the export"
+    );
+    // The export is self-contained: it loads from another folder.
+    let moved = dir.join("elsewhere");
+    std::fs::create_dir_all(&moved).unwrap();
+    std::fs::copy(&xml, moved.join("scene.xml")).unwrap();
+    let again = dexgrasp(&[
+        "scene",
+        "--model",
+        moved.join("scene.xml").to_str().unwrap(),
+        "--json",
+    ]);
+    assert!(
+        again.status.success(),
+        "{}",
+        String::from_utf8_lossy(&again.stderr)
+    );
+    let reloaded: serde_json::Value = serde_json::from_slice(&again.stdout).unwrap();
+    assert_eq!(summary["nq"], reloaded["nq"]);
+    assert_eq!(summary["ngeom"], reloaded["ngeom"]);
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn bad_mjcf_objects_give_one_line_errors() {
+    let dir = temp_dir("mjcf-bad");
+    let write = |name: &str, worldbody: &str| {
+        let path = dir.join(name);
+        std::fs::write(
+            &path,
+            format!("<mujoco><worldbody>{worldbody}</worldbody></mujoco>"),
+        )
+        .unwrap();
+        format!("mjcf:{}", path.display())
+    };
+    let two = write(
+        "two.xml",
+        r#"<body><geom size="0.04"/><geom size="0.04" pos="0.05 0 0"/></body>"#,
+    );
+    assert_one_line_error(
+        &dexgrasp(&["scene", "--object", &two]),
+        "one convex geom per object",
+    );
+    let broken = dir.join("broken.xml");
+    std::fs::write(&broken, "<mujoco><worldbody><body>").unwrap();
+    let broken = format!("mjcf:{}", broken.display());
+    assert_one_line_error(&dexgrasp(&["scene", "--object", &broken]), "broken.xml");
+    assert_one_line_error(
+        &dexgrasp(&["grasp", "--object", "mjcf:/nonexistent/object.xml"]),
+        "/nonexistent/object.xml",
+    );
+    let big = write(
+        "big.xml",
+        r#"<body><geom type="box" size="2 0.1 0.1"/></body>"#,
+    );
+    assert_one_line_error(&dexgrasp(&["scene", "--object", &big]), "at most 1 m");
+    let ok = write("ok.xml", r#"<body><geom size="0.04"/></body>"#);
+    assert_one_line_error(
+        &dexgrasp(&["scene", "--object", &ok, "--mass", "0"]),
+        "mass must be finite and positive",
+    );
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn grasp_synthesises_a_ball_read_from_mjcf() {
+    let dir = temp_dir("mjcf-grasp");
+    let path = dir.join("pebble.xml");
+    std::fs::write(
+        &path,
+        r#"<mujoco><worldbody><body name="pebble"><freejoint/>
+           <geom type="sphere" size="0.05" mass="0.1" friction="1"/></body></worldbody></mujoco>"#,
+    )
+    .unwrap();
+    let out = dexgrasp(&[
+        "grasp",
+        "--object",
+        &format!("mjcf:{}", path.display()),
+        "--no-validate",
+        "--json",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let r: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(r["success"], true, "{}", r["synthesis"]["reason"]);
+    std::fs::remove_dir_all(&dir).ok();
+}

@@ -143,7 +143,8 @@ pub enum Command {
 #[derive(Debug, Args)]
 pub struct SceneArgs {
     /// The object: ball, cube, sphere:r=…, box:hx=…,hy=…,hz=…, cylinder:r=…,h=…,
-    /// capsule:r=…,h=…, ellipsoid:a=…,b=…,c=… (metres) or mesh:PATH (OBJ/STL).
+    /// capsule:r=…,h=…, ellipsoid:a=…,b=…,c=… (metres), mesh:PATH (OBJ/STL) or
+    /// mjcf:PATH (an MJCF file holding one body with one collision geom).
     #[arg(long, default_value = "ball")]
     pub object: String,
     /// Object mass [kg].

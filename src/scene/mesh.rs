@@ -35,7 +35,7 @@ impl TriangleMesh {
 
     /// Rejects meshes MuJoCo cannot hull: fewer than 4 vertices, non-finite
     /// coordinates, bad indices, or all vertices in a plane.
-    fn checked(self) -> Result<Self, String> {
+    pub(super) fn checked(self) -> Result<Self, String> {
         if self.vertices.len() < 4 {
             return Err(format!(
                 "needs at least 4 vertices, has {}",

@@ -16,6 +16,7 @@ mod handles;
 mod kinematics;
 mod logging;
 mod mesh;
+mod mjcf_object;
 mod object;
 mod render;
 mod state;

@@ -217,8 +217,14 @@ impl ObjectSpec {
     /// with its dimensions in metres: `sphere:r=R`, `box:hx=X,hy=Y,hz=Z`
     /// (half-extents), `cylinder:r=R,h=H` (H the full height), `capsule:r=R,h=H`
     /// (H the full length of the straight part), `ellipsoid:a=A,b=B,c=C`
-    /// (semi-axes), or `mesh:PATH` (OBJ or STL, in metres; MuJoCo collides with
-    /// its convex hull). Mass 0.1 kg and friction 1.0 unless overridden.
+    /// (semi-axes), `mesh:PATH` (OBJ or STL, in metres; MuJoCo collides with
+    /// its convex hull), or `mjcf:PATH` (an MJCF file holding one body with one
+    /// collision geom, read by MuJoCo: primitives map by size, a mesh by its
+    /// vertices; visual geoms and the rest of the file are ignored).
+    /// Mass 0.1 kg and friction 1.0 unless overridden; an `mjcf:` object takes
+    /// the body's compiled mass, the geom's sliding friction and the file's stem
+    /// as its label. Every object rests on the table unless posed: the pose in
+    /// an `mjcf:` file is ignored.
     pub fn parse(spec: &str) -> Result<Self, SceneError> {
         if BUILTIN_OBJECTS.contains(&spec) {
             return Self::builtin(spec);
@@ -228,6 +234,9 @@ impl ObjectSpec {
             valid: format!("{}, {SHAPE_SPECS}", BUILTIN_OBJECTS.join(", ")),
         };
         let (kind, rest) = spec.split_once(':').ok_or_else(unknown)?;
+        if kind == "mjcf" {
+            return Self::from_mjcf(std::path::Path::new(rest));
+        }
         let shape = match kind {
             "sphere" => {
                 let [r] = params(rest, ["r"])?;
@@ -271,6 +280,33 @@ impl ObjectSpec {
             position: None,
             quaternion: [1.0, 0.0, 0.0, 0.0],
         })
+    }
+
+    /// The object of an MJCF file (`mjcf:PATH`): its shape, compiled mass and
+    /// friction, labelled with the file's stem.
+    fn from_mjcf(path: &std::path::Path) -> Result<Self, SceneError> {
+        if path.as_os_str().is_empty() {
+            return Err(SceneError::BadObject(
+                "`mjcf:` needs a file path, as in mjcf:object.xml".into(),
+            ));
+        }
+        let object = super::mjcf_object::read(path)?;
+        object.shape.validate()?;
+        let label = path
+            .file_stem()
+            .map(|s| s.to_string_lossy().into_owned())
+            .filter(|s| !s.is_empty())
+            .unwrap_or_else(|| "mjcf".into());
+        Self {
+            label,
+            shape: object.shape,
+            mass: Self::DEFAULT_MASS,
+            friction: Self::DEFAULT_FRICTION,
+            position: None,
+            quaternion: [1.0, 0.0, 0.0, 0.0],
+        }
+        .with_mass(object.mass)?
+        .with_friction(object.friction)
     }
 
     /// Overrides the mass [kg]; it must be finite and positive.
@@ -375,7 +411,7 @@ impl ObjectSpec {
 }
 
 /// The shape specs [`ObjectSpec::parse`] accepts.
-pub const SHAPE_SPECS: &str = "sphere:r=…, box:hx=…,hy=…,hz=…, cylinder:r=…,h=…, capsule:r=…,h=…, ellipsoid:a=…,b=…,c=…, mesh:PATH";
+pub const SHAPE_SPECS: &str = "sphere:r=…, box:hx=…,hy=…,hz=…, cylinder:r=…,h=…, capsule:r=…,h=…, ellipsoid:a=…,b=…,c=…, mesh:PATH, mjcf:PATH";
 
 /// `k1=v1,k2=v2,…` with exactly the keys `keys`, in any order, as numbers.
 fn params<const N: usize>(text: &str, keys: [&str; N]) -> Result<[f64; N], SceneError> {
@@ -511,6 +547,28 @@ mod tests {
             "mesh:/etc/hostname",
         ] {
             assert!(ObjectSpec::parse(bad).is_err(), "{bad} should be rejected");
+        }
+    }
+
+    #[test]
+    fn mjcf_objects_take_the_files_mass_friction_and_stem() {
+        let path = concat!(env!("CARGO_MANIFEST_DIR"), "/assets/objects/hex_prism.xml");
+        let o = ObjectSpec::parse(&format!("mjcf:{path}")).unwrap();
+        assert_eq!(o.label, "hex_prism");
+        assert!((o.mass - 0.12).abs() < 1e-9 && (o.friction - 0.9).abs() < 1e-12);
+        let Shape::Mesh { vertices, .. } = &o.shape else {
+            panic!("{:?}", o.shape)
+        };
+        assert_eq!(vertices.len(), 12);
+        // The file's body pose is ignored: the prism stands on the table.
+        assert!((o.world_position()[2] - (TABLE_TOP_Z + 0.045)).abs() < 1e-6);
+        let light = o.with_mass(0.05).unwrap().with_friction(0.4).unwrap();
+        assert_eq!((light.mass, light.friction), (0.05, 0.4));
+        let xml = light.body_mjcf().unwrap();
+        assert!(xml.contains(r#"mesh="object""#) && xml.contains(r#"mass="0.05""#));
+        for bad in ["mjcf:", "mjcf:/nonexistent/object.xml"] {
+            let e = ObjectSpec::parse(bad).unwrap_err().to_string();
+            assert!(e.contains("mjcf:") || e.contains("/nonexistent"), "{e}");
         }
     }
 

@@ -1,0 +1,449 @@
+//! `mjcf:PATH` objects: one body of a user's MJCF file, read by MuJoCo itself
+//! and turned into our own [`Shape`], mass and friction.
+//!
+//! MuJoCo parses and compiles the file on its own (from the file, so relative
+//! mesh paths, `meshdir` and `<include>` resolve against its folder). The file
+//! must hold exactly one body under the world body, with no bodies inside it,
+//! no joint other than one free joint (dexgrasp adds its own) and exactly one
+//! collision geom (`contype` or `conaffinity` non-zero); purely visual geoms,
+//! geoms on the world body and everything else in the file are ignored. The
+//! collision geom's frame becomes the object's frame: a primitive maps by its
+//! compiled size, a mesh by its compiled vertices, put back in the frame the
+//! geom had in the file (MuJoCo moves mesh vertices to their inertial frame)
+//! and centred on their bounding box as `mesh:PATH` does. The rest of the
+//! pipeline sees an ordinary [`Shape`], so exports stay self-contained.
+
+use std::path::Path;
+
+use mujoco_rs::prelude::{MjModel, MjSpec, MjtGeomBase, MjtJoint, MjtObjBase};
+
+use super::mesh::TriangleMesh;
+use super::object::Shape;
+use super::{SceneError, logging, one_line};
+
+/// What an `mjcf:PATH` file says about its object.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct MjcfObject {
+    /// The collision geom's shape, in the geom's frame.
+    pub shape: Shape,
+    /// The body's compiled mass [kg] (all its geoms, or its `<inertial>`).
+    pub mass: f64,
+    /// The collision geom's sliding friction coefficient.
+    pub friction: f64,
+}
+
+/// Reads the object of the MJCF file at `path`.
+pub(crate) fn read(path: &Path) -> Result<MjcfObject, SceneError> {
+    if std::fs::metadata(path)
+        .map_err(|e| SceneError::io(path, e))?
+        .is_dir()
+    {
+        return Err(SceneError::BadObject(format!(
+            "mjcf {}: is a folder, not an MJCF file",
+            path.display()
+        )));
+    }
+    logging::route_mujoco_messages();
+    let model_error = |e: &dyn std::fmt::Display| {
+        SceneError::Model(format!("{}: {}", path.display(), one_line(&e.to_string())))
+    };
+    let mut spec = MjSpec::from_xml(path).map_err(|e| model_error(&e))?;
+    let model = spec.compile().map_err(|e| model_error(&e))?;
+    object_of(&model)
+        .map_err(|why| SceneError::BadObject(format!("mjcf {}: {why}", path.display())))
+}
+
+/// The one body's object, or why the model is not one object.
+fn object_of(model: &MjModel) -> Result<MjcfObject, String> {
+    let body = the_body(model)?;
+    let name = body_name(model, body);
+    check_joints(model, body).map_err(|why| format!("{name} {why}"))?;
+    let geom = the_collision_geom(model, body).map_err(|why| format!("{name} {why}"))?;
+    let shape = shape_of(model, geom)?;
+    let mass = model.body_mass()[body];
+    if !(mass.is_finite() && mass > 0.0) {
+        return Err(format!(
+            "{name} has mass {mass} kg; give its geom a mass or density, or pass --mass"
+        ));
+    }
+    Ok(MjcfObject {
+        shape,
+        mass,
+        friction: model.geom_friction()[geom][0],
+    })
+}
+
+/// "body `NAME`", or "the body" when it has no name.
+fn body_name(model: &MjModel, body: usize) -> String {
+    model
+        .id_to_name(MjtObjBase::mjOBJ_BODY, body)
+        .map_or_else(|| "the body".to_string(), |n| format!("body `{n}`"))
+}
+
+/// The id of the only body under the world body.
+fn the_body(model: &MjModel) -> Result<usize, String> {
+    let nbody = model.ffi().nbody as usize;
+    let parents = model.body_parentid();
+    let top: Vec<usize> = (1..nbody).filter(|&b| parents[b] == 0).collect();
+    match top[..] {
+        [] => Err("holds no body; put the object's geom in one <body> under <worldbody>".into()),
+        [body] if nbody == 2 => Ok(body),
+        [body] => Err(format!(
+            "{} has {} bodies nested inside it; an object is one rigid body",
+            body_name(model, body),
+            nbody - 2
+        )),
+        _ => Err(format!(
+            "holds {} bodies under <worldbody>; an mjcf object file holds exactly one",
+            top.len()
+        )),
+    }
+}
+
+/// Accepts no joint or one free joint.
+fn check_joints(model: &MjModel, body: usize) -> Result<(), String> {
+    let (adr, num) = (
+        model.body_jntadr()[body].max(0) as usize,
+        model.body_jntnum()[body] as usize,
+    );
+    let types = &model.jnt_type()[adr..adr + num];
+    match types {
+        [] | [MjtJoint::mjJNT_FREE] => Ok(()),
+        _ => Err(format!(
+            "has {} joint(s) ({}); an object may have at most one free joint (dexgrasp adds its own)",
+            num,
+            types
+                .iter()
+                .map(|t| joint_kind(*t))
+                .collect::<Vec<_>>()
+                .join(", ")
+        )),
+    }
+}
+
+fn joint_kind(t: MjtJoint) -> &'static str {
+    match t {
+        MjtJoint::mjJNT_FREE => "free",
+        MjtJoint::mjJNT_BALL => "ball",
+        MjtJoint::mjJNT_SLIDE => "slide",
+        MjtJoint::mjJNT_HINGE => "hinge",
+    }
+}
+
+/// The id of the body's only collision geom.
+fn the_collision_geom(model: &MjModel, body: usize) -> Result<usize, String> {
+    let (adr, num) = (
+        model.body_geomadr()[body].max(0) as usize,
+        model.body_geomnum()[body] as usize,
+    );
+    let collides: Vec<usize> = (adr..adr + num)
+        .filter(|&g| model.geom_contype()[g] != 0 || model.geom_conaffinity()[g] != 0)
+        .collect();
+    match collides[..] {
+        [g] => Ok(g),
+        [] => Err(format!(
+            "has no collision geom (of its {num} geom(s), none has contype or conaffinity set)"
+        )),
+        _ => Err(format!(
+            "has {} collision geoms; dexgrasp supports one convex geom per object \
+             (mark purely visual geoms contype=\"0\" conaffinity=\"0\")",
+            collides.len()
+        )),
+    }
+}
+
+/// The geom as our [`Shape`], in the geom's frame.
+fn shape_of(model: &MjModel, geom: usize) -> Result<Shape, String> {
+    let s = model.geom_size()[geom];
+    Ok(match model.geom_type()[geom] {
+        MjtGeomBase::mjGEOM_SPHERE => Shape::Sphere { radius: s[0] },
+        MjtGeomBase::mjGEOM_BOX => Shape::Box { half_extents: s },
+        MjtGeomBase::mjGEOM_CYLINDER => Shape::Cylinder {
+            radius: s[0],
+            half_height: s[1],
+        },
+        MjtGeomBase::mjGEOM_CAPSULE => Shape::Capsule {
+            radius: s[0],
+            half_length: s[1],
+        },
+        MjtGeomBase::mjGEOM_ELLIPSOID => Shape::Ellipsoid { radii: s },
+        MjtGeomBase::mjGEOM_MESH => {
+            let mesh = mesh_of(model, model.geom_dataid()[geom])?;
+            Shape::Mesh {
+                vertices: mesh.vertices,
+                faces: mesh.faces,
+            }
+        }
+        other => {
+            return Err(format!(
+                "its collision geom is a {}, which cannot be grasped; use a sphere, box, \
+                 cylinder, capsule, ellipsoid or mesh",
+                geom_kind(other)
+            ));
+        }
+    })
+}
+
+fn geom_kind(t: MjtGeomBase) -> &'static str {
+    match t {
+        MjtGeomBase::mjGEOM_PLANE => "plane",
+        MjtGeomBase::mjGEOM_HFIELD => "height field",
+        MjtGeomBase::mjGEOM_SDF => "signed-distance field",
+        _ => "geom of a type dexgrasp does not know",
+    }
+}
+
+/// The compiled mesh `id`, back in the frame its geom had in the file, centred.
+///
+/// MuJoCo stores a mesh's vertices in the mesh's inertial frame and records the
+/// change as `mesh_pos`, `mesh_quat`: a vertex `v` of the file (scaled) is
+/// `mesh_pos + mesh_quat · v_compiled`.
+fn mesh_of(model: &MjModel, id: i32) -> Result<TriangleMesh, String> {
+    let id = usize::try_from(id).map_err(|_| "its mesh geom has no mesh".to_string())?;
+    let (vadr, vnum) = (
+        model.mesh_vertadr()[id] as usize,
+        model.mesh_vertnum()[id] as usize,
+    );
+    let (fadr, fnum) = (
+        model.mesh_faceadr()[id] as usize,
+        model.mesh_facenum()[id] as usize,
+    );
+    let p = model.mesh_pos()[id];
+    let q = crate::math::unit_quaternion(model.mesh_quat()[id])
+        .ok_or_else(|| "its mesh has a degenerate frame".to_string())?;
+    let vertices = model.mesh_vert()[vadr..vadr + vnum]
+        .iter()
+        .map(|v| {
+            let local = q * nalgebra::Vector3::new(v[0] as f64, v[1] as f64, v[2] as f64);
+            [p[0] + local.x, p[1] + local.y, p[2] + local.z]
+        })
+        .collect();
+    let faces = model.mesh_face()[fadr..fadr + fnum]
+        .iter()
+        .map(|f| f.map(|i| i.max(0) as usize))
+        .collect();
+    let mesh = TriangleMesh { vertices, faces }
+        .checked()
+        .map_err(|why| format!("its mesh {why}"))?;
+    Ok(mesh.centred())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A folder of its own for one test, removed when dropped.
+    struct TempDir(std::path::PathBuf);
+
+    impl TempDir {
+        fn new(name: &str) -> Self {
+            let dir =
+                std::env::temp_dir().join(format!("dexgrasp-mjcf-{name}-{}", std::process::id()));
+            std::fs::create_dir_all(&dir).unwrap();
+            Self(dir)
+        }
+
+        /// Writes `asset` and `worldbody` (the insides of those elements) as `NAME.xml`.
+        fn mjcf(&self, name: &str, asset: &str, worldbody: &str) -> std::path::PathBuf {
+            let path = self.0.join(format!("{name}.xml"));
+            std::fs::write(
+                &path,
+                format!(
+                    "<mujoco><asset>{asset}</asset><worldbody>{worldbody}</worldbody></mujoco>"
+                ),
+            )
+            .unwrap();
+            path
+        }
+    }
+
+    impl Drop for TempDir {
+        fn drop(&mut self) {
+            std::fs::remove_dir_all(&self.0).ok();
+        }
+    }
+
+    fn error(path: &Path) -> String {
+        let e = read(path).unwrap_err().to_string();
+        assert!(!e.contains('\n'), "one line: {e}");
+        assert!(
+            e.contains(&path.display().to_string()),
+            "names the file: {e}"
+        );
+        e
+    }
+
+    #[test]
+    fn a_sphere_keeps_its_radius_mass_and_friction() {
+        let dir = TempDir::new("sphere");
+        let path = dir.mjcf(
+            "sphere",
+            "",
+            r#"<body name="ball" pos="0 0 1"><freejoint/><geom type="sphere" size="0.045" mass="0.2" friction="0.7"/></body>"#,
+        );
+        let o = read(&path).unwrap();
+        assert_eq!(o.shape, Shape::Sphere { radius: 0.045 });
+        assert!((o.mass - 0.2).abs() < 1e-12);
+        assert!((o.friction - 0.7).abs() < 1e-12);
+    }
+
+    #[test]
+    fn a_box_with_a_visual_geom_maps_by_size() {
+        let dir = TempDir::new("box");
+        let path = dir.mjcf(
+            "box",
+            "",
+            r#"<body><geom type="box" size="0.03 0.04 0.05" density="500"/>
+               <geom type="sphere" size="0.01" pos="0 0 0.06" contype="0" conaffinity="0" mass="0"/></body>"#,
+        );
+        let o = read(&path).unwrap();
+        assert_eq!(
+            o.shape,
+            Shape::Box {
+                half_extents: [0.03, 0.04, 0.05]
+            }
+        );
+        // Mass from density: 500 kg/m³ × 0.06 × 0.08 × 0.1 m³.
+        assert!(
+            (o.mass - 500.0 * 0.06 * 0.08 * 0.1).abs() < 1e-9,
+            "{}",
+            o.mass
+        );
+        assert!((o.friction - 1.0).abs() < 1e-12, "MuJoCo's default");
+    }
+
+    #[test]
+    fn fromto_capsules_and_cylinders_map_to_our_sizes() {
+        let dir = TempDir::new("capsule");
+        let path = dir.mjcf(
+            "capsule",
+            "",
+            r#"<body><geom type="capsule" fromto="0 0 0 0.1 0 0" size="0.02"/></body>"#,
+        );
+        let o = read(&path).unwrap();
+        let Shape::Capsule {
+            radius,
+            half_length,
+        } = o.shape
+        else {
+            panic!("{:?}", o.shape)
+        };
+        assert!((radius - 0.02).abs() < 1e-12 && (half_length - 0.05).abs() < 1e-12);
+        let path = dir.mjcf(
+            "cylinder",
+            "",
+            r#"<body><geom type="cylinder" size="0.03 0.06"/></body>"#,
+        );
+        assert_eq!(
+            read(&path).unwrap().shape,
+            Shape::Cylinder {
+                radius: 0.03,
+                half_height: 0.06
+            }
+        );
+    }
+
+    /// A box-shaped mesh 0.12 × 0.06 × 0.04 m, off-centre and scaled by 2 along x.
+    const MESH: &str = r#"<mesh name="slab" scale="2 1 1" vertex="0.1 0.2 0.3  0.16 0.2 0.3  0.1 0.26 0.3  0.16 0.26 0.3  0.1 0.2 0.34  0.16 0.2 0.34  0.1 0.26 0.34  0.16 0.26 0.34"/>"#;
+
+    #[test]
+    fn a_mesh_geom_becomes_our_mesh_in_the_files_frame() {
+        let dir = TempDir::new("mesh");
+        let path = dir.mjcf(
+            "mesh",
+            MESH,
+            r#"<body><geom type="mesh" mesh="slab" mass="0.3"/></body>"#,
+        );
+        let o = read(&path).unwrap();
+        let Shape::Mesh { vertices, faces } = &o.shape else {
+            panic!("{:?}", o.shape)
+        };
+        assert_eq!(vertices.len(), 8);
+        assert!(!faces.is_empty() && faces.iter().flatten().all(|&i| i < 8));
+        // Centred, and the long side stays along x as written (MuJoCo's inertial
+        // frame would put the axes in another order).
+        for v in vertices {
+            let want = [0.06, 0.03, 0.02];
+            for k in 0..3 {
+                assert!((v[k].abs() - want[k]).abs() < 1e-6, "{v:?}");
+            }
+        }
+        assert!((o.mass - 0.3).abs() < 1e-9);
+        assert!((o.shape.resting_half_height() - 0.02).abs() < 1e-6);
+    }
+
+    #[test]
+    fn a_mesh_file_resolves_against_the_mjcf_folder() {
+        let tmp = TempDir::new("relative");
+        let dir = &tmp.0;
+        std::fs::create_dir_all(dir.join("parts")).unwrap();
+        std::fs::write(
+            dir.join("parts/tetra.obj"),
+            "v 0 0 0\nv 0.05 0 0\nv 0 0.05 0\nv 0 0 0.05\nf 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n",
+        )
+        .unwrap();
+        let path = dir.join("tetra.xml");
+        std::fs::write(
+            &path,
+            r#"<mujoco><compiler meshdir="parts"/><asset><mesh file="tetra.obj"/></asset>
+               <worldbody><body><geom type="mesh" mesh="tetra"/></body></worldbody></mujoco>"#,
+        )
+        .unwrap();
+        let o = read(&path).unwrap();
+        let Shape::Mesh { vertices, .. } = &o.shape else {
+            panic!("{:?}", o.shape)
+        };
+        assert_eq!(vertices.len(), 4);
+        // A tetrahedron's bounding box is 0.05 m a side, centred.
+        assert!((o.shape.resting_half_height() - 0.025).abs() < 1e-6);
+    }
+
+    #[test]
+    fn bad_files_say_what_is_wrong() {
+        let missing = std::path::PathBuf::from("/nonexistent/object.xml");
+        assert!(error(&missing).contains("No such file"));
+        let dir = TempDir::new("bad");
+        assert!(error(&dir.0).contains("is a folder"));
+        let broken = dir.0.join("broken.xml");
+        std::fs::write(&broken, "<mujoco><worldbody><body>").unwrap();
+        assert!(error(&broken).starts_with("model:"));
+        let cases = [
+            ("empty", "", "holds no body"),
+            (
+                "two",
+                r#"<body><geom size="0.05"/></body><body><geom size="0.05"/></body>"#,
+                "holds 2 bodies",
+            ),
+            (
+                "nested",
+                r#"<body><geom size="0.05"/><body><geom size="0.01"/></body></body>"#,
+                "nested",
+            ),
+            (
+                "two_geoms",
+                r#"<body name="pair"><geom size="0.05"/><geom size="0.05" pos="0.1 0 0"/></body>"#,
+                "has 2 collision geoms; dexgrasp supports one convex geom per object",
+            ),
+            (
+                "visual_only",
+                r#"<body><geom size="0.05" contype="0" conaffinity="0"/></body>"#,
+                "no collision geom",
+            ),
+            (
+                "plane",
+                r#"<body><geom type="plane" size="1 1 0.1" mass="1"/></body>"#,
+                "is a plane",
+            ),
+            (
+                "hinge",
+                r#"<body><joint type="hinge"/><geom size="0.05"/></body>"#,
+                "hinge",
+            ),
+        ];
+        for (name, worldbody, needle) in cases {
+            let path = dir.mjcf(name, "", worldbody);
+            let e = error(&path);
+            assert!(e.contains(needle), "{name}: {e}");
+        }
+    }
+}
