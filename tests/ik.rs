@@ -173,3 +173,87 @@ fn same_seed_same_answer() {
     assert_eq!(a.qpos, b.qpos);
     assert_eq!(a.iterations, b.iterations);
 }
+
+/// The solver's Jacobian columns (joint axes and anchors) equal `mj_jacSite`.
+#[test]
+fn joint_motion_matches_mj_jac_site() {
+    let scene = ball_scene();
+    let h = scene.handles();
+    let mut kin = Kinematics::new(&scene);
+    let mut rng = ChaCha8Rng::seed_from_u64(3);
+    let nv = kin.nv();
+    for _ in 0..5 {
+        let mut q = scene.start().qpos.clone();
+        for j in h.robot_joints() {
+            q[j.qpos_adr] = rng.random_range(j.range.0..=j.range.1);
+        }
+        kin.set_qpos(&q);
+        for site in std::iter::once(h.palm).chain(h.fingertips) {
+            let (jp, jr) = kin.site_jacobian(site);
+            let p = kin.site_position(site);
+            for j in h.robot_joints() {
+                let column = |block: &[f64]| {
+                    Vec3::new(
+                        block[j.dof_adr],
+                        block[nv + j.dof_adr],
+                        block[2 * nv + j.dof_adr],
+                    )
+                };
+                let (dp, dw) = kin.joint_motion(j, &p);
+                if kin.joint_moves_site(j.id, site) {
+                    assert!((dp - column(&jp)).norm() < 1e-12, "{}", j.name);
+                    assert!((dw - column(&jr)).norm() < 1e-12, "{}", j.name);
+                } else {
+                    assert!(column(&jp).norm() == 0.0 && column(&jr).norm() == 0.0);
+                }
+            }
+        }
+    }
+}
+
+/// Palm and fingertip poses of random configurations, the bench's hardest
+/// problem, solved from the mid-range configuration without a time budget.
+#[test]
+fn five_site_poses_are_solved_within_limits() {
+    let scene = ball_scene();
+    let h = scene.handles();
+    let mut kin = Kinematics::new(&scene);
+    let mut rng = ChaCha8Rng::seed_from_u64(5);
+    let settings = IkSettings {
+        max_restarts: 200,
+        max_iterations: 20_000,
+        ..IkSettings::default()
+    };
+    let mut solver = IkSolver::new(&scene, settings).unwrap();
+    let mut initial = scene.start().qpos.clone();
+    for j in h.robot_joints() {
+        initial[j.qpos_adr] = 0.5 * (j.range.0 + j.range.1);
+    }
+    for _ in 0..30 {
+        let mut q = scene.start().qpos.clone();
+        for j in h.robot_joints() {
+            q[j.qpos_adr] = rng.random_range(j.range.0..=j.range.1);
+        }
+        kin.set_qpos(&q);
+        let targets: Vec<SiteTarget> = std::iter::once(h.palm)
+            .chain(h.fingertips)
+            .map(|s| {
+                SiteTarget::position(s, "site", kin.site_position(s))
+                    .with_orientation(UnitQuaternion::from_rotation_matrix(&kin.site_rotation(s)))
+            })
+            .collect();
+        let r = solver
+            .solve(&targets, JointSelection::All, &initial)
+            .unwrap();
+        assert!(r.converged, "{:?}", r.sites);
+        kin.set_qpos(&r.qpos);
+        for t in &targets {
+            let e = t.error(&kin);
+            assert!(e.position.norm() <= 1e-5 && e.orientation.norm() <= 1e-5);
+        }
+        for j in h.robot_joints() {
+            let v = r.qpos[j.qpos_adr];
+            assert!(v >= j.range.0 && v <= j.range.1, "{} = {v}", j.name);
+        }
+    }
+}

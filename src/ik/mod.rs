@@ -12,8 +12,8 @@
 //!
 //! (JᵀJ + λI) Δq = Jᵀ r
 //!
-//! for the stacked residual r and Jacobian J = ∂x/∂q (MuJoCo's `mj_jacSite`,
-//! world frame), with joints that sit on a bound and are pushed past it removed
+//! for the stacked residual r and Jacobian J = ∂x/∂q (world frame, from the
+//! joints' axes and anchors after `mj_kinematics`: what `mj_jacSite` gives), with joints that sit on a bound and are pushed past it removed
 //! from the system (an active set), the step capped, and λ adapted by a
 //! gain-ratio trust region that rejects steps which raise E. See [`IkSolver`].
 //!

@@ -40,7 +40,8 @@ pub struct IkResult {
     pub stop: StopReason,
     /// Iterations (accepted or rejected steps) over all restarts.
     pub iterations: usize,
-    /// Random restarts used.
+    /// Restarts used: of the whole problem, and retries of a stage (see
+    /// [`super::IkSettings::max_restarts`]).
     pub restarts: usize,
     /// Wall-clock time [ms].
     pub solve_ms: f64,

@@ -21,8 +21,13 @@ pub struct IkSettings {
     /// allowed, begins). A descent in the basin of an answer converges
     /// quadratically, within one window, or at least keeps falling fast.
     pub descent_iterations: usize,
-    /// Random restarts after a stall; default 0. Each restart draws every selected
-    /// joint uniformly within its limits from a generator seeded by `seed`.
+    /// Restarts after a stall; default 0 (then the solver never leaves the
+    /// descent from the initial configuration). A restart draws every selected
+    /// joint uniformly within its limits from a generator seeded by `seed`; over
+    /// arm and hand together, retrying one stage of the staged start (the arm, or
+    /// one finger) also counts as a restart: it starts that stage's joints from
+    /// their stalled values with the hinges on a limit turned by ∓2π, or from
+    /// random values.
     pub max_restarts: usize,
     /// Seed of the restart generator; default 0.
     pub seed: u64,

@@ -28,9 +28,11 @@ use crate::scene::{Kinematics, RobotJoint, Scene};
 ///    max(⅓, 1 − (2ρ − 1)³); else reject and grow λ by ν, ν ← 2ν (Nielsen's rule).
 ///
 /// It stops on convergence (every site within tolerance), a stall (no joint can
-/// move, or E stops decreasing), or a budget; after a stall it restarts from a
-/// random configuration if restarts are allowed, and it returns the best
-/// configuration seen.
+/// move, the predicted reduction is within rounding of E, or E stops
+/// decreasing), or a budget; after a stall it restarts from a random
+/// configuration if restarts are allowed, and it returns the best configuration
+/// seen. Over arm and hand together it first solves the arm for the palm, then
+/// each finger, retrying a stage that stalls (see [`IkSolver::staged_start`]).
 pub struct IkSolver {
     kinematics: Kinematics,
     robot_joints: Vec<RobotJoint>,
@@ -60,6 +62,8 @@ const STALL_STEPS: usize = 4;
 /// A descent goes on past `descent_iterations` only while E has fallen by this
 /// factor over the last window of that many iterations.
 const WINDOW_DECREASE: f64 = 0.1;
+/// Retries of one stage of the staged start that stalls (each one a restart).
+const STAGE_RETRIES: usize = 8;
 /// Damping above which no useful step exists.
 const MAX_DAMPING: f64 = 1e16;
 
@@ -105,6 +109,7 @@ impl IkSolver {
         let started = Instant::now();
         let deadline = self.settings.time_budget.map(|b| started + b);
         let mut problem = Problem {
+            moves: moves(&self.kinematics, targets, &joints),
             targets,
             joints,
             base: initial.to_vec(),
@@ -117,19 +122,22 @@ impl IkSolver {
         };
         let x0 = problem.clamp(&problem.read(initial));
         problem.rest = x0.clone();
-        let mut rng = ChaCha8Rng::seed_from_u64(self.settings.seed);
         let mut budget = Budget {
             iterations: 0,
             max_iterations: self.settings.max_iterations,
             deadline,
         };
-        let mut restarts = 0;
+        let mut restarts = Restarts {
+            used: 0,
+            max: self.settings.max_restarts,
+            rng: ChaCha8Rng::seed_from_u64(self.settings.seed),
+        };
         let mut best: Option<Point> = None;
         let mut x = x0;
         let staged = selection == JointSelection::All;
         let stop = loop {
             if staged {
-                x = self.staged_start(&problem, x, &mut budget);
+                x = self.staged_start(&problem, x, &mut budget, &mut restarts);
             }
             let (end, point) = self.descend(&problem, x, &mut budget);
             if best.as_ref().is_none_or(|b| better(&point, b)) {
@@ -137,10 +145,7 @@ impl IkSolver {
             }
             match end {
                 Descent::Converged => break StopReason::Converged,
-                Descent::Stalled if restarts < self.settings.max_restarts => {
-                    restarts += 1;
-                    x = problem.random(&mut rng);
-                }
+                Descent::Stalled if restarts.take() => x = problem.random(&mut restarts.rng),
                 Descent::Stalled => break StopReason::Stalled,
                 Descent::OutOfBudget(reason) => break reason,
             }
@@ -151,21 +156,29 @@ impl IkSolver {
             best,
             stop,
             budget.iterations,
-            restarts,
+            restarts.used,
             started.elapsed(),
         ))
     }
 
     /// A start for a descent over arm and hand together. The palm's pose depends
-    /// on the arm only, so: solve the arm for the palm targets alone, then the
-    /// hand for the other sites with the arm fixed. A joint descent from there
-    /// converges where one from afar often stalls (measured by `bench ik`).
-    /// Without a palm target or without other targets, `x` is returned as it is.
+    /// on the arm only, so: solve the arm for the palm targets alone; then, with
+    /// the palm in place, each finger (the targets moved by one chain of hand
+    /// joints) is a small problem of its own: solve it with the finger's joints,
+    /// the rest fixed. A joint descent from there converges where one from afar
+    /// often stalls (measured by `bench ik`). A stage that stalls is retried over
+    /// its own joints (see [`IkSolver::solve_stage`]), so a finger caught in a
+    /// wrong local minimum (the elbow-flipped twin of its answer, a near miss of
+    /// ~10⁻⁴ m) costs a few steps of a 4-joint problem rather than a restart of
+    /// all 23 joints. A stage left unsolved ends the staged start, since the later
+    /// stages build on it. Without a palm target or without other targets, `x` is
+    /// returned as it is.
     fn staged_start(
         &mut self,
         full: &Problem,
         x: DVector<f64>,
         budget: &mut Budget,
+        restarts: &mut Restarts,
     ) -> DVector<f64> {
         let palm = self.handles.palm;
         let (palm_targets, others): (Vec<SiteTarget>, Vec<SiteTarget>) =
@@ -173,16 +186,76 @@ impl IkSolver {
         if palm_targets.is_empty() || others.is_empty() {
             return x;
         }
+        let stages = std::iter::once((palm_targets, self.handles.arm_joints.clone()))
+            .chain(self.finger_groups(others));
         let mut qpos = full.write(&x);
-        for (targets, joints) in [
-            (&palm_targets, self.handles.arm_joints.clone()),
-            (&others, self.handles.hand_joints.clone()),
-        ] {
-            let stage = full.restricted(targets, joints, &qpos);
-            let (_, point) = self.descend(&stage, stage.read(&qpos), budget);
+        for (targets, joints) in stages {
+            let stage = full.restricted(&targets, joints, &qpos, &self.kinematics);
+            let point = self.solve_stage(&stage, stage.read(&qpos), budget, restarts);
             qpos = stage.write(&point.x);
+            if !point.converged {
+                // The later stages build on this one; the full descent takes over.
+                break;
+            }
         }
         full.read(&qpos)
+    }
+
+    /// The targets grouped by the hand joints that move them, each group with
+    /// those joints. In a kinematic tree two sites share a joint exactly when they
+    /// share the topmost one, so that joint is the group's key. Targets that no
+    /// hand joint moves are left out.
+    fn finger_groups(&self, targets: Vec<SiteTarget>) -> Vec<(Vec<SiteTarget>, Vec<RobotJoint>)> {
+        let mut groups: Vec<(Vec<SiteTarget>, Vec<RobotJoint>)> = Vec::new();
+        for target in targets {
+            let joints: Vec<RobotJoint> = self
+                .handles
+                .hand_joints
+                .iter()
+                .filter(|j| self.kinematics.joint_moves_site(j.id, target.site))
+                .cloned()
+                .collect();
+            let Some(top) = joints.first().map(|j| j.id) else {
+                continue;
+            };
+            match groups.iter_mut().find(|(_, g)| g[0].id == top) {
+                Some((group, _)) => group.push(target),
+                None => groups.push((vec![target], joints)),
+            }
+        }
+        groups
+    }
+
+    /// A descent of one stage from `x`; while it stalls short of the targets and
+    /// fewer than `STAGE_RETRIES` retries were made, it is retried, each retry
+    /// counting as a restart: from the stalled point with its pinned hinges
+    /// wrapped (see [`Problem::wrapped`]) when it has any and the last start was
+    /// not such a wrap, else from random values of the stage's joints. The best
+    /// point wins.
+    fn solve_stage(
+        &mut self,
+        stage: &Problem,
+        x: DVector<f64>,
+        budget: &mut Budget,
+        restarts: &mut Restarts,
+    ) -> Point {
+        let (mut end, mut best) = self.descend(stage, x, budget);
+        let mut last = best.x.clone();
+        let mut wrapped = false;
+        let mut retries = 0;
+        while matches!(end, Descent::Stalled) && retries < STAGE_RETRIES && restarts.take() {
+            retries += 1;
+            let wrap = stage.wrapped(&last).filter(|_| !wrapped);
+            wrapped = wrap.is_some();
+            let start = wrap.unwrap_or_else(|| stage.random(&mut restarts.rng));
+            let (e, point) = self.descend(stage, start, budget);
+            last = point.x.clone();
+            if better(&point, &best) {
+                best = point;
+            }
+            end = e;
+        }
+        best
     }
 
     /// One Levenberg–Marquardt descent from `x`.
@@ -220,6 +293,10 @@ impl IkSolver {
             let trial_x = p.clamp(&(&point.x + &h));
             let step = &trial_x - &point.x;
             let predicted = g.dot(&step) - 0.5 * step.dot(&(&a * &step));
+            if predicted.abs() <= STALL_DECREASE * point.objective {
+                // Even the model's decrease is lost in rounding: a local minimum.
+                return (Descent::Stalled, point);
+            }
             let trial = self.evaluate(p, trial_x);
             let rho = (point.objective - trial.objective) / predicted.max(f64::MIN_POSITIVE);
             if predicted > 0.0 && rho > 1e-4 {
@@ -248,7 +325,7 @@ impl IkSolver {
 
     /// Sets the configuration and computes the residual, objective and convergence.
     fn evaluate(&mut self, p: &Problem, x: DVector<f64>) -> Point {
-        self.kinematics.set_qpos(&p.write(&x));
+        self.kinematics.set_qpos_frames(&p.write(&x));
         let (r, converged) = p.residual(&self.kinematics, &x);
         let objective = 0.5 * r.norm_squared();
         Point {
@@ -314,6 +391,22 @@ fn initial_lambda(jac: &DMatrix<f64>, tau: f64) -> f64 {
     (tau * max_diag).max(1e-12)
 }
 
+/// The random restarts allowed and the generator they draw from.
+struct Restarts {
+    used: usize,
+    max: usize,
+    rng: ChaCha8Rng,
+}
+
+impl Restarts {
+    /// Takes one restart; false when none is left.
+    fn take(&mut self) -> bool {
+        let left = self.used < self.max;
+        self.used += usize::from(left);
+        left
+    }
+}
+
 /// Iteration and time budgets.
 struct Budget {
     iterations: usize,
@@ -342,6 +435,21 @@ struct Problem<'t> {
     /// √w_post.
     posture: f64,
     tolerance: (f64, f64),
+    /// moves[t][c]: whether joint c moves target t's site.
+    moves: Vec<Vec<bool>>,
+}
+
+/// For each target, whether each joint moves its site.
+fn moves(kin: &Kinematics, targets: &[SiteTarget], joints: &[RobotJoint]) -> Vec<Vec<bool>> {
+    targets
+        .iter()
+        .map(|t| {
+            joints
+                .iter()
+                .map(|j| kin.joint_moves_site(j.id, t.site))
+                .collect()
+        })
+        .collect()
 }
 
 impl<'t> Problem<'t> {
@@ -351,8 +459,10 @@ impl<'t> Problem<'t> {
         targets: &'s [SiteTarget],
         joints: Vec<RobotJoint>,
         qpos: &[f64],
+        kin: &Kinematics,
     ) -> Problem<'s> {
         let mut p = Problem {
+            moves: moves(kin, targets, &joints),
             targets,
             joints,
             base: qpos.to_vec(),
@@ -419,6 +529,32 @@ impl<'t> Problem<'t> {
         )
     }
 
+    /// `x` with every hinge that sits on a limit turned a full turn back towards
+    /// its other limit (x ∓ 2π, clamped into the range); `None` when no hinge
+    /// sits on a limit. A descent pins a hinge on a limit when the angle it wants
+    /// lies beyond; that angle, 2π less (or more), may lie inside the range, on
+    /// the way round the other side.
+    fn wrapped(&self, x: &DVector<f64>) -> Option<DVector<f64>> {
+        let mut any = false;
+        let turned = DVector::from_iterator(
+            x.len(),
+            self.joints.iter().zip(x.iter()).map(|(j, &v)| {
+                let turn = if !j.hinge {
+                    0.0
+                } else if v <= j.range.0 {
+                    std::f64::consts::TAU
+                } else if v >= j.range.1 {
+                    -std::f64::consts::TAU
+                } else {
+                    0.0
+                };
+                any |= turn != 0.0;
+                v + turn
+            }),
+        );
+        any.then(|| self.clamp(&turned))
+    }
+
     /// r: weighted site errors, then the posture rows; and whether every site is
     /// within tolerance.
     fn residual(&self, kin: &Kinematics, x: &DVector<f64>) -> (DVector<f64>, bool) {
@@ -445,26 +581,24 @@ impl<'t> Problem<'t> {
         (r, converged)
     }
 
-    /// J = ∂x/∂q, rows as in [`Problem::residual`], one column per selected joint.
+    /// J = ∂x/∂q, rows as in [`Problem::residual`], one column per selected joint:
+    /// each joint's motion of each site ([`Kinematics::joint_motion`]), weighted,
+    /// and zero where the joint does not move the site.
     fn jacobian(&self, kin: &Kinematics) -> DMatrix<f64> {
-        let nv = kin.nv();
         let mut jac = DMatrix::zeros(self.rows(), self.joints.len());
         let mut row = 0;
-        for t in self.targets {
-            let (jp, jr) = kin.site_jacobian(t.site);
-            let mut put = |block: &[f64], weight: f64, row: usize| {
-                for (c, j) in self.joints.iter().enumerate() {
-                    for k in 0..3 {
-                        jac[(row + k, c)] = weight * block[k * nv + j.dof_adr];
-                    }
+        for (t, moves) in self.targets.iter().zip(&self.moves) {
+            let p = kin.site_position(t.site);
+            for (c, j) in self.joints.iter().enumerate().filter(|&(c, _)| moves[c]) {
+                let (dp, dw) = kin.joint_motion(j, &p);
+                jac.fixed_view_mut::<3, 1>(row, c)
+                    .copy_from(&(dp * t.position_weight));
+                if t.orientation.is_some() {
+                    jac.fixed_view_mut::<3, 1>(row + 3, c)
+                        .copy_from(&(dw * t.orientation_weight));
                 }
-            };
-            put(&jp, t.position_weight, row);
-            row += 3;
-            if t.orientation.is_some() {
-                put(&jr, t.orientation_weight, row);
-                row += 3;
             }
+            row += t.rows();
         }
         if self.posture > 0.0 {
             for c in 0..self.joints.len() {

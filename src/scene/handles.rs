@@ -63,6 +63,8 @@ pub struct RobotJoint {
     pub dof_adr: usize,
     /// Lower and upper limit [rad]; `(-∞, ∞)` when the joint is unlimited.
     pub range: (f64, f64),
+    /// A hinge (an angle [rad], the same every 2π) rather than a slide [m].
+    pub hinge: bool,
     /// The actuator whose transmission is this joint.
     pub actuator: Option<ActuatorId>,
 }
@@ -247,6 +249,7 @@ fn robot_joint(model: &MjModel, j: usize) -> RobotJoint {
         } else {
             (f64::NEG_INFINITY, f64::INFINITY)
         },
+        hinge: model.jnt_type()[j] == MjtJoint::mjJNT_HINGE,
         actuator,
     }
 }

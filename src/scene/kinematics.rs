@@ -2,7 +2,7 @@
 
 use nalgebra::Rotation3;
 
-use super::{BodyId, Data, GeomId, Scene, SiteId};
+use super::{BodyId, Data, GeomId, JointId, RobotJoint, Scene, SiteId};
 use crate::math::{Vec3, rotation_from_xmat};
 
 /// The signed distance between two geoms and the nearest points on each.
@@ -54,9 +54,30 @@ impl Kinematics {
     /// Sets `qpos` (size `nq`) and runs `mj_kinematics` and `mj_comPos`, so that
     /// site poses and Jacobians are current.
     pub fn set_qpos(&mut self, qpos: &[f64]) {
+        self.set_qpos_frames(qpos);
+        self.data.com_pos();
+    }
+
+    /// Sets `qpos` (size `nq`) and runs `mj_kinematics` only: site poses and
+    /// joint frames (so [`Kinematics::joint_motion`]) are current, the Jacobians
+    /// of `mj_jac` are not.
+    pub fn set_qpos_frames(&mut self, qpos: &[f64]) {
         self.data.qpos_mut().copy_from_slice(qpos);
         self.data.kinematics();
-        self.data.com_pos();
+    }
+
+    /// The motion of a point [m] fixed to a body that `joint` moves, per unit
+    /// joint speed, world frame: (ṗ, ω). For a hinge with axis a through anchor
+    /// c, ṗ = a × (p − c) [m/rad] and ω = a; for a slide, ṗ = a and ω = 0. These
+    /// are the joint's columns of the point's Jacobian.
+    pub fn joint_motion(&self, joint: &RobotJoint, point: &Vec3) -> (Vec3, Vec3) {
+        let axis = Vec3::from(self.data.xaxis()[joint.id.0]);
+        if joint.hinge {
+            let anchor = Vec3::from(self.data.xanchor()[joint.id.0]);
+            (axis.cross(&(point - anchor)), axis)
+        } else {
+            (axis, Vec3::zeros())
+        }
     }
 
     /// World position of a site [m].
@@ -87,6 +108,24 @@ impl Kinematics {
             distance,
             on_first: Vec3::new(fromto[0], fromto[1], fromto[2]),
             on_second: Vec3::new(fromto[3], fromto[4], fromto[5]),
+        }
+    }
+
+    /// Whether `joint` moves `site`: the joint's body is the site's body or one
+    /// of its ancestors.
+    pub fn joint_moves_site(&self, joint: JointId, site: SiteId) -> bool {
+        let model = self.data.model();
+        let body = model.jnt_bodyid()[joint.0];
+        let parent = model.body_parentid();
+        let mut b = model.site_bodyid()[site.0];
+        loop {
+            if b == body {
+                return true;
+            }
+            if b == 0 {
+                return false;
+            }
+            b = parent[b as usize];
         }
     }
 
