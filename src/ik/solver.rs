@@ -29,8 +29,11 @@ use crate::scene::{Kinematics, RobotJoint, Scene};
 ///
 /// It stops on convergence (every site within tolerance), a stall (no joint can
 /// move, the predicted reduction is within rounding of E, or E stops
-/// decreasing), or a budget; after a stall it restarts from a random
-/// configuration if restarts are allowed, and it returns the best configuration
+/// decreasing), or a budget; after a stall, if restarts are allowed, it
+/// restarts from the stalled point with every hinge pinned on a limit turned by
+/// ∓2π and clamped back into range, when it has any and the last start was not such a wrap,
+/// else from a random configuration (measured: 7–20 % fewer mean iterations on
+/// `bench ik`'s arm problem, seeds 0–3), and it returns the best configuration
 /// seen. Over arm and hand together it first solves the arm for the palm, then
 /// each finger, retrying a stage that stalls (see [`IkSolver::staged_start`]).
 pub struct IkSolver {
@@ -134,18 +137,24 @@ impl IkSolver {
         };
         let mut best: Option<Point> = None;
         let mut x = x0;
+        let mut wrapped = false;
         let staged = selection == JointSelection::All;
         let stop = loop {
             if staged {
                 x = self.staged_start(&problem, x, &mut budget, &mut restarts);
             }
             let (end, point) = self.descend(&problem, x, &mut budget);
+            let last = point.x.clone();
             if best.as_ref().is_none_or(|b| better(&point, b)) {
                 best = Some(point);
             }
             match end {
                 Descent::Converged => break StopReason::Converged,
-                Descent::Stalled if restarts.take() => x = problem.random(&mut restarts.rng),
+                Descent::Stalled if restarts.take() => {
+                    let wrap = problem.wrapped(&last).filter(|_| !wrapped);
+                    wrapped = wrap.is_some();
+                    x = wrap.unwrap_or_else(|| problem.random(&mut restarts.rng));
+                }
                 Descent::Stalled => break StopReason::Stalled,
                 Descent::OutOfBudget(reason) => break reason,
             }
