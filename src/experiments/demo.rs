@@ -75,11 +75,11 @@ const DEMO_HEIGHTS: [f64; 7] = [0.10, 0.12, 0.13, 0.14, 0.16, 0.18, 0.20];
 pub struct DemoOptions {
     /// Output folder (created if missing).
     pub out: PathBuf,
-    /// Picture size [px].
+    /// Picture size \[px\].
     pub width: u32,
-    /// Picture size [px].
+    /// Picture size \[px\].
     pub height: u32,
-    /// Simulated hold time [s].
+    /// Simulated hold time \[s\].
     pub hold_seconds: f64,
 }
 
@@ -126,7 +126,7 @@ pub struct DemoSummary {
     pub placements: Vec<PlaceRun>,
     /// Why pictures are missing, when they are.
     pub pictures_skipped: Option<String>,
-    /// Wall-clock time of the whole demo [s].
+    /// Wall-clock time of the whole demo \[s\].
     pub seconds: f64,
 }
 

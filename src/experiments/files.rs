@@ -7,9 +7,9 @@ use std::path::Path;
 use super::{ExperimentError, loss_curve};
 use crate::scene::{JointValues, Renderer, Scene};
 
-/// Picture size [px].
+/// Picture size \[px\].
 const PICTURE: (u32, u32) = (640, 480);
-/// GIF frame size [px].
+/// GIF frame size \[px\].
 const GIF_FRAME: (u16, u16) = (320, 240);
 
 /// An output folder for one scene's files, and the files written into it

@@ -35,9 +35,9 @@ pub struct GraspRun {
     pub disturbance_passed: Option<usize>,
     /// The same with the strict 2 cm rule.
     pub disturbance_passed_strict: Option<usize>,
-    /// Synthesis time [ms].
+    /// Synthesis time \[ms\].
     pub synthesis_ms: f64,
-    /// Synthesis and validation time [ms] (files not included).
+    /// Synthesis and validation time \[ms\] (files not included).
     pub total_ms: f64,
     /// The synthesis.
     pub synthesis: SynthesisResult,

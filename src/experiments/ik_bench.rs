@@ -50,13 +50,13 @@ pub struct ProblemStats {
     pub n: usize,
     /// Fraction solved to tolerance (0–1).
     pub success_rate: f64,
-    /// Mean solve time, failures included [ms].
+    /// Mean solve time, failures included \[ms\].
     pub mean_ms: f64,
-    /// Median solve time [ms].
+    /// Median solve time \[ms\].
     pub median_ms: f64,
-    /// 95th percentile [ms].
+    /// 95th percentile \[ms\].
     pub p95_ms: f64,
-    /// 99th percentile [ms].
+    /// 99th percentile \[ms\].
     pub p99_ms: f64,
     /// Mean iterations.
     pub mean_iterations: f64,
@@ -77,7 +77,7 @@ pub struct IkBenchReport {
     pub n: usize,
     /// Seed.
     pub seed: u64,
-    /// Budget per solve [ms].
+    /// Budget per solve \[ms\].
     pub budget_ms: f64,
     /// Solves from the mid-range configuration.
     pub problems: Vec<ProblemStats>,

@@ -35,11 +35,11 @@ pub struct PlaceRun {
     pub lift_success: bool,
     /// The object ended inside the container (false when not placed).
     pub inside_container: bool,
-    /// The object's centre at the end, world frame [m] (`None` when not placed).
+    /// The object's centre at the end, world frame \[m\] (`None` when not placed).
     pub object_final_position: Option<[f64; 3]>,
-    /// Synthesis time [ms].
+    /// Synthesis time \[ms\].
     pub synthesis_ms: f64,
-    /// Synthesis and placement time [ms] (files not included).
+    /// Synthesis and placement time \[ms\] (files not included).
     pub total_ms: f64,
     /// The synthesis.
     pub synthesis: SynthesisResult,

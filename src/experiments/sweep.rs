@@ -13,9 +13,9 @@ use crate::synthesis::SynthesisSettings;
 /// One row of the table.
 #[derive(Debug, Clone, Serialize)]
 pub struct SweepRow {
-    /// Starting height H [m].
+    /// Starting height H \[m\].
     pub height: f64,
-    /// The palm height the grasp was synthesised from [m].
+    /// The palm height the grasp was synthesised from \[m\].
     pub grasp_height: f64,
     /// Q+.
     pub q_plus: Option<f64>,
@@ -27,9 +27,9 @@ pub struct SweepRow {
     pub success: bool,
     /// Disturbance directions passed (0–6), when validated.
     pub disturbance_passed: Option<usize>,
-    /// Synthesis time [ms].
+    /// Synthesis time \[ms\].
     pub synthesis_ms: f64,
-    /// Synthesis and validation time [ms].
+    /// Synthesis and validation time \[ms\].
     pub total_ms: f64,
 }
 

@@ -36,11 +36,11 @@ pub enum TrialTask {
 pub struct Trial {
     /// Index.
     pub index: usize,
-    /// Object centre [m].
+    /// Object centre \[m\].
     pub position: [f64; 3],
-    /// Yaw [rad].
+    /// Yaw \[rad\].
     pub yaw: f64,
-    /// Mass [kg].
+    /// Mass \[kg\].
     pub mass: f64,
     /// Friction coefficient.
     pub friction: f64,
@@ -52,11 +52,11 @@ pub struct Trial {
     pub disturbance_passed: Option<usize>,
     /// The same, 2 cm rule.
     pub disturbance_passed_strict: Option<usize>,
-    /// Hand–object penetration at the start of the lift [m].
+    /// Hand–object penetration at the start of the lift \[m\].
     pub penetration: Option<f64>,
-    /// Synthesis time [ms].
+    /// Synthesis time \[ms\].
     pub synthesis_ms: f64,
-    /// Synthesis and validation [ms].
+    /// Synthesis and validation \[ms\].
     pub total_ms: f64,
     /// Why the trial failed (synthesis or physics), one line; `None` on success.
     pub failure: Option<String>,
@@ -120,17 +120,17 @@ pub struct TrialReport {
     pub full_disturbance_ci: Rate,
     /// How many trials passed 0, 1, …, 6 directions.
     pub disturbance_histogram: [usize; 7],
-    /// Median penetration [m].
+    /// Median penetration \[m\].
     pub median_penetration: f64,
-    /// Largest penetration [m].
+    /// Largest penetration \[m\].
     pub max_penetration: f64,
-    /// Median synthesis time [ms].
+    /// Median synthesis time \[ms\].
     pub median_synthesis_ms: f64,
-    /// 95th percentile synthesis time [ms].
+    /// 95th percentile synthesis time \[ms\].
     pub p95_synthesis_ms: f64,
-    /// Median time of a validated grasp [ms].
+    /// Median time of a validated grasp \[ms\].
     pub median_total_ms: f64,
-    /// 95th percentile [ms].
+    /// 95th percentile \[ms\].
     pub p95_total_ms: f64,
     /// Validated grasps per wall-clock second, all threads.
     pub grasps_per_second: f64,

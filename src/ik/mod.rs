@@ -6,8 +6,8 @@
 //!
 //! E(q) = ½ Σᵢ ( w_pᵢ² ‖pᵢ* − pᵢ(q)‖² + w_oᵢ² ‖log(Rᵢ* Rᵢ(q)ᵀ)‖² ) + ½ w_post ‖q − q_rest‖²,
 //!
-//! where pᵢ [m] and Rᵢ are site i's world position and orientation, log is the
-//! rotation vector [rad] of a rotation (exact up to π), and the last term is an
+//! where pᵢ \[m\] and Rᵢ are site i's world position and orientation, log is the
+//! rotation vector \[rad\] of a rotation (exact up to π), and the last term is an
 //! optional posture pull. Each iteration solves the damped normal equations
 //!
 //! (JᵀJ + λI) Δq = Jᵀ r

@@ -24,9 +24,9 @@ pub enum StopReason {
 pub struct SiteResidual {
     /// The site's name.
     pub site: String,
-    /// ‖p* − p‖ [m].
+    /// ‖p* − p‖ \[m\].
     pub position_error: f64,
-    /// Angle of R* Rᵀ [rad], or `None` without an orientation target.
+    /// Angle of R* Rᵀ \[rad\], or `None` without an orientation target.
     pub orientation_error: Option<f64>,
 }
 
@@ -43,13 +43,13 @@ pub struct IkResult {
     /// Restarts used: of the whole problem, and retries of a stage (see
     /// [`super::IkSettings::max_restarts`]).
     pub restarts: usize,
-    /// Wall-clock time [ms].
+    /// Wall-clock time \[ms\].
     pub solve_ms: f64,
     /// Per-site residuals, in the order of the targets.
     pub sites: Vec<SiteResidual>,
     /// The objective E at the answer.
     pub objective: f64,
-    /// Every robot joint's value [rad] by name.
+    /// Every robot joint's value \[rad\] by name.
     pub joints: BTreeMap<String, f64>,
     /// The whole configuration (size nq).
     #[serde(skip)]
@@ -57,7 +57,7 @@ pub struct IkResult {
 }
 
 impl IkResult {
-    /// Largest position error over the sites [m].
+    /// Largest position error over the sites \[m\].
     pub fn max_position_error(&self) -> f64 {
         self.sites
             .iter()
@@ -65,7 +65,7 @@ impl IkResult {
             .fold(0.0, f64::max)
     }
 
-    /// Largest orientation error over the sites [rad] (0 without orientation targets).
+    /// Largest orientation error over the sites \[rad\] (0 without orientation targets).
     pub fn max_orientation_error(&self) -> f64 {
         self.sites
             .iter()

@@ -7,16 +7,16 @@ use super::IkError;
 /// Settings of [`super::IkSolver`].
 #[derive(Debug, Clone, PartialEq)]
 pub struct IkSettings {
-    /// Position tolerance per site [m]; default 1e-5.
+    /// Position tolerance per site \[m\]; default 1e-5.
     pub position_tolerance: f64,
-    /// Orientation tolerance per site [rad]; default 1e-5.
+    /// Orientation tolerance per site \[rad\]; default 1e-5.
     pub orientation_tolerance: f64,
     /// Iteration budget over all restarts; default 200.
     pub max_iterations: usize,
     /// Wall-clock budget; default none. With a budget the result depends on the
     /// machine's speed (how many restarts fit), so it is not deterministic.
     pub time_budget: Option<Duration>,
-    /// Window of a descent [iterations]; default 20. At the end of each window a
+    /// Window of a descent \[iterations\]; default 20. At the end of each window a
     /// descent that has not cut E tenfold counts as stalled (and a restart, if
     /// allowed, begins). A descent in the basin of an answer converges
     /// quadratically, within one window, or at least keeps falling fast.
@@ -31,7 +31,7 @@ pub struct IkSettings {
     pub max_restarts: usize,
     /// Seed of the restart generator; default 0.
     pub seed: u64,
-    /// Largest change of one joint in one step [rad]; default 0.5.
+    /// Largest change of one joint in one step \[rad\]; default 0.5.
     pub max_step: f64,
     /// Posture weight w_post [1/rad²] of ½ w_post ‖q − q_rest‖²; default 0 (off).
     /// It biases the answer: keep it ≤ 1e-6 where the tolerances above matter.

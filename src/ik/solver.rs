@@ -35,7 +35,7 @@ use crate::scene::{Kinematics, RobotJoint, Scene};
 /// else from a random configuration (measured: 7–20 % fewer mean iterations on
 /// `bench ik`'s arm problem, seeds 0–3), and it returns the best configuration
 /// seen. Over arm and hand together it first solves the arm for the palm, then
-/// each finger, retrying a stage that stalls (see [`IkSolver::staged_start`]).
+/// each finger, retrying a stage that stalls over its own joints.
 pub struct IkSolver {
     kinematics: Kinematics,
     robot_joints: Vec<RobotJoint>,

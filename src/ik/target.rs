@@ -7,7 +7,7 @@ use super::IkError;
 use crate::math::Vec3;
 use crate::scene::{JointValues, Kinematics, Scene, SiteId};
 
-/// A target for one site: position p* [m] and optional orientation R* (world
+/// A target for one site: position p* \[m\] and optional orientation R* (world
 /// frame), with weights w_p [1/m] and w_o [1/rad] on the two errors.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SiteTarget {
@@ -15,7 +15,7 @@ pub struct SiteTarget {
     pub site: SiteId,
     /// Its name.
     pub name: String,
-    /// Target position p* [m].
+    /// Target position p* \[m\].
     pub position: Vec3,
     /// Target orientation R*, if any.
     pub orientation: Option<UnitQuaternion<f64>>,
@@ -28,9 +28,9 @@ pub struct SiteTarget {
 /// One site's unweighted errors at some configuration.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SiteError {
-    /// p* − p [m], world frame.
+    /// p* − p \[m\], world frame.
     pub position: Vec3,
-    /// log(R* Rᵀ) [rad], world frame; zero when there is no orientation target.
+    /// log(R* Rᵀ) \[rad\], world frame; zero when there is no orientation target.
     pub orientation: Vec3,
 }
 

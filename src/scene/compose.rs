@@ -15,9 +15,9 @@ pub const SAWYER_MJCF: &str = include_str!("../../assets/models/sawyer.xml");
 /// The right Allegro hand (MJCF, ours), embedded in the binary.
 pub const ALLEGRO_MJCF: &str = include_str!("../../assets/models/allegro_right.xml");
 
-/// World position of the Sawyer base [m] (the course's scene).
+/// World position of the Sawyer base \[m\] (the course's scene).
 pub const ARM_BASE: [f64; 3] = [0.34, -0.26, 0.91];
-/// The course's start posture of the arm, joints `right_j0` … `right_j6` [rad].
+/// The course's start posture of the arm, joints `right_j0` … `right_j6` \[rad\].
 pub const ARM_START: [f64; 7] = [0.0, -0.8, 0.0, 2.0, 0.0, -1.2, 3.2];
 /// Name of the keyframe that holds the start state.
 pub const START_KEY: &str = "start";

@@ -79,7 +79,7 @@ impl GeomSet {
         }
     }
 
-    /// The world height [m] of the set's lowest point in `data` (as of its last
+    /// The world height \[m\] of the set's lowest point in `data` (as of its last
     /// `mj_forward` or `mj_step`), bounded by each geom's box `geom_aabb` (centre
     /// c and half-sizes h in the geom's frame): for a geom at x with orientation
     /// R, its lowest z is (x + R c)_z − Σⱼ |R_zj| hⱼ. Exact for boxes, and never
@@ -103,7 +103,7 @@ impl GeomSet {
 pub struct ContactDepth {
     /// Number of contacts with one geom in each set.
     pub contacts: usize,
-    /// Deepest penetration max(0, −dist) over those contacts [m], where `dist` is
+    /// Deepest penetration max(0, −dist) over those contacts \[m\], where `dist` is
     /// MuJoCo's signed contact distance (negative when the geoms overlap); 0
     /// without contacts.
     pub penetration: f64,

@@ -33,7 +33,7 @@ impl Default for ContainerSpec {
 }
 
 impl ContainerSpec {
-    /// World z of the rim [m].
+    /// World z of the rim \[m\].
     pub fn rim_z(&self) -> f64 {
         TABLE_TOP_Z + self.height
     }
@@ -50,7 +50,7 @@ impl ContainerSpec {
     /// standing on the table top, z = [`TABLE_TOP_Z`]) gives the centre, its geom
     /// `container_floor` (half-sizes (a + t, a + t, t/2)) the inner half-width a
     /// and the wall thickness t, and `container_wall_px` (half-height h/2) the
-    /// height h [m]. `None` when the model has no such container.
+    /// height h \[m\]. `None` when the model has no such container.
     pub(crate) fn from_model(model: &MjModel) -> Option<Self> {
         let body = model.name_to_id(MjtObjBase::mjOBJ_BODY, CONTAINER)?;
         let size = |name: &str| {

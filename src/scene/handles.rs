@@ -61,9 +61,9 @@ pub struct RobotJoint {
     pub qpos_adr: usize,
     /// Address in `qvel` (and in Jacobian columns).
     pub dof_adr: usize,
-    /// Lower and upper limit [rad]; `(-∞, ∞)` when the joint is unlimited.
+    /// Lower and upper limit \[rad\]; `(-∞, ∞)` when the joint is unlimited.
     pub range: (f64, f64),
-    /// A hinge (an angle [rad], the same every 2π) rather than a slide [m].
+    /// A hinge (an angle \[rad\], the same every 2π) rather than a slide \[m\].
     pub hinge: bool,
     /// The actuator whose transmission is this joint.
     pub actuator: Option<ActuatorId>,

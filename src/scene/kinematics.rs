@@ -8,11 +8,11 @@ use crate::math::{Vec3, rotation_from_xmat};
 /// The signed distance between two geoms and the nearest points on each.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct GeomDistance {
-    /// Signed distance [m]: positive apart, negative in penetration.
+    /// Signed distance \[m\]: positive apart, negative in penetration.
     pub distance: f64,
-    /// Nearest point on the first geom, world frame [m].
+    /// Nearest point on the first geom, world frame \[m\].
     pub on_first: Vec3,
-    /// Nearest point on the second geom, world frame [m].
+    /// Nearest point on the second geom, world frame \[m\].
     pub on_second: Vec3,
 }
 
@@ -66,7 +66,7 @@ impl Kinematics {
         self.data.kinematics();
     }
 
-    /// The motion of a point [m] fixed to a body that `joint` moves, per unit
+    /// The motion of a point \[m\] fixed to a body that `joint` moves, per unit
     /// joint speed, world frame: (ṗ, ω). For a hinge with axis a through anchor
     /// c, ṗ = a × (p − c) [m/rad] and ω = a; for a slide, ṗ = a and ω = 0. These
     /// are the joint's columns of the point's Jacobian.
@@ -80,7 +80,7 @@ impl Kinematics {
         }
     }
 
-    /// World position of a site [m].
+    /// World position of a site \[m\].
     pub fn site_position(&self, site: SiteId) -> Vec3 {
         Vec3::from(self.data.site_xpos()[site.0])
     }
@@ -99,7 +99,7 @@ impl Kinematics {
 
 impl Kinematics {
     /// Signed distance between geoms `a` and `b` (`mj_geomDistance`), searched up
-    /// to `max` [m]; beyond `max` the distance reported is `max`. Exact for
+    /// to `max` \[m\]; beyond `max` the distance reported is `max`. Exact for
     /// convex primitives and meshes (MuJoCo's convex collision).
     pub fn geom_distance(&mut self, a: GeomId, b: GeomId, max: f64) -> GeomDistance {
         let mut fromto = [0.0; 6];
@@ -129,7 +129,7 @@ impl Kinematics {
         }
     }
 
-    /// World position of a body's frame [m].
+    /// World position of a body's frame \[m\].
     pub fn body_position(&self, body: BodyId) -> Vec3 {
         Vec3::from(self.data.xpos()[body.0])
     }
@@ -139,7 +139,7 @@ impl Kinematics {
         BodyId(self.data.model().geom_bodyid()[geom.0] as usize)
     }
 
-    /// Translational Jacobian (3 × nv, row-major, world frame) of a point [m]
+    /// Translational Jacobian (3 × nv, row-major, world frame) of a point \[m\]
     /// fixed to `body` (`mj_jac`): ṗ = J q̇.
     pub fn point_jacobian(&self, point: &Vec3, body: BodyId) -> Vec<f64> {
         self.data

@@ -4,7 +4,7 @@ use std::path::Path;
 
 use super::SceneError;
 
-/// A triangle mesh: vertices [m] and triangles (vertex indices).
+/// A triangle mesh: vertices \[m\] and triangles (vertex indices).
 #[derive(Debug, Clone, PartialEq)]
 pub struct TriangleMesh {
     /// Vertices.

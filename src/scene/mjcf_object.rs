@@ -26,7 +26,7 @@ use super::{SceneError, logging, one_line};
 pub(crate) struct MjcfObject {
     /// The collision geom's shape, in the geom's frame.
     pub shape: Shape,
-    /// The body's compiled mass [kg] (all its geoms, or its `<inertial>`).
+    /// The body's compiled mass \[kg\] (all its geoms, or its `<inertial>`).
     pub mass: f64,
     /// The collision geom's sliding friction coefficient.
     pub friction: f64,

@@ -18,36 +18,36 @@ pub const TABLE_SPOT_XY: [f64; 2] = [1.0, -0.2];
 pub enum Shape {
     /// A sphere of radius `radius`.
     Sphere {
-        /// Radius r [m].
+        /// Radius r \[m\].
         radius: f64,
     },
     /// A box with half-extents `(hx, hy, hz)` along its local axes.
     Box {
-        /// Half-extents [m].
+        /// Half-extents \[m\].
         half_extents: [f64; 3],
     },
     /// A cylinder along local z.
     Cylinder {
-        /// Radius r [m].
+        /// Radius r \[m\].
         radius: f64,
-        /// Half of the height [m] (MuJoCo's size).
+        /// Half of the height \[m\] (MuJoCo's size).
         half_height: f64,
     },
     /// A capsule along local z: a cylinder with hemispherical caps.
     Capsule {
-        /// Radius r [m].
+        /// Radius r \[m\].
         radius: f64,
-        /// Half of the straight part's length [m] (MuJoCo's size).
+        /// Half of the straight part's length \[m\] (MuJoCo's size).
         half_length: f64,
     },
     /// An ellipsoid with semi-axes `(a, b, c)` along its local axes.
     Ellipsoid {
-        /// Semi-axes [m].
+        /// Semi-axes \[m\].
         radii: [f64; 3],
     },
     /// A mesh; MuJoCo collides with its convex hull.
     Mesh {
-        /// Vertices in the object frame [m], centred on their bounding box.
+        /// Vertices in the object frame \[m\], centred on their bounding box.
         vertices: Vec<[f64; 3]>,
         /// Triangles (vertex indices), for the picture.
         faces: Vec<[usize; 3]>,
@@ -73,7 +73,7 @@ impl Shape {
         }
     }
 
-    /// Every size of the shape [m] (for the checks).
+    /// Every size of the shape \[m\] (for the checks).
     fn sizes(&self) -> Vec<f64> {
         match self {
             Shape::Sphere { radius } => vec![*radius],
@@ -91,7 +91,7 @@ impl Shape {
         }
     }
 
-    /// The largest distance [m] from the centre to the surface (bounding sphere).
+    /// The largest distance \[m\] from the centre to the surface (bounding sphere).
     pub fn bounding_radius(&self) -> f64 {
         match self {
             Shape::Sphere { radius } => *radius,
@@ -109,7 +109,7 @@ impl Shape {
         }
     }
 
-    /// Distance [m] from the centre to the lowest point, with the object upright
+    /// Distance \[m\] from the centre to the lowest point, with the object upright
     /// (identity orientation): the height at which its centre rests on a plane.
     pub fn resting_half_height(&self) -> f64 {
         match self {
@@ -142,7 +142,7 @@ impl Shape {
     }
 }
 
-/// One rigid object with a free joint: shape, mass [kg], sliding friction
+/// One rigid object with a free joint: shape, mass \[kg\], sliding friction
 /// coefficient μ (dimensionless) and initial pose (world frame).
 #[derive(Debug, Clone, PartialEq)]
 pub struct ObjectSpec {
@@ -150,18 +150,18 @@ pub struct ObjectSpec {
     pub label: String,
     /// The shape.
     pub shape: Shape,
-    /// Mass [kg].
+    /// Mass \[kg\].
     pub mass: f64,
     /// Sliding friction coefficient μ.
     pub friction: f64,
-    /// Centre position in the world frame [m]; `None` rests it on the table at
+    /// Centre position in the world frame \[m\]; `None` rests it on the table at
     /// [`TABLE_SPOT_XY`].
     pub position: Option<[f64; 3]>,
     /// Orientation `(w, x, y, z)` in the world frame.
     pub quaternion: [f64; 4],
 }
 
-/// Largest size (radius, half-extent) accepted [m]: the scene is a tabletop.
+/// Largest size (radius, half-extent) accepted \[m\]: the scene is a tabletop.
 const MAX_SIZE: f64 = 1.0;
 
 fn norm3(v: &[f64; 3]) -> f64 {
@@ -183,7 +183,7 @@ fn mesh_extents(vertices: &[[f64; 3]]) -> [f64; 3] {
 pub const BUILTIN_OBJECTS: [&str; 2] = ["ball", "cube"];
 
 impl ObjectSpec {
-    /// Default mass [kg] of the built-in objects.
+    /// Default mass \[kg\] of the built-in objects.
     pub const DEFAULT_MASS: f64 = 0.1;
     /// Default sliding friction of the built-in objects (the course used 1–1.5).
     pub const DEFAULT_FRICTION: f64 = 1.0;
@@ -309,7 +309,7 @@ impl ObjectSpec {
         .with_friction(object.friction)
     }
 
-    /// Overrides the mass [kg]; it must be finite and positive.
+    /// Overrides the mass \[kg\]; it must be finite and positive.
     pub fn with_mass(mut self, mass: f64) -> Result<Self, SceneError> {
         if !(mass.is_finite() && mass > 0.0) {
             return Err(SceneError::BadObject(format!(
@@ -331,7 +331,7 @@ impl ObjectSpec {
         Ok(self)
     }
 
-    /// Overrides the pose: position [m] and, optionally, orientation `(w, x, y, z)`.
+    /// Overrides the pose: position \[m\] and, optionally, orientation `(w, x, y, z)`.
     pub fn with_pose(
         mut self,
         position: [f64; 3],
@@ -352,7 +352,7 @@ impl ObjectSpec {
         Ok(self)
     }
 
-    /// The centre position in the world [m]: the override, or resting on the table.
+    /// The centre position in the world \[m\]: the override, or resting on the table.
     pub fn world_position(&self) -> [f64; 3] {
         self.position.unwrap_or([
             TABLE_SPOT_XY[0],

@@ -16,9 +16,9 @@ pub const CAMERAS: [&str; 4] = ["front", "side", "top", "closeup"];
 /// An RGB picture, rows top to bottom, 3 bytes a pixel.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Image {
-    /// Width [px].
+    /// Width \[px\].
     pub width: u32,
-    /// Height [px].
+    /// Height \[px\].
     pub height: u32,
     /// `width × height × 3` bytes.
     pub rgb: Vec<u8>,
@@ -42,9 +42,9 @@ impl Image {
 /// A marker drawn into a picture (not part of the model): a sphere.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Marker {
-    /// Centre, world frame [m].
+    /// Centre, world frame \[m\].
     pub position: [f64; 3],
-    /// Radius [m].
+    /// Radius \[m\].
     pub radius: f64,
     /// Colour, RGBA in 0–1.
     pub rgba: [f32; 4],

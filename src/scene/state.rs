@@ -17,7 +17,7 @@ use super::{Scene, SceneError};
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(untagged)]
 pub enum JointValue {
-    /// A hinge angle [rad] or slide position [m].
+    /// A hinge angle \[rad\] or slide position \[m\].
     Scalar(f64),
     /// Free (7) or ball (4) joint coordinates.
     List(Vec<f64>),

@@ -42,11 +42,11 @@ pub use pregrasp::{Approach, PreGrasp, pregrasp, preshape};
 /// Settings of the synthesis, each with its default.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SynthesisSettings {
-    /// Starting height H of the palm site above the object centre, along the approach [m]; default 0.14.
+    /// Starting height H of the palm site above the object centre, along the approach \[m\]; default 0.14.
     pub height: f64,
     /// Approach direction and finger direction; default top-down, fingers along +x.
     pub approach: Approach,
-    /// Shift of the palm target along the finger direction [m]; default −0.06:
+    /// Shift of the palm target along the finger direction \[m\]; default −0.06:
     /// the palm sits back toward the wrist so the object lies under the fingers
     /// and the thumb (measured: ball and cube hold in physics from 0.12–0.14 m).
     pub palm_offset: f64,
@@ -63,17 +63,17 @@ pub struct SynthesisSettings {
     /// default 1e-3. Grasps with Q− in (−1e-3, 0) are marginal and, in our
     /// measurements, mostly drop the object in physics.
     pub q_minus_margin: f64,
-    /// Target gap g between fingertip and surface [m]; default 0.0005.
+    /// Target gap g between fingertip and surface \[m\]; default 0.0005.
     pub gap: f64,
-    /// A fingertip touches when |d − g| ≤ this [m]; default 0.002.
+    /// A fingertip touches when |d − g| ≤ this \[m\]; default 0.002.
     pub touch_tolerance: f64,
     /// Weight β of the distance term [1/m²]; default 1.
     pub beta: f64,
     /// Weight γ of the closure term; default 0.01.
     pub gamma: f64,
-    /// Penetration allowed before it is penalised [m]; default 0.0005.
+    /// Penetration allowed before it is penalised \[m\]; default 0.0005.
     pub penetration_allowance: f64,
-    /// Clearance from the table below which hand geoms are penalised [m]; default 0.005.
+    /// Clearance from the table below which hand geoms are penalised \[m\]; default 0.005.
     pub table_clearance: f64,
     /// Iteration budget of the hand optimisation; default 150.
     pub max_iterations: usize,
@@ -159,9 +159,9 @@ pub struct SynthesisResult {
     pub success: bool,
     /// Why it is not a success, when it is not.
     pub reason: Option<String>,
-    /// The starting height H asked for [m].
+    /// The starting height H asked for \[m\].
     pub starting_height: f64,
-    /// The palm height the grasp was synthesised from, ≤ H [m].
+    /// The palm height the grasp was synthesised from, ≤ H \[m\].
     pub grasp_height: f64,
     /// The pre-grasp.
     pub pregrasp: PreGrasp,
@@ -175,11 +175,11 @@ pub struct SynthesisResult {
     pub loss_history: Vec<f64>,
     /// Iteration at which all fingertips first touched.
     pub contact_iteration: Option<usize>,
-    /// Wall-clock time of the synthesis (pre-grasp included) [ms].
+    /// Wall-clock time of the synthesis (pre-grasp included) \[ms\].
     pub synthesis_ms: f64,
-    /// Hand joint values [rad] by name.
+    /// Hand joint values \[rad\] by name.
     pub hand_joints: BTreeMap<String, f64>,
-    /// Arm joint values [rad] by name.
+    /// Arm joint values \[rad\] by name.
     pub arm_joints: BTreeMap<String, f64>,
     /// Arm joint values, in `handles.arm_joints` order.
     #[serde(skip)]

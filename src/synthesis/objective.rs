@@ -14,9 +14,9 @@ use crate::scene::{FINGERTIP_SITES, GeomDistance, GeomId, Kinematics, RobotJoint
 pub struct FingerContact {
     /// The fingertip site's name.
     pub site: String,
-    /// Signed distance from the fingertip geom to the object [m].
+    /// Signed distance from the fingertip geom to the object \[m\].
     pub distance: f64,
-    /// max(0, −distance) [m].
+    /// max(0, −distance) \[m\].
     pub penetration: f64,
 }
 
@@ -41,9 +41,9 @@ pub struct GraspQuality {
     pub torque_scale: f64,
 }
 
-/// Search radius of the penalty distance queries [m]: beyond it a pair is clear.
+/// Search radius of the penalty distance queries \[m\]: beyond it a pair is clear.
 const PENALTY_RANGE: f64 = 0.02;
-/// Search radius of the fingertip distance queries [m].
+/// Search radius of the fingertip distance queries \[m\].
 const TIP_RANGE: f64 = 1.0;
 /// Weight of the penalty residuals, relative to β.
 const PENALTY_WEIGHT: f64 = 10.0;
@@ -198,7 +198,7 @@ impl HandGeometry {
         }))
     }
 
-    /// The smallest signed distance [m] between any hand geom and the object or
+    /// The smallest signed distance \[m\] between any hand geom and the object or
     /// the table at the kinematics' configuration (searched up to 1 cm).
     pub fn clearance(&self, kin: &mut Kinematics) -> f64 {
         let obstacles: Vec<GeomId> = std::iter::once(self.object).chain(self.table).collect();

@@ -12,9 +12,9 @@ use super::{SynthesisError, SynthesisResult, SynthesisSettings};
 use crate::quality::{DirectionSet, FrictionCone, GraspMatrix, q_minus};
 use crate::scene::{Kinematics, RobotJoint, Scene};
 
-/// Largest change of one joint in one step [rad].
+/// Largest change of one joint in one step \[rad\].
 const MAX_STEP: f64 = 0.2;
-/// Finite-difference step of the closure term's gradient [rad].
+/// Finite-difference step of the closure term's gradient \[rad\].
 const FD_STEP: f64 = 1e-4;
 
 /// Which closure term is active. Q− is not descended: once Q+ meets its
@@ -113,9 +113,9 @@ impl Hand<'_> {
     }
 }
 
-/// Lowest palm height the approach descends to [m].
+/// Lowest palm height the approach descends to \[m\].
 const MIN_HEIGHT: f64 = 0.09;
-/// How far the palm descends per retry [m].
+/// How far the palm descends per retry \[m\].
 const DESCENT: f64 = 0.01;
 
 /// Synthesises a grasp of the scene's object: pre-grasp by the arm's IK at the
@@ -123,8 +123,8 @@ const DESCENT: f64 = 0.01;
 /// documentation). The approach is a search over the palm's height: the palm
 /// descends from H along the approach in 1 cm steps (not below 0.09 m), the hand
 /// is optimised at each, and the lowest palm whose open hand is clear of the
-/// object and the table and whose grasp closes with margin wins (see
-/// [`better`]); the result's `grasp_height` says where.
+/// object and the table and whose grasp closes with margin wins; when none
+/// closes, the most negative Q− wins. The result's `grasp_height` says where.
 pub fn synthesize(
     scene: &Scene,
     settings: &SynthesisSettings,

@@ -47,13 +47,13 @@ impl Approach {
 /// The pre-grasp configuration and how well the arm reached it.
 #[derive(Debug, Clone, Serialize)]
 pub struct PreGrasp {
-    /// The palm target position [m].
+    /// The palm target position \[m\].
     pub palm_target: [f64; 3],
     /// Whether the arm's IK converged.
     pub converged: bool,
-    /// Position error of the palm [m].
+    /// Position error of the palm \[m\].
     pub position_error: f64,
-    /// Orientation error of the palm [rad].
+    /// Orientation error of the palm \[rad\].
     pub orientation_error: f64,
     /// The configuration: arm at the pre-grasp, hand in its pre-shape (nq).
     #[serde(skip)]

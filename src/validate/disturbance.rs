@@ -113,9 +113,9 @@ fn restore(data: &mut Data, state: &SavedState) -> Result<(), ValidationError> {
     Ok(())
 }
 
-/// Pushes `object` with `force` [N] for `seconds` and returns the largest
-/// displacement [m] of its centre and rotation [rad] from where it started. With
-/// `limits` (displacement [m], angle [rad]) it stops as soon as one is reached.
+/// Pushes `object` with `force` \[N\] for `seconds` and returns the largest
+/// displacement \[m\] of its centre and rotation \[rad\] from where it started. With
+/// `limits` (displacement \[m\], angle \[rad\]) it stops as soon as one is reached.
 fn push(
     data: &mut Data,
     object: BodyId,

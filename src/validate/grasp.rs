@@ -9,11 +9,11 @@ use crate::scene::{Handles, RobotJoint};
 /// A grasp: where the arm puts the hand, and how the hand closes.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Grasp {
-    /// The arm at pre-grasp [rad], in the order of `Handles::arm_joints`.
+    /// The arm at pre-grasp \[rad\], in the order of `Handles::arm_joints`.
     pub arm: Vec<f64>,
-    /// The hand closed on the object [rad], in the order of `Handles::hand_joints`.
+    /// The hand closed on the object \[rad\], in the order of `Handles::hand_joints`.
     pub hand_closed: Vec<f64>,
-    /// The hand's open pre-shape [rad], same order; `None` opens every hand joint
+    /// The hand's open pre-shape \[rad\], same order; `None` opens every hand joint
     /// to 0 (clamped to its range), as in the scene's start state.
     pub hand_open: Option<Vec<f64>>,
 }
@@ -30,7 +30,7 @@ impl Grasp {
         Ok(())
     }
 
-    /// The open pre-shape [rad]: [`Self::hand_open`] or every joint at 0 within its range.
+    /// The open pre-shape \[rad\]: [`Self::hand_open`] or every joint at 0 within its range.
     pub fn open_shape(&self, handles: &Handles) -> Vec<f64> {
         match &self.hand_open {
             Some(open) => open.clone(),

@@ -9,15 +9,15 @@ use crate::scene::Scene;
 /// What happened while the servos held the start posture.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct HoldReport {
-    /// Simulated time [s].
+    /// Simulated time \[s\].
     pub seconds: f64,
-    /// Largest distance of the palm site from its start position during the hold [m].
+    /// Largest distance of the palm site from its start position during the hold \[m\].
     pub palm_drift_max: f64,
-    /// Palm-site distance from its start position at the end [m].
+    /// Palm-site distance from its start position at the end \[m\].
     pub palm_drift_final: f64,
-    /// Distance the object's centre moved [m] (0 when the scene has no object).
+    /// Distance the object's centre moved \[m\] (0 when the scene has no object).
     pub object_displacement: f64,
-    /// Height of the object's centre above the table top at the end [m].
+    /// Height of the object's centre above the table top at the end \[m\].
     pub object_height_above_table: Option<f64>,
 }
 

@@ -37,7 +37,7 @@ pub(super) fn plan_lift(
 }
 
 /// The object's pose in the palm site's frame: ᴾp = R_palmᵀ (p_object − p_palm)
-/// [m] and ᴾq = q_palm⁻¹ q_object (quaternions, whose angles stay well defined
+/// \[m\] and ᴾq = q_palm⁻¹ q_object (quaternions, whose angles stay well defined
 /// where a rotation matrix's trace rounds past 3).
 pub(super) fn object_in_palm(
     data: &Data,
@@ -64,7 +64,7 @@ pub(super) fn object_rotation(data: &Data, object: BodyId) -> UnitQuaternion<f64
 /// Follows the lift `path` through the arm's servos with the minimum-jerk
 /// timing u(t) = s(t / T_lift), then holds the last waypoint for the hold
 /// duration, measuring the object in the palm every 10 ms. `object_start_z` is
-/// the object's height before the grasp [m].
+/// the object's height before the grasp \[m\].
 pub(super) fn lift_and_hold(
     timeline: &mut Timeline,
     path: &PalmPath,

@@ -67,9 +67,9 @@ pub enum ValidationError {
         what: &'static str,
         /// The joint.
         joint: String,
-        /// The value given [rad].
+        /// The value given \[rad\].
         value: f64,
-        /// The joint's range [rad].
+        /// The joint's range \[rad\].
         range: (f64, f64),
     },
     /// A robot joint without a servo to drive it.

@@ -12,7 +12,7 @@ use crate::math::Vec3;
 use crate::scene::{Data, Kinematics, Scene};
 
 /// A straight path of the palm site from p_a to p_b at a fixed orientation R:
-/// the arm's joint values [rad] at the waypoints p_a + (k/N)(p_b − p_a),
+/// the arm's joint values \[rad\] at the waypoints p_a + (k/N)(p_b − p_a),
 /// k = 0 … N, N = ⌈‖p_b − p_a‖ / spacing⌉ (at least 1), each with the palm
 /// turned as R.
 pub(super) struct PalmPath {
@@ -73,12 +73,12 @@ impl PalmPath {
         &self.end
     }
 
-    /// ‖p_b − p_a‖ [m].
+    /// ‖p_b − p_a‖ \[m\].
     pub(super) fn length(&self) -> f64 {
         self.length
     }
 
-    /// Largest palm position error of the IK solutions over the waypoints [m].
+    /// Largest palm position error of the IK solutions over the waypoints \[m\].
     pub(super) fn ik_max_error(&self) -> f64 {
         self.ik_max_error
     }
@@ -96,7 +96,7 @@ impl PalmPath {
     }
 }
 
-/// Follows `path` through the arm's servos in `duration` T [s] with the
+/// Follows `path` through the arm's servos in `duration` T \[s\] with the
 /// minimum-jerk timing u(t) = s(t / T), running `stage` on the timeline and
 /// calling `observe` with the state after every step.
 pub(super) fn follow(

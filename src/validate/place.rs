@@ -14,7 +14,7 @@ use crate::ik::{IkSettings, IkSolver};
 use crate::math::Vec3;
 use crate::scene::{ContactDepth, ContainerSpec, Data, GeomSet, Kinematics, Scene, contact_depth};
 
-/// Legs of the carry shorter than this [m] are left out.
+/// Legs of the carry shorter than this \[m\] are left out.
 const MIN_LEG: f64 = 1e-3;
 
 /// Steps between two measurements of the object's speed during the fall (10 ms).
@@ -116,7 +116,7 @@ struct CarryPlan {
 }
 
 impl CarryPlan {
-    /// Largest palm position error over every leg's waypoints and the retreat's [m].
+    /// Largest palm position error over every leg's waypoints and the retreat's \[m\].
     fn ik_max_error(&self) -> f64 {
         self.legs
             .iter()
@@ -128,7 +128,7 @@ impl CarryPlan {
 
 /// How the fall ended.
 struct Fall {
-    /// From the end of the retreat [s].
+    /// From the end of the retreat \[s\].
     seconds: f64,
     /// The object stayed slower than the rest speed for the rest duration.
     at_rest: bool,
@@ -243,7 +243,7 @@ impl Placement<'_> {
         })
     }
 
-    /// Duration T [s] of a leg of length L [m]: max(1.875 L / v_max, √(5.774 L / a_max)).
+    /// Duration T \[s\] of a leg of length L \[m\]: max(1.875 L / v_max, √(5.774 L / a_max)).
     fn leg_duration(&self, length: f64) -> f64 {
         let s = self.settings;
         (MINIMUM_JERK_PEAK_SPEED * length / s.carry_speed)

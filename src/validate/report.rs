@@ -33,29 +33,29 @@ pub enum Failure {
     /// At the pre-grasp configuration (hand open) the robot already overlaps
     /// something, so it could not be placed there; nothing was simulated.
     PreGraspCollision {
-        /// Deepest robot–world penetration [m].
+        /// Deepest robot–world penetration \[m\].
         penetration: f64,
     },
     /// The hand penetrates the object too deeply at the start of the lift; the
     /// lift was not run.
     Penetration {
-        /// Deepest hand–object penetration [m].
+        /// Deepest hand–object penetration \[m\].
         penetration: f64,
-        /// The accepted limit [m].
+        /// The accepted limit \[m\].
         limit: f64,
     },
     /// The object did not rise far enough.
     NotLifted {
-        /// Rise of the object's centre at the end of the hold [m].
+        /// Rise of the object's centre at the end of the hold \[m\].
         rise: f64,
-        /// The required rise [m].
+        /// The required rise \[m\].
         required: f64,
     },
     /// The object moved in the hand during the hold.
     Slipped {
-        /// Largest displacement relative to the palm [m].
+        /// Largest displacement relative to the palm \[m\].
         slip: f64,
-        /// Largest rotation relative to the palm [deg].
+        /// Largest rotation relative to the palm \[deg\].
         angle_deg: f64,
     },
 }
@@ -95,19 +95,19 @@ impl std::fmt::Display for Failure {
 pub struct LiftReport {
     /// IK waypoints of the palm's straight path up.
     pub waypoints: usize,
-    /// Largest palm position error of the IK plan over the waypoints [m].
+    /// Largest palm position error of the IK plan over the waypoints \[m\].
     pub ik_max_error: f64,
-    /// Rise of the palm site from the start of the lift to the end of the hold [m].
+    /// Rise of the palm site from the start of the lift to the end of the hold \[m\].
     pub palm_rise: f64,
-    /// Rise of the object's centre from its start to the end of the hold [m].
+    /// Rise of the object's centre from its start to the end of the hold \[m\].
     pub object_rise: f64,
-    /// Displacement of the object relative to the palm during the lift [m].
+    /// Displacement of the object relative to the palm during the lift \[m\].
     pub lift_slip: f64,
     /// Largest displacement of the object relative to the palm during the hold,
-    /// ‖ᴾp(t) − ᴾp(t₀)‖ with ᴾp = R_palmᵀ (p_object − p_palm) [m].
+    /// ‖ᴾp(t) − ᴾp(t₀)‖ with ᴾp = R_palmᵀ (p_object − p_palm) \[m\].
     pub hold_slip: f64,
     /// Largest rotation of the object relative to the palm during the hold,
-    /// the angle of (R_palmᵀ R_object)(t₀)ᵀ (R_palmᵀ R_object)(t) [deg].
+    /// the angle of (R_palmᵀ R_object)(t₀)ᵀ (R_palmᵀ R_object)(t) \[deg\].
     pub hold_angle_deg: f64,
 }
 
@@ -116,9 +116,9 @@ pub struct LiftReport {
 pub struct Push {
     /// Direction of the force: `+x`, `-x`, `+y`, `-y`, `+z` or `-z` (world frame).
     pub direction: &'static str,
-    /// Largest displacement of the object's centre during the push [m].
+    /// Largest displacement of the object's centre during the push \[m\].
     pub displacement: f64,
-    /// Largest rotation of the object during the push [deg].
+    /// Largest rotation of the object during the push \[deg\].
     pub angle_deg: f64,
     /// Displacement below the limit and rotation below the angle limit.
     pub passed: bool,
@@ -129,12 +129,12 @@ pub struct Push {
 /// The disturbance test of DexGraspBench.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct DisturbanceReport {
-    /// Magnitude of the force F = m·a [N].
+    /// Magnitude of the force F = m·a \[N\].
     pub force: f64,
     /// Largest displacement of the object's centre while it was released in the
-    /// weightless world, before the pushes [m].
+    /// weightless world, before the pushes \[m\].
     pub release_displacement: f64,
-    /// Largest rotation of the object while it was released [deg].
+    /// Largest rotation of the object while it was released \[deg\].
     pub release_angle_deg: f64,
     /// Pushes passed (0–6).
     pub passed: usize,
@@ -142,7 +142,7 @@ pub struct DisturbanceReport {
     pub passed_strict: usize,
     /// Each push, in the order +x, −x, +y, −y, +z, −z.
     pub pushes: Vec<Push>,
-    /// Simulated time of the release and the pushes [s] (less than the release
+    /// Simulated time of the release and the pushes \[s\] (less than the release
     /// plus 6 × the push duration when failed pushes stopped early).
     pub simulated_seconds: f64,
 }
@@ -150,11 +150,11 @@ pub struct DisturbanceReport {
 /// The object's pose at one instant.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct TrajectorySample {
-    /// Simulated time [s].
+    /// Simulated time \[s\].
     pub time: f64,
     /// The stage running.
     pub stage: Stage,
-    /// Centre position, world frame [m].
+    /// Centre position, world frame \[m\].
     pub position: [f64; 3],
     /// Orientation `(w, x, y, z)`, world frame.
     pub quaternion: [f64; 4],
@@ -167,7 +167,7 @@ pub struct ValidationReport {
     pub success: bool,
     /// Why not, when it failed.
     pub failure: Option<Failure>,
-    /// Deepest hand–object penetration at the start of the lift [m].
+    /// Deepest hand–object penetration at the start of the lift \[m\].
     pub penetration: f64,
     /// Hand–object contacts at the start of the lift.
     pub contacts: usize,
@@ -181,9 +181,9 @@ pub struct ValidationReport {
     /// The whole state `qpos` (size nq) at the end of the hold (or where the
     /// validation stopped), for `JointValues::from_qpos`.
     pub final_qpos: Vec<f64>,
-    /// Simulated time, disturbance pushes included [s].
+    /// Simulated time, disturbance pushes included \[s\].
     pub simulated_seconds: f64,
-    /// Wall-clock time of the whole validation [ms].
+    /// Wall-clock time of the whole validation \[ms\].
     pub wall_ms: f64,
 }
 
@@ -200,15 +200,15 @@ pub enum PlaceFailure {
     /// container is out of reach with the grasp's palm orientation); the carry
     /// was not run.
     Unreachable {
-        /// Largest palm position error of the plan [m].
+        /// Largest palm position error of the plan \[m\].
         ik_max_error: f64,
-        /// The accepted error [m].
+        /// The accepted error \[m\].
         limit: f64,
     },
     /// At the end the object's centre is not inside the container's inner walls
     /// below its rim.
     Outside {
-        /// The object's centre, world frame [m].
+        /// The object's centre, world frame \[m\].
         position: [f64; 3],
     },
     /// Inside the container, but not at rest by the end of the fall duration.
@@ -251,18 +251,18 @@ impl std::fmt::Display for PlaceFailure {
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct CarryReport {
     /// The palm's commanded path: its corners from the top of the lift to the
-    /// release point, world frame [m].
+    /// release point, world frame \[m\].
     pub corners: Vec<[f64; 3]>,
     /// IK waypoints over all legs.
     pub waypoints: usize,
-    /// Largest palm position error of the plan over the waypoints [m].
+    /// Largest palm position error of the plan over the waypoints \[m\].
     pub ik_max_error: f64,
-    /// Duration of the carry [s].
+    /// Duration of the carry \[s\].
     pub duration: f64,
     /// Robot–container or object–container contacts seen during the carry (at
     /// any time step); 0 when the path cleared the walls.
     pub container_contacts: usize,
-    /// Displacement of the object relative to the palm during the carry [m].
+    /// Displacement of the object relative to the palm during the carry \[m\].
     pub slip: f64,
 }
 
@@ -281,7 +281,7 @@ pub struct PlaceReport {
     pub at_rest: bool,
     /// Why not, when it failed.
     pub failure: Option<PlaceFailure>,
-    /// Deepest hand–object penetration at the start of the lift [m].
+    /// Deepest hand–object penetration at the start of the lift \[m\].
     pub penetration: f64,
     /// Hand–object contacts at the start of the lift.
     pub contacts: usize,
@@ -289,11 +289,11 @@ pub struct PlaceReport {
     pub lift: Option<LiftReport>,
     /// The carry; `None` when it was not run.
     pub carry: Option<CarryReport>,
-    /// The object's centre at the end, world frame [m].
+    /// The object's centre at the end, world frame \[m\].
     pub object_final_position: [f64; 3],
     /// Speed bound ‖v‖ + ‖ω‖ ρ of the object's points at the end [m/s].
     pub object_final_speed: f64,
-    /// Time from the end of the retreat to the end [s]: until the object came
+    /// Time from the end of the retreat to the end \[s\]: until the object came
     /// to rest, or the whole fall duration.
     pub fall_seconds: f64,
     /// The object's pose from the start of the close to the end, every
@@ -301,8 +301,8 @@ pub struct PlaceReport {
     pub trajectory: Vec<TrajectorySample>,
     /// The whole state `qpos` (size nq) at the end, for `JointValues::from_qpos`.
     pub final_qpos: Vec<f64>,
-    /// Simulated time [s].
+    /// Simulated time \[s\].
     pub simulated_seconds: f64,
-    /// Wall-clock time of the whole placement [ms].
+    /// Wall-clock time of the whole placement \[ms\].
     pub wall_ms: f64,
 }

@@ -31,19 +31,19 @@ impl Servos {
         })
     }
 
-    /// Sets the arm's targets to `q` [rad] (arm-joint order).
+    /// Sets the arm's targets to `q` \[rad\] (arm-joint order).
     pub(super) fn set_arm(&self, ctrl: &mut [f64], q: &[f64]) {
         for (&i, &v) in self.arm.iter().zip(q) {
             ctrl[i] = v;
         }
     }
 
-    /// Sets the hand's targets to `q` [rad] (hand-joint order).
+    /// Sets the hand's targets to `q` \[rad\] (hand-joint order).
     pub(super) fn set_hand(&self, ctrl: &mut [f64], q: &[f64]) {
         self.set_hand_between(ctrl, q, q, 0.0);
     }
 
-    /// Sets the hand's targets to a + w (b − a) [rad], the blend of `a` and `b`
+    /// Sets the hand's targets to a + w (b − a) \[rad\], the blend of `a` and `b`
     /// (hand-joint order) with weight w.
     pub(super) fn set_hand_between(&self, ctrl: &mut [f64], a: &[f64], b: &[f64], w: f64) {
         for ((&i, &a), &b) in self.hand.iter().zip(a).zip(b) {
@@ -52,7 +52,7 @@ impl Servos {
     }
 }
 
-/// The scene's start `qpos` with the arm at `arm` and the hand at `hand` [rad].
+/// The scene's start `qpos` with the arm at `arm` and the hand at `hand` \[rad\].
 pub(super) fn configuration(scene: &Scene, arm: &[f64], hand: &[f64]) -> Vec<f64> {
     let h = scene.handles();
     let mut qpos = scene.start().qpos.clone();
@@ -66,7 +66,7 @@ pub(super) fn configuration(scene: &Scene, arm: &[f64], hand: &[f64]) -> Vec<f64
 }
 
 /// The squeeze targets: `closed` with [`ValidationSettings::squeeze`] added to
-/// each of the squeeze joints, clamped to their ranges [rad]. An unknown joint
+/// each of the squeeze joints, clamped to their ranges \[rad\]. An unknown joint
 /// name is an error that lists the hand's joints.
 pub(super) fn squeezed(
     handles: &Handles,

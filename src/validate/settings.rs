@@ -9,17 +9,17 @@ pub const ALLEGRO_FLEXION_JOINTS: [&str; 11] = [
     "th_j3",
 ];
 
-/// Settings of [`super::validate_grasp`]. Durations are simulated time [s] and
+/// Settings of [`super::validate_grasp`]. Durations are simulated time \[s\] and
 /// are rounded to whole time steps; lengths in metres, angles in degrees.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ValidationSettings {
-    /// Closing the hand from its open pre-shape to the grasp [s]; default 0.5.
+    /// Closing the hand from its open pre-shape to the grasp \[s\]; default 0.5.
     pub close_duration: f64,
-    /// Pressing past the grasp by [`Self::squeeze`] [s]; default 0.3.
+    /// Pressing past the grasp by [`Self::squeeze`] \[s\]; default 0.3.
     pub squeeze_duration: f64,
-    /// Holding still after the squeeze, before the lift [s]; default 0.2.
+    /// Holding still after the squeeze, before the lift \[s\]; default 0.2.
     pub settle_duration: f64,
-    /// Extra flexion Δq [rad] commanded past the grasp on [`Self::squeeze_joints`],
+    /// Extra flexion Δq \[rad\] commanded past the grasp on [`Self::squeeze_joints`],
     /// so that the servos press: a joint stopped at contact pushes with kp·Δq, with
     /// the Allegro's kp = 5 N·m/rad 0.5 N·m at the default (inside its ±0.7 N·m
     /// limit, so the press still grows with Δq); default 0.1. On the ball, 0.15
@@ -28,28 +28,28 @@ pub struct ValidationSettings {
     pub squeeze: f64,
     /// The hand joints the squeeze presses; default [`ALLEGRO_FLEXION_JOINTS`].
     pub squeeze_joints: Vec<String>,
-    /// Deepest hand–object penetration [m] accepted at the start of the lift;
+    /// Deepest hand–object penetration \[m\] accepted at the start of the lift;
     /// default 0.01.
     pub max_penetration: f64,
-    /// Height the palm rises [m]; default 0.20.
+    /// Height the palm rises \[m\]; default 0.20.
     pub lift_height: f64,
-    /// Duration of the lift [s]; default 2.0: minimum-jerk timing, so the peak
+    /// Duration of the lift \[s\]; default 2.0: minimum-jerk timing, so the peak
     /// acceleration is 5.77·h/T² = 0.29 m/s² for h = 0.2 m. With 1 s (1.15 m/s²),
     /// heavy cubes (0.4–0.5 kg, μ ≈ 0.6) that held their weight in the disturbance
     /// test slid out of the fingers at the start of the lift (measured: 100
     /// randomised cube trials, lift success 94 % with 1 s, 96 % with 2 s).
     pub lift_duration: f64,
-    /// Spacing of the lift's IK waypoints along the palm's path [m]; default 0.01.
+    /// Spacing of the lift's IK waypoints along the palm's path \[m\]; default 0.01.
     pub waypoint_spacing: f64,
-    /// Duration of the hold at the top [s]; default 2.0.
+    /// Duration of the hold at the top \[s\]; default 2.0.
     pub hold_duration: f64,
-    /// Rise of the object [m] at the end of the hold that counts as lifted;
+    /// Rise of the object \[m\] at the end of the hold that counts as lifted;
     /// default 0.15.
     pub min_object_rise: f64,
     /// Largest displacement of the object relative to the palm during the hold
-    /// [m]; default 0.02.
+    /// \[m\]; default 0.02.
     pub max_slip: f64,
-    /// Largest rotation of the object relative to the palm during the hold [deg];
+    /// Largest rotation of the object relative to the palm during the hold \[deg\];
     /// default 15.
     pub max_slip_angle_deg: f64,
     /// Run the disturbance test; default true.
@@ -58,19 +58,19 @@ pub struct ValidationSettings {
     pub disturbance_acceleration: f64,
     /// Time the grasped object is left in the weightless world before the first
     /// push, so that the grip (squeezed against the table under gravity) finds its
-    /// own equilibrium [s]; default 0.5.
+    /// own equilibrium \[s\]; default 0.5.
     pub disturbance_release_duration: f64,
-    /// Duration of each push [s]; default 2.0.
+    /// Duration of each push \[s\]; default 2.0.
     pub disturbance_duration: f64,
-    /// Displacement [m] below which a push passes; default 0.05.
+    /// Displacement \[m\] below which a push passes; default 0.05.
     pub disturbance_max_displacement: f64,
-    /// The stricter displacement rule [m]; default 0.02.
+    /// The stricter displacement rule \[m\]; default 0.02.
     pub disturbance_strict_displacement: f64,
-    /// Rotation [deg] below which a push passes (both rules); default 15.
+    /// Rotation \[deg\] below which a push passes (both rules); default 15.
     pub disturbance_max_angle_deg: f64,
-    /// Interval of the object trajectory's samples [s]; default 0.02.
+    /// Interval of the object trajectory's samples \[s\]; default 0.02.
     pub sample_interval: f64,
-    /// Interval of the frame callback [s] (see [`super::validate_grasp_recorded`]);
+    /// Interval of the frame callback \[s\] (see [`super::validate_grasp_recorded`]);
     /// default 0.04 (25 frames per second).
     pub frame_interval: f64,
 }
@@ -155,26 +155,26 @@ impl ValidationSettings {
 pub struct PlaceSettings {
     /// The staged grasp, lift and hold; default [`ValidationSettings::default`].
     pub grasp: ValidationSettings,
-    /// Height [m] of the lowest point of the hand and the object above the
+    /// Height \[m\] of the lowest point of the hand and the object above the
     /// container's rim while the palm moves across to the container; default 0.05.
     pub carry_clearance: f64,
-    /// Height [m] of that lowest point above the rim where the hand opens; at most
+    /// Height \[m\] of that lowest point above the rim where the hand opens; at most
     /// [`Self::carry_clearance`]; default 0.02.
     pub release_clearance: f64,
     /// Peak palm speed v_max along each straight leg of the carry [m/s]; default 0.3.
     pub carry_speed: f64,
     /// Peak palm acceleration a_max along each leg [m/s²]; default 1.0.
     pub carry_acceleration: f64,
-    /// Largest palm position error [m] of the carry's IK waypoints; a carry that
+    /// Largest palm position error \[m\] of the carry's IK waypoints; a carry that
     /// misses by more is not run (the container is out of reach); default 0.005.
     pub max_carry_ik_error: f64,
-    /// Opening the hand from the squeezed grasp to its open pre-shape [s]; default 0.5.
+    /// Opening the hand from the squeezed grasp to its open pre-shape \[s\]; default 0.5.
     pub open_duration: f64,
-    /// Rise of the open hand's palm after the release [m], so that nothing but
+    /// Rise of the open hand's palm after the release \[m\], so that nothing but
     /// the container holds the object; default 0.10.
     pub retreat_height: f64,
     /// Longest time the released object is given, from the end of the retreat,
-    /// to come to rest [s]; default 3.0.
+    /// to come to rest \[s\]; default 3.0.
     pub fall_duration: f64,
     /// Speed bound [m/s] under which the object counts as at rest: ‖v‖ + ‖ω‖ ρ,
     /// with v its centre's velocity, ω its angular velocity and ρ its bounding
@@ -184,7 +184,7 @@ pub struct PlaceSettings {
     /// ball, accepts.)
     pub rest_speed: f64,
     /// Time the object must stay under the rest speed to count as at rest; the
-    /// fall ends then [s]; default 0.5.
+    /// fall ends then \[s\]; default 0.5.
     pub rest_duration: f64,
 }
 

@@ -8,7 +8,7 @@ pub enum SimulationError {
     /// A state variable became NaN or infinite.
     #[error("the simulation became unstable at t = {time:.3} s (non-finite state)")]
     Diverged {
-        /// Simulated time [s].
+        /// Simulated time \[s\].
         time: f64,
     },
 }

@@ -34,7 +34,7 @@ pub(super) fn minimum_jerk(s: f64) -> f64 {
 
 impl<'a> Timeline<'a> {
     /// A timeline over `data`, sampling the body `object` every `sample_interval`
-    /// and calling `on_frame` every `frame_interval` [s].
+    /// and calling `on_frame` every `frame_interval` \[s\].
     pub(super) fn new(
         data: Data,
         object: BodyId,

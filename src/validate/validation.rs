@@ -13,7 +13,7 @@ use super::timeline::{FrameCallback, Timeline, minimum_jerk, steps_of};
 use super::{ValidationError, ValidationSettings};
 use crate::scene::{ContactDepth, Data, GeomSet, ObjectHandles, Scene, contact_depth};
 
-/// Robot–world overlap [m] above which the pre-grasp counts as a collision
+/// Robot–world overlap \[m\] above which the pre-grasp counts as a collision
 /// (a resting touch has a contact distance of about 0).
 const PREGRASP_TOLERANCE: f64 = 1e-4;
 
