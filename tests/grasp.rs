@@ -68,4 +68,11 @@ fn trials_with_the_same_seed_give_the_same_table() {
     assert_eq!(a.success_rate, b.success_rate);
     assert_eq!(a.disturbance_histogram, b.disturbance_histogram);
     assert!(a.success_ci.low <= a.success_rate && a.success_rate <= a.success_ci.high);
+    for t in &a.trial_list {
+        assert_eq!(
+            t.success,
+            t.failure.is_none(),
+            "a failure has its reason: {t:?}"
+        );
+    }
 }

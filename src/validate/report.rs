@@ -306,3 +306,62 @@ pub struct PlaceReport {
     /// Wall-clock time of the whole placement \[ms\].
     pub wall_ms: f64,
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Each failure reads as one line with its numbers in mm and degrees.
+    #[test]
+    fn failures_read_as_one_line_with_their_numbers() {
+        let slipped = Failure::Slipped {
+            slip: 0.0234,
+            angle_deg: 17.4,
+        };
+        let cases = [
+            (
+                PlaceFailure::Grasp {
+                    failure: slipped.clone(),
+                }
+                .to_string(),
+                "slipped in the hand by 23 mm and 17°",
+            ),
+            (
+                Failure::NotLifted {
+                    rise: 0.012,
+                    required: 0.15,
+                }
+                .to_string(),
+                "rose 12 mm, not the 150 mm required",
+            ),
+            (
+                Failure::Penetration {
+                    penetration: 0.0123,
+                    limit: 0.01,
+                }
+                .to_string(),
+                "by 12.3 mm (limit 10.0 mm)",
+            ),
+            (
+                PlaceFailure::Unreachable {
+                    ik_max_error: 0.031,
+                    limit: 0.01,
+                }
+                .to_string(),
+                "misses the path by 31 mm (limit 10 mm)",
+            ),
+            (
+                PlaceFailure::Moving {
+                    speed: 0.05,
+                    limit: 0.02,
+                }
+                .to_string(),
+                "still moving at 0.05 m/s",
+            ),
+        ];
+        for (text, part) in cases {
+            assert!(text.contains(part), "{text}");
+            assert!(!text.contains('\n'), "{text}");
+        }
+    }
+}
