@@ -151,9 +151,7 @@ impl IkSolver {
             match end {
                 Descent::Converged => break StopReason::Converged,
                 Descent::Stalled if restarts.take() => {
-                    let wrap = problem.wrapped(&last).filter(|_| !wrapped);
-                    wrapped = wrap.is_some();
-                    x = wrap.unwrap_or_else(|| problem.random(&mut restarts.rng));
+                    x = problem.retry_start(&last, &mut wrapped, &mut restarts.rng);
                 }
                 Descent::Stalled => break StopReason::Stalled,
                 Descent::OutOfBudget(reason) => break reason,
@@ -254,9 +252,7 @@ impl IkSolver {
         let mut retries = 0;
         while matches!(end, Descent::Stalled) && retries < STAGE_RETRIES && restarts.take() {
             retries += 1;
-            let wrap = stage.wrapped(&last).filter(|_| !wrapped);
-            wrapped = wrap.is_some();
-            let start = wrap.unwrap_or_else(|| stage.random(&mut restarts.rng));
+            let start = stage.retry_start(&last, &mut wrapped, &mut restarts.rng);
             let (e, point) = self.descend(stage, start, budget);
             last = point.x.clone();
             if better(&point, &best) {
@@ -536,6 +532,21 @@ impl<'t> Problem<'t> {
                 rng.random_range(lo..=hi)
             }),
         )
+    }
+
+    /// The start of a retry after a stall at `last`: `last` with its pinned
+    /// hinges wrapped ([`Problem::wrapped`]) when it has any and the previous
+    /// start was not such a wrap (`wrapped` records which it was), else a random
+    /// configuration.
+    fn retry_start(
+        &self,
+        last: &DVector<f64>,
+        wrapped: &mut bool,
+        rng: &mut ChaCha8Rng,
+    ) -> DVector<f64> {
+        let wrap = self.wrapped(last).filter(|_| !*wrapped);
+        *wrapped = wrap.is_some();
+        wrap.unwrap_or_else(|| self.random(rng))
     }
 
     /// `x` with every hinge that sits on a limit turned a full turn back towards
