@@ -99,12 +99,7 @@ fn timeless(mut report: ValidationReport) -> ValidationReport {
 fn the_ik_grasp_lifts_the_ball_and_resists_the_pushes() {
     let scene = scene_with_ball_at(BALL);
     let grasp = ball_grasp(&scene);
-    let settings = ValidationSettings::default();
-    let mut frames = Vec::new();
-    let report = validate_grasp_recorded(&scene, &grasp, &settings, &mut |stage, data| {
-        frames.push((stage, data.time()))
-    })
-    .unwrap();
+    let report = validate_grasp(&scene, &grasp, &ValidationSettings::default()).unwrap();
     eprintln!(
         "ball grasp: arm {:?}\n hand {:?}\n {}",
         grasp.arm,
@@ -146,22 +141,42 @@ fn the_ik_grasp_lifts_the_ball_and_resists_the_pushes() {
     assert_eq!(disturbance.pushes.len(), 6);
     assert!(disturbance.passed >= 5, "{disturbance:?}");
     assert!(disturbance.passed_strict >= 5, "{disturbance:?}");
-    // 5 s of staged execution (0.5 close, 0.3 squeeze, 0.2 settle, 2 lift, 2 hold),
-    // then 0.5 s of release and 6 × 2 s of pushes.
-    assert!((report.simulated_seconds - 17.5).abs() < 1e-6);
-    assert_eq!(
-        report.trajectory.len(),
-        251,
-        "every 20 ms from t = 0 to 5 s"
-    );
-    assert_eq!(frames.len(), 126, "every 40 ms from t = 0 to 5 s");
-    assert!(frames.iter().any(|(s, _)| *s == Stage::Lift));
-    assert_eq!(frames.last().map(|f| f.0), Some(Stage::Hold));
     let end = report.trajectory.last().unwrap();
     assert!(end.position[2] > BALL[2] + 0.15);
     // The end state names every joint, the ball's free joint included.
     let state = JointValues::from_qpos(scene.model(), &report.final_qpos);
     assert!(state.0.contains_key("object") && state.0.contains_key("th_j3"));
+
+    // Without early ends every stage runs its full duration: 5 s of staged
+    // execution (0.5 close, 0.3 squeeze, 0.2 settle, 2 lift, 2 hold), then 0.5 s
+    // of release and 6 × 2 s of pushes. The verdicts are the same, and the early
+    // ends saved simulated time.
+    let full_length = ValidationSettings {
+        settled_speed: 0.0,
+        ..ValidationSettings::default()
+    };
+    let mut frames = Vec::new();
+    let full = validate_grasp_recorded(&scene, &grasp, &full_length, &mut |stage, data| {
+        frames.push((stage, data.time()))
+    })
+    .unwrap();
+    assert!((full.simulated_seconds - 17.5).abs() < 1e-6);
+    assert_eq!(full.trajectory.len(), 251, "every 20 ms from t = 0 to 5 s");
+    assert_eq!(frames.len(), 126, "every 40 ms from t = 0 to 5 s");
+    assert!(frames.iter().any(|(s, _)| *s == Stage::Lift));
+    assert_eq!(frames.last().map(|f| f.0), Some(Stage::Hold));
+    let early = report.disturbance.as_ref().unwrap();
+    let whole = full.disturbance.as_ref().unwrap();
+    assert_eq!(full.success, report.success);
+    assert_eq!(
+        (whole.passed, whole.passed_strict),
+        (early.passed, early.passed_strict)
+    );
+    assert!(
+        report.simulated_seconds < 12.0,
+        "early ends: {} of 17.5 s simulated",
+        report.simulated_seconds
+    );
 }
 
 #[test]

@@ -18,7 +18,10 @@
   torque limited to +-0.7 N m (the Allegro motors' rated joint torque). The joints
   have damping 0.1 and armature 0.001 kg m^2 (reflected rotor inertia of a geared
   motor), so a finger is overdamped (no overshoot) and closes 0 -> 0.8 rad in about
-  0.2 s, torque-limited at first. kp 5 makes a servo commanded 0.1 rad past
+  0.2 s, torque-limited at first. No frictionloss: 0.001 N m of dry friction was
+  under 0.2 % of the squeeze, changed no lift or 6/6 verdict in 200 randomised trials, and cost a
+  constraint row per joint (16 of 47 rows while holding a cube, about a fifth of a
+  simulation step). kp 5 makes a servo commanded 0.1 rad past
   contact push with 0.5 N m: about 3 N at the fingertip from the proximal joint alone,
   about 5 N when all three flexion joints are commanded past contact; the servo is
   linear up to 0.14 rad past contact and saturates at +-0.7 N m beyond. (Stable at
@@ -44,7 +47,7 @@
 
   <default>
     <default class="allegro">
-      <joint axis="0 1 0" damping="0.1" armature="0.001" frictionloss="0.001"
+      <joint axis="0 1 0" damping="0.1" armature="0.001"
              actuatorgravcomp="true" actuatorfrcrange="-0.7 0.7"/>
       <general gaintype="fixed" biastype="affine" gainprm="5" biasprm="0 -5 -0.2"
                ctrllimited="true" forcelimited="true" forcerange="-0.7 0.7"/>

@@ -58,6 +58,9 @@ pub struct Trial {
     pub synthesis_ms: f64,
     /// Synthesis and validation \[ms\].
     pub total_ms: f64,
+    /// Simulated time of the validation or placement \[s\] (0 when nothing was
+    /// simulated): what the physics cost, independent of the machine.
+    pub simulated_seconds: f64,
     /// Why the trial failed (synthesis or physics), one line; `None` on success.
     pub failure: Option<String>,
 }
@@ -132,6 +135,8 @@ pub struct TrialReport {
     pub median_total_ms: f64,
     /// 95th percentile \[ms\].
     pub p95_total_ms: f64,
+    /// Mean simulated time per trial \[s\].
+    pub mean_simulated_seconds: f64,
     /// Validated grasps per wall-clock second, all threads.
     pub grasps_per_second: f64,
     /// The machine.
@@ -181,6 +186,7 @@ fn run_trial(
         penetration: None,
         synthesis_ms: 0.0,
         total_ms: 0.0,
+        simulated_seconds: 0.0,
         failure: None,
     };
     Ok(match task {
@@ -193,6 +199,7 @@ fn run_trial(
                 penetration: run.validation.as_ref().map(|v| v.penetration),
                 synthesis_ms: run.synthesis_ms,
                 total_ms: run.total_ms,
+                simulated_seconds: run.validation.as_ref().map_or(0.0, |v| v.simulated_seconds),
                 failure: failure_of(
                     &run.synthesis,
                     run.validation.as_ref().and_then(|v| v.failure.as_ref()),
@@ -208,6 +215,7 @@ fn run_trial(
                 penetration: run.place.as_ref().map(|p| p.penetration),
                 synthesis_ms: run.synthesis_ms,
                 total_ms: run.total_ms,
+                simulated_seconds: run.place.as_ref().map_or(0.0, |p| p.simulated_seconds),
                 failure: failure_of(
                     &run.synthesis,
                     run.place.as_ref().and_then(|p| p.failure.as_ref()),
@@ -299,6 +307,8 @@ fn summarise(name: &str, seed: u64, list: Vec<Trial>, wall: f64) -> TrialReport 
         p95_synthesis_ms: percentile(&synth, 0.95),
         median_total_ms: percentile(&total, 0.5),
         p95_total_ms: percentile(&total, 0.95),
+        mean_simulated_seconds: list.iter().map(|t| t.simulated_seconds).sum::<f64>()
+            / n.max(1) as f64,
         grasps_per_second: if wall > 0.0 { n as f64 / wall } else { 0.0 },
         machine: machine(),
         trial_list: list,
@@ -308,7 +318,7 @@ fn summarise(name: &str, seed: u64, list: Vec<Trial>, wall: f64) -> TrialReport 
 /// The reports as one Markdown table.
 pub fn trials_markdown(reports: &[TrialReport]) -> String {
     let mut out = String::from(
-        "| object | trials | lift & hold [95 % CI] | placed inside, of lifted [95 % CI] | 6/6 disturbance [95 % CI] | disturbance 0…6 | median penetration [mm] | synthesis ms (median / p95) | validated ms (median / p95) | per second |\n|---|---|---|---|---|---|---|---|---|---|\n",
+        "| object | trials | lift & hold [95 % CI] | placed inside, of lifted [95 % CI] | 6/6 disturbance [95 % CI] | disturbance 0…6 | median penetration [mm] | synthesis ms (median / p95) | validated ms (median / p95) | simulated s (mean) | per second |\n|---|---|---|---|---|---|---|---|---|---|---|\n",
     );
     let pct = |r: &Rate| {
         format!(
@@ -329,7 +339,7 @@ pub fn trials_markdown(reports: &[TrialReport]) -> String {
             )
         };
         out += &format!(
-            "| {} | {} | {} | {} | {} | {} | {:.2} | {:.0} / {:.0} | {:.0} / {:.0} | {:.1} |\n",
+            "| {} | {} | {} | {} | {} | {} | {:.2} | {:.0} / {:.0} | {:.0} / {:.0} | {:.1} | {:.1} |\n",
             r.object,
             r.trials,
             pct(&r.success_ci),
@@ -341,6 +351,7 @@ pub fn trials_markdown(reports: &[TrialReport]) -> String {
             r.p95_synthesis_ms,
             r.median_total_ms,
             r.p95_total_ms,
+            r.mean_simulated_seconds,
             r.grasps_per_second
         );
     }

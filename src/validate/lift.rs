@@ -5,12 +5,13 @@ use nalgebra::UnitQuaternion;
 
 use super::path::{PalmPath, follow};
 use super::report::{LiftReport, Stage};
+use super::rest::{RestWatch, object_radius, verdict_settled};
 use super::servos::Servos;
 use super::timeline::{Timeline, steps_of};
 use super::{ValidationError, ValidationSettings};
 use crate::ik::{IkSettings, IkSolver};
 use crate::math::{Vec3, rotation_from_xmat};
-use crate::scene::{BodyId, Data, Kinematics, Scene, SiteId};
+use crate::scene::{BodyId, Data, Kinematics, ObjectHandles, Scene, SiteId};
 
 /// Steps between two measurements of the object in the palm during the hold (10 ms).
 const HOLD_CHECK_STEPS: usize = 5;
@@ -65,17 +66,19 @@ pub(super) fn object_rotation(data: &Data, object: BodyId) -> UnitQuaternion<f64
 /// timing u(t) = s(t / T_lift), then holds the last waypoint for the hold
 /// duration, measuring the object in the palm every 10 ms. `object_start_z` is
 /// the object's height before the grasp \[m\].
+///
+/// The hold ends early once the grasp has settled (see [`HoldWatch`]).
 pub(super) fn lift_and_hold(
     timeline: &mut Timeline,
     path: &PalmPath,
     servos: &Servos,
-    (palm, object): (SiteId, BodyId),
+    (palm, object): (SiteId, &ObjectHandles),
     object_start_z: f64,
     settings: &ValidationSettings,
 ) -> Result<LiftReport, ValidationError> {
     let dt = timeline.data().model_opt().timestep;
     let palm_start_z = timeline.data().site_xpos()[palm.0][2];
-    let in_hand = object_in_palm(timeline.data(), palm, object);
+    let in_hand = object_in_palm(timeline.data(), palm, object.body);
     follow(
         timeline,
         path,
@@ -83,27 +86,101 @@ pub(super) fn lift_and_hold(
         (Stage::Lift, settings.lift_duration),
         |_| {},
     )?;
-    let (p_top, r_top) = object_in_palm(timeline.data(), palm, object);
-    let (mut hold_slip, mut hold_angle): (f64, f64) = (0.0, 0.0);
+    let top = object_in_palm(timeline.data(), palm, object.body);
+    let mut watch = HoldWatch::new(timeline.data(), top, object, settings);
     let checks = steps_of(settings.hold_duration, dt).div_ceil(HOLD_CHECK_STEPS);
     for _ in 0..checks {
         timeline.run(Stage::Hold, HOLD_CHECK_STEPS, |_, _| {})?;
-        let (p, r) = object_in_palm(timeline.data(), palm, object);
-        hold_slip = hold_slip.max((p - p_top).norm());
-        hold_angle = hold_angle.max(r_top.angle_to(&r));
+        let now = object_in_palm(timeline.data(), palm, object.body);
+        if watch.settled(timeline.data(), now, object_start_z) {
+            break;
+        }
     }
     let end = timeline.data();
     Ok(LiftReport {
         waypoints: path.steps(),
         ik_max_error: path.ik_max_error(),
         palm_rise: end.site_xpos()[palm.0][2] - palm_start_z,
-        object_rise: end.xpos()[object.0][2] - object_start_z,
-        lift_slip: (p_top - in_hand.0).norm(),
-        hold_slip,
-        hold_angle_deg: hold_angle.to_degrees(),
+        object_rise: end.xpos()[object.body.0][2] - object_start_z,
+        lift_slip: (top.0 - in_hand.0).norm(),
+        hold_slip: watch.slip,
+        hold_angle_deg: watch.angle.to_degrees(),
     })
 }
 
+/// The hold's running maxima of the object's slip and turn in the palm since the
+/// top of the lift, and its early end.
+///
+/// Every 10 ms the object's rate of motion is measured over the last interval
+/// Δt: r = (‖Δᴾp‖ + ρ·∠(ᴾq_prev, ᴾq) + |Δz|) / Δt \[m/s\], with ᴾp, ᴾq its pose in
+/// the palm, ρ its bounding radius and z its height. Once r has stayed below the
+/// settled speed v_s for the settled duration
+/// ([`ValidationSettings::settled_speed`]), the hold ends if moving on at v_s
+/// for the time t left could not change its verdict: slip + v_s·t, angle +
+/// (v_s/ρ)·t each below its limit or already past it, and the rise farther than
+/// v_s·t from the required rise.
+struct HoldWatch<'s> {
+    settings: &'s ValidationSettings,
+    body: BodyId,
+    top: (Vec3, UnitQuaternion<f64>),
+    previous: (Vec3, UnitQuaternion<f64>, f64),
+    radius: f64,
+    end: f64,
+    rest: RestWatch,
+    slip: f64,
+    angle: f64,
+}
+
+impl<'s> HoldWatch<'s> {
+    /// The watch at the top of the lift, where the object is at `top` in the palm.
+    fn new(
+        data: &Data,
+        top: (Vec3, UnitQuaternion<f64>),
+        object: &ObjectHandles,
+        settings: &'s ValidationSettings,
+    ) -> Self {
+        Self {
+            settings,
+            body: object.body,
+            top,
+            previous: (top.0, top.1, data.xpos()[object.body.0][2]),
+            radius: object_radius(data, object),
+            end: data.time() + settings.hold_duration,
+            rest: RestWatch::new(settings.settled_speed, settings.settled_duration),
+            slip: 0.0,
+            angle: 0.0,
+        }
+    }
+
+    /// Records the object at `now` in the palm; true when the hold has settled.
+    fn settled(
+        &mut self,
+        data: &Data,
+        (p, q): (Vec3, UnitQuaternion<f64>),
+        object_start_z: f64,
+    ) -> bool {
+        let s = self.settings;
+        self.slip = self.slip.max((p - self.top.0).norm());
+        self.angle = self.angle.max(self.top.1.angle_to(&q));
+        let interval = HOLD_CHECK_STEPS as f64 * data.model_opt().timestep;
+        let (p0, q0, z0) = self.previous;
+        let z = data.xpos()[self.body.0][2];
+        let rate = ((p - p0).norm() + self.radius * q0.angle_to(&q) + (z - z0).abs()) / interval;
+        self.previous = (p, q, z);
+        if !self.rest.at_rest(data.time(), rate) {
+            return false;
+        }
+        let reach = s.settled_speed * (self.end - data.time()).max(0.0);
+        let rise = z - object_start_z;
+        verdict_settled(self.slip, reach, &[s.max_slip])
+            && verdict_settled(
+                self.angle,
+                reach / self.radius,
+                &[s.max_slip_angle_deg.to_radians()],
+            )
+            && (rise - s.min_object_rise).abs() > reach
+    }
+}
 #[cfg(test)]
 mod tests {
     use super::*;

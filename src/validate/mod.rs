@@ -17,6 +17,7 @@ mod lift;
 mod path;
 mod place;
 mod report;
+mod rest;
 mod servos;
 mod settings;
 mod simulate;

@@ -7,6 +7,7 @@ use std::time::Instant;
 use super::lift::object_in_palm;
 use super::path::{PalmPath, follow};
 use super::report::{CarryReport, PlaceFailure, PlaceReport, Stage, TrajectorySample};
+use super::rest::{RestWatch, object_speed};
 use super::timeline::{FrameCallback, Timeline, minimum_jerk, steps_of};
 use super::validation::{Lifted, Rejection, Staged, Validation};
 use super::{Grasp, PlaceSettings, ValidationError};
@@ -318,15 +319,14 @@ impl Placement<'_> {
         let s = self.settings;
         let dt = timeline.data().model_opt().timestep;
         let start = timeline.data().time();
-        let mut resting_since = None;
+        let mut watch = RestWatch::new(s.rest_speed, s.rest_duration);
         for _ in 0..steps_of(s.fall_duration, dt).div_ceil(REST_CHECK_STEPS) {
             timeline.run(Stage::Fall, REST_CHECK_STEPS, |_, _| {})?;
-            let now = timeline.data().time();
-            let slow = self.object_speed(timeline.data()) < s.rest_speed;
-            resting_since = slow.then(|| resting_since.unwrap_or(now));
-            if resting_since.is_some_and(|since| now - since >= s.rest_duration) {
+            let data = timeline.data();
+            let speed = object_speed(data, &self.validation.object);
+            if watch.at_rest(data.time(), speed) {
                 return Ok(Fall {
-                    seconds: now - start,
+                    seconds: data.time() - start,
                     at_rest: true,
                 });
             }
@@ -335,20 +335,6 @@ impl Placement<'_> {
             seconds: timeline.data().time() - start,
             at_rest: false,
         })
-    }
-
-    /// The speed bound ‖v‖ + ‖ω‖ ρ [m/s] of the object's points in `data`: v and ω
-    /// from its free joint's `qvel` (the body origin's linear velocity, world
-    /// frame, and the angular velocity, body frame), ρ = ‖geom_pos‖ + `geom_rbound`
-    /// the farthest any point of its geom lies from the body's origin.
-    fn object_speed(&self, data: &Data) -> f64 {
-        let o = &self.validation.object;
-        let model = self.validation.scene.model();
-        let qvel = &data.qvel()[o.dof_adr..o.dof_adr + 6];
-        let v = Vec3::new(qvel[0], qvel[1], qvel[2]).norm();
-        let w = Vec3::new(qvel[3], qvel[4], qvel[5]).norm();
-        let rho = Vec3::from(model.geom_pos()[o.geom.0]).norm() + model.geom_rbound()[o.geom.0];
-        v + w * rho
     }
 
     /// The report: the object's final position and speed judged against the
@@ -364,7 +350,7 @@ impl Placement<'_> {
             data,
         } = outcome;
         let position = data.xpos()[self.validation.object.body.0];
-        let speed = self.object_speed(&data);
+        let speed = object_speed(&data, &self.validation.object);
         let inside_container = self.container.contains(position);
         let at_rest = fall.as_ref().is_some_and(|f| f.at_rest);
         let verdict = match (inside_container, at_rest) {

@@ -68,6 +68,24 @@ pub struct ValidationSettings {
     pub disturbance_strict_displacement: f64,
     /// Rotation \[deg\] below which a push passes (both rules); default 15.
     pub disturbance_max_angle_deg: f64,
+    /// Speed v_s \[m/s\] under which a stage whose end state is not needed may
+    /// end early: the hold, the disturbance test's release and each push. Once
+    /// the object has moved slower than v_s for [`Self::settled_duration`]
+    /// (every point of it: ‖v‖ + ‖ω‖ρ, ρ its bounding radius; in the hold,
+    /// relative to the palm) and even moving on at v_s for the time t left could
+    /// not change the stage's verdict (displacement + v_s·t and angle +
+    /// (v_s/ρ)·t each below a limit or already past it), the stage stops there.
+    /// The hand holds still under a constant load, so a grasp at rest has found
+    /// its equilibrium. Measured on 100 randomised trials each of the cube and
+    /// the ball (seed 0), against full-length stages: every lift verdict and
+    /// every 6/6 count the same, one strict count different (a loose grasp whose
+    /// −y push moved 20.05 mm in full and 19.66 mm here, because its release
+    /// ended earlier), with 5.6 and 5.3 simulated seconds per trial instead of
+    /// 16.7 and 17.4. 0 turns early ends off; default 0.005.
+    pub settled_speed: f64,
+    /// Time the object must stay slower than [`Self::settled_speed`] before a
+    /// stage may end early \[s\]; default 0.1.
+    pub settled_duration: f64,
     /// Interval of the object trajectory's samples \[s\]; default 0.02.
     pub sample_interval: f64,
     /// Interval of the frame callback \[s\] (see [`super::validate_grasp_recorded`]);
@@ -98,6 +116,8 @@ impl Default for ValidationSettings {
             disturbance_max_displacement: 0.05,
             disturbance_strict_displacement: 0.02,
             disturbance_max_angle_deg: 15.0,
+            settled_speed: 0.005,
+            settled_duration: 0.1,
             sample_interval: 0.02,
             frame_interval: 0.04,
         }
@@ -140,6 +160,8 @@ impl ValidationSettings {
                 self.disturbance_strict_displacement,
             ),
             ("disturbance_max_angle_deg", self.disturbance_max_angle_deg),
+            ("settled_speed", self.settled_speed),
+            ("settled_duration", self.settled_duration),
         ];
         crate::math::check_settings(&positive, &non_negative)
             .map_err(ValidationError::BadSettings)?;

@@ -54,6 +54,10 @@ pub fn validate_grasp(
 ///    in which the grip finds its own equilibrium, then six pushes of m·a along
 ///    ±x, ±y, ±z (`disturbance_duration` each); see [`super::DisturbanceReport`].
 ///
+/// The hold, the release and each push end early once the object has settled
+/// so that going on could not change their verdicts
+/// ([`ValidationSettings::settled_speed`]; 0 runs every stage in full).
+///
 /// A failed grasp is an `Ok` report with `success = false`; errors are for bad
 /// input and for an unstable simulation.
 pub fn validate_grasp_recorded(
@@ -148,7 +152,7 @@ impl<'a> Validation<'a> {
         let disturbance = match self.settings.disturbance {
             true => Some(disturb(
                 self.scene,
-                self.object.body,
+                &self.object,
                 &lifted.grasped,
                 self.settings,
             )?),
@@ -212,7 +216,7 @@ impl<'a> Validation<'a> {
             }));
         }
         let grasped = SavedState::save(timeline.data());
-        let palm_and_object = (scene.handles().palm, self.object.body);
+        let palm_and_object = (scene.handles().palm, &self.object);
         let lift = lift_and_hold(
             &mut timeline,
             &path,
