@@ -411,6 +411,52 @@ fn grasp_failures_are_honest_and_bad_input_is_rejected() {
     );
     assert_one_line_error(&dexgrasp(&["grasp", "--object", "sphere:r=-1"]), "positive");
     assert_one_line_error(&dexgrasp(&["grasp", "--out", "/proc/nope"]), "/proc/nope");
+    for bad in [
+        "up",
+        "1,0,0",
+        "0,0,0,1,0,0",
+        "1,0,0,-2,0,0",
+        "1,0,0,0,NaN,0",
+    ] {
+        assert_one_line_error(&dexgrasp(&["grasp", "--approach", bad]), "--approach");
+    }
+    assert_one_line_error(
+        &dexgrasp(&["bench", "grasp", "--trials", "1", "--approach", "sideways"]),
+        "--approach",
+    );
+}
+
+#[test]
+fn grasp_takes_the_approach_it_is_given() {
+    for (approach, normal) in [
+        ("top", [0.0, 0.0, -1.0]),
+        ("0,-1,0,1,0,0", [0.0, -1.0, 0.0]),
+    ] {
+        let out = dexgrasp(&[
+            "grasp",
+            "--object",
+            "cylinder:r=0.03,h=0.12",
+            "--approach",
+            approach,
+            "--no-validate",
+            "--json",
+        ]);
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let r: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+        let got: Vec<f64> = r["synthesis"]["pregrasp"]["palm_normal"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|v| v.as_f64().unwrap())
+            .collect();
+        for (g, n) in got.iter().zip(normal) {
+            assert!((g - n).abs() < 1e-9, "{approach}: palm normal {got:?}");
+        }
+    }
 }
 
 #[test]

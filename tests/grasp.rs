@@ -33,6 +33,17 @@ fn ball_and_cube_hold_and_pass_the_disturbance_test() {
 }
 
 #[test]
+fn a_narrow_upright_cylinder_is_grasped_from_the_side_and_lifted() {
+    let spec = ObjectSpec::parse("cylinder:r=0.03,h=0.12").unwrap();
+    let scene = Scene::build(&spec).unwrap();
+    let run = run_grasp(&scene, &validated(), None).unwrap();
+    assert!(run.success, "{:?}", run.synthesis.reason);
+    let normal = run.synthesis.pregrasp.palm_normal;
+    assert!((normal[0] - 1.0).abs() < 1e-9, "from the side: {normal:?}");
+    assert_eq!(run.disturbance_passed, Some(6));
+}
+
+#[test]
 fn sweep_is_deterministic_and_covers_the_seed_heights() {
     let scene = Scene::build(&ObjectSpec::builtin("ball").unwrap()).unwrap();
     let heights = [0.12, 0.18];

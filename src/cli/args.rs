@@ -184,6 +184,9 @@ pub enum BenchCommand {
         /// Pick and place each grasp into the container instead of the disturbance test.
         #[arg(long)]
         place: bool,
+        /// Approach of the synthesis (see `grasp --help`).
+        #[arg(long, default_value = "auto", allow_hyphen_values = true)]
+        approach: String,
         /// Seed.
         #[arg(long, default_value_t = 0)]
         seed: u64,
@@ -217,6 +220,12 @@ pub struct SynthesisArgs {
     /// Shift of the palm target along the fingers [m] (negative: toward the wrist).
     #[arg(long, default_value_t = -0.06, allow_hyphen_values = true)]
     pub palm_offset: f64,
+    /// Approach: auto (side, then top if the side finds no closure), top (palm
+    /// down, fingers along +x), side (palm facing +x, fingers along +y, curling
+    /// about the vertical), or the palm normal and the finger direction in the
+    /// world frame, DX,DY,DZ,FX,FY,FZ.
+    #[arg(long, default_value = "auto", allow_hyphen_values = true)]
+    pub approach: String,
     /// Seed (synthesis is deterministic; the seed is recorded).
     #[arg(long, default_value_t = 0)]
     pub seed: u64,

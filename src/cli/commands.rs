@@ -13,7 +13,7 @@ use dexgrasp::scene::{JointValues, Marker, ObjectSpec, Renderer, Scene};
 use dexgrasp::validate::ValidationSettings;
 
 use super::args::{BenchCommand, Command, RunArgs, SceneArgs, SynthesisArgs};
-use dexgrasp::synthesis::SynthesisSettings;
+use dexgrasp::synthesis::{Approach, SynthesisSettings};
 
 pub fn dispatch(command: Command) -> anyhow::Result<()> {
     match command {
@@ -88,9 +88,27 @@ pub fn dispatch(command: Command) -> anyhow::Result<()> {
                 objects,
                 trials,
                 place,
+                approach,
                 seed,
                 json,
-            } => bench_grasp_cmd(&object, objects.as_deref(), trials, place, seed, json),
+            } => {
+                let synthesis = SynthesisSettings {
+                    approaches: approaches(&approach)?,
+                    ..SynthesisSettings::default()
+                };
+                let task = if place {
+                    TrialTask::Place(PlaceOptions {
+                        synthesis,
+                        ..PlaceOptions::default()
+                    })
+                } else {
+                    TrialTask::Grasp(GraspOptions {
+                        synthesis,
+                        validation: Some(ValidationSettings::default()),
+                    })
+                };
+                bench_grasp_cmd(&object, objects.as_deref(), trials, &task, seed, json)
+            }
         },
         Command::Demo { out } => demo_cmd(out),
     }
@@ -357,12 +375,24 @@ fn ik_bench_table(r: &IkBenchReport) -> String {
     out
 }
 
-fn synthesis_settings(args: &SynthesisArgs) -> SynthesisSettings {
-    SynthesisSettings {
+fn synthesis_settings(args: &SynthesisArgs) -> anyhow::Result<SynthesisSettings> {
+    Ok(SynthesisSettings {
         height: args.height,
         palm_offset: args.palm_offset,
+        approaches: approaches(&args.approach)?,
         ..SynthesisSettings::default()
+    })
+}
+
+/// The approaches `--approach` names: `auto` the default order, else the one given.
+fn approaches(arg: &str) -> anyhow::Result<Vec<Approach>> {
+    if arg == "auto" {
+        return Ok(SynthesisSettings::default().approaches);
     }
+    let approach = arg
+        .parse()
+        .map_err(|e| anyhow::anyhow!("--approach: {e}, or auto"))?;
+    Ok(vec![approach])
 }
 
 fn grasp_cmd(
@@ -377,7 +407,7 @@ fn grasp_cmd(
     );
     let scene = scene(args)?;
     let options = GraspOptions {
-        synthesis: synthesis_settings(synthesis),
+        synthesis: synthesis_settings(synthesis)?,
         validation: validate.then(ValidationSettings::default),
     };
     let run = run_grasp(&scene, &options, out)?;
@@ -458,7 +488,7 @@ fn place_cmd(
 ) -> anyhow::Result<()> {
     let scene = scene(args)?;
     let options = PlaceOptions {
-        synthesis: synthesis_settings(synthesis),
+        synthesis: synthesis_settings(synthesis)?,
         ..PlaceOptions::default()
     };
     let run = run_place(&scene, &options, out)?;
@@ -603,7 +633,7 @@ fn bench_grasp_cmd(
     object: &str,
     objects: Option<&std::path::Path>,
     trials: usize,
-    place: bool,
+    task: &TrialTask,
     seed: u64,
     as_json: bool,
 ) -> anyhow::Result<()> {
@@ -627,17 +657,9 @@ fn bench_grasp_cmd(
         .iter()
         .map(|s| ObjectSpec::parse(s).map(|o| (s.clone(), o)))
         .collect::<Result<Vec<_>, _>>()?;
-    let task = if place {
-        TrialTask::Place(PlaceOptions::default())
-    } else {
-        TrialTask::Grasp(GraspOptions {
-            validation: Some(ValidationSettings::default()),
-            ..GraspOptions::default()
-        })
-    };
     let reports = parsed
         .iter()
-        .map(|(name, spec)| run_trials(name, spec, trials, seed, &task))
+        .map(|(name, spec)| run_trials(name, spec, trials, seed, task))
         .collect::<Result<Vec<_>, _>>()?;
     if as_json {
         let text = if reports.len() == 1 {

@@ -1,8 +1,9 @@
 //! Grasp synthesis: the seed's two-stage method with exact geometry.
 //!
 //! 1. **Pre-grasp** ([`pregrasp`]): the arm's IK puts the palm site at the
-//!    object centre plus the starting height H along the approach (default
-//!    straight down), palm facing the object, hand in a thumb-opposed pre-shape.
+//!    object centre plus the starting distance H along the approach, palm
+//!    facing the object (raised when the open hand would reach into the
+//!    table), hand in a thumb-opposed pre-shape.
 //! 2. **Hand optimisation** ([`synthesize`]) over the hand's joints q, arm fixed:
 //!    - before contact, L(q) = β Σᵢ (dᵢ(q) − g)², dᵢ the signed distance from
 //!      fingertip geom i to the object geom (`mj_geomDistance`, exact for every
@@ -19,10 +20,13 @@
 //!    - penetration deeper than the allowance and hand–table proximity are
 //!      penalised quadratically.
 //!
-//! 3. **Height search**: steps 1–2 run for palm heights from H down to 0.09 m in
-//!    1 cm steps; the lowest palm whose open hand clears the object and the
-//!    table and whose grasp closes wins (lower palms wrap the fingers further
-//!    around the object and hold heavier objects).
+//! 3. **Distance search**: steps 1–2 run for palm distances from H down to
+//!    0.09 m in 1 cm steps along the approach; the nearest palm whose open hand
+//!    clears the object and the table and whose grasp closes wins (nearer palms
+//!    wrap the fingers further around the object and hold heavier objects).
+//! 4. **Approach choice**: the search runs for each approach of
+//!    [`SynthesisSettings::approaches`] (default from the side, then from
+//!    above); of those that close, the palm nearest the centre wins.
 //!
 //! The result reports Q+, Q−, ε, rank, per-finger distance and penetration, the
 //! loss history and the time; when closure is not reached it says why.
@@ -42,10 +46,16 @@ pub use pregrasp::{Approach, PreGrasp, pregrasp, preshape};
 /// Settings of the synthesis, each with its default.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SynthesisSettings {
-    /// Starting height H of the palm site above the object centre, along the approach \[m\]; default 0.14.
+    /// Starting distance H of the palm site from the object centre, along the
+    /// approach (from above: its height above the centre) \[m\]; default 0.14.
     pub height: f64,
-    /// Approach direction and finger direction; default top-down, fingers along +x.
-    pub approach: Approach,
+    /// The approaches searched, in order; of those that close, the palm
+    /// nearest the object centre wins, the earlier on a tie (see
+    /// [`synthesize`]). Default: [`Approach::side`], then [`Approach::top`]
+    /// (measured on 40 randomised trials each, seed 0: the narrow upright
+    /// cylinder, capsule and hexagonal prism lifted in every trial, from above
+    /// alone in 57–65 %).
+    pub approaches: Vec<Approach>,
     /// Shift of the palm target along the finger direction \[m\]; default −0.06:
     /// the palm sits back toward the wrist so the object lies under the fingers
     /// and the thumb (measured: ball and cube hold in physics from 0.12–0.14 m).
@@ -83,7 +93,7 @@ impl Default for SynthesisSettings {
     fn default() -> Self {
         Self {
             height: 0.14,
-            approach: Approach::default(),
+            approaches: vec![Approach::side(), Approach::top()],
             palm_offset: -0.06,
             mu: 0.5,
             cone_edges: 8,
@@ -124,6 +134,14 @@ impl SynthesisSettings {
             return Err(SynthesisError::BadSettings(
                 "palm_offset must be finite".into(),
             ));
+        }
+        if self.approaches.is_empty() {
+            return Err(SynthesisError::BadSettings(
+                "approaches must name at least one approach".into(),
+            ));
+        }
+        for approach in &self.approaches {
+            approach.palm_orientation()?;
         }
         if self.max_iterations == 0 {
             return Err(SynthesisError::BadSettings(

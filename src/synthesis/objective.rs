@@ -229,7 +229,7 @@ impl HandGeometry {
 mod tests {
     use super::*;
     use crate::scene::ObjectSpec;
-    use crate::synthesis::pregrasp::{pregrasp, preshape};
+    use crate::synthesis::pregrasp::{Approach, pregrasp, preshape};
 
     /// ∂r/∂q of the fingertip rows against central differences of r.
     #[test]
@@ -237,7 +237,7 @@ mod tests {
         let scene = Scene::build(&ObjectSpec::builtin("ball").unwrap()).unwrap();
         let settings = SynthesisSettings::default();
         let geometry = HandGeometry::new(&scene).unwrap();
-        let mut q = pregrasp(&scene, &settings).unwrap().qpos;
+        let mut q = pregrasp(&scene, &Approach::top(), &settings).unwrap().qpos;
         preshape(&scene, &mut q);
         for j in &geometry.joints {
             if j.name.ends_with("_j1") || j.name.ends_with("_j2") {

@@ -7,7 +7,7 @@ use std::time::Instant;
 use nalgebra::{DMatrix, DVector};
 
 use super::objective::HandGeometry;
-use super::pregrasp::pregrasp;
+use super::pregrasp::{Approach, pregrasp};
 use super::{SynthesisError, SynthesisResult, SynthesisSettings};
 use crate::quality::{DirectionSet, FrictionCone, GraspMatrix, q_minus};
 use crate::scene::{Kinematics, RobotJoint, Scene};
@@ -118,59 +118,107 @@ const MIN_HEIGHT: f64 = 0.09;
 /// How far the palm descends per retry \[m\].
 const DESCENT: f64 = 0.01;
 
-/// Synthesises a grasp of the scene's object: pre-grasp by the arm's IK at the
-/// starting height H, then the hand's optimisation (see the module
-/// documentation). The approach is a search over the palm's height: the palm
-/// descends from H along the approach in 1 cm steps (not below 0.09 m), the hand
-/// is optimised at each, and the lowest palm whose open hand is clear of the
-/// object and the table and whose grasp closes with margin wins; when none
-/// closes, the most negative Q− wins. The result's `grasp_height` says where.
+/// Synthesises a grasp of the scene's object: for each approach of
+/// `settings.approaches` in order, a search over the palm's distance from the
+/// object centre (see [`search_heights`]). Among the approaches that close, the
+/// one whose closing palm is nearest the centre wins, the earlier one on a tie
+/// (the rule of the search within one approach, carried across them: the palm
+/// nearest the centre wraps the fingers furthest around the object); once one
+/// closes at the nearest distance searched, the later ones are skipped. When
+/// none closes, the most negative Q− wins. The result's `pregrasp` says which
+/// approach and `grasp_height` which distance.
 pub fn synthesize(
     scene: &Scene,
     settings: &SynthesisSettings,
 ) -> Result<SynthesisResult, SynthesisError> {
     settings.validate()?;
     let started = Instant::now();
+    let mut best: Option<SynthesisResult> = None;
+    for approach in &settings.approaches {
+        let result = search_heights(scene, approach, settings)?;
+        if best.as_ref().is_none_or(|b| preferred(&result, b)) {
+            best = Some(result);
+        }
+        if best
+            .as_ref()
+            .is_some_and(|b| b.success && b.grasp_height < MIN_HEIGHT + 1e-9)
+        {
+            break;
+        }
+    }
+    let mut result = best.ok_or_else(|| {
+        SynthesisError::BadSettings("approaches must name at least one approach".into())
+    })?;
+    result.synthesis_ms = started.elapsed().as_secs_f64() * 1e3;
+    result.starting_height = settings.height;
+    Ok(result)
+}
+
+/// Whether a later approach's result `a` beats the best so far, `b`: a success
+/// beats a failure; of two successes the palm nearer the object centre wins
+/// (measured on 40 randomised trials each, seed 0: taking the side approach
+/// whenever it closed lifted the cube in 95 % and the box in 90 %, this rule
+/// 97.5 % and 97.5 %: side grasps that close only from a distant palm hold
+/// heavy boxes by the fingertips); of two failures the more negative Q−.
+fn preferred(a: &SynthesisResult, b: &SynthesisResult) -> bool {
+    match (a.success, b.success) {
+        (true, false) => true,
+        (true, true) => a.grasp_height < b.grasp_height - 1e-9,
+        (false, false) => q_minus_of(a) < q_minus_of(b),
+        (false, true) => false,
+    }
+}
+
+/// The search along one approach: the palm starts H from the object centre
+/// and descends along the approach in 1 cm steps (not below 0.09 m), the hand
+/// is optimised at each, and the lowest palm whose open hand is clear of the
+/// object and the table and whose grasp closes with margin wins; when none
+/// closes, the most negative Q− wins.
+fn search_heights(
+    scene: &Scene,
+    approach: &Approach,
+    settings: &SynthesisSettings,
+) -> Result<SynthesisResult, SynthesisError> {
     let mut attempt = settings.clone();
     let mut best: Option<SynthesisResult> = None;
     while attempt.height >= MIN_HEIGHT - 1e-9 {
-        let result = synthesize_at(scene, &attempt)?;
+        let result = synthesize_at(scene, approach, &attempt)?;
         if best.as_ref().is_none_or(|b| better(&result, b)) {
             best = Some(result);
         }
         attempt.height -= DESCENT;
     }
-    let mut result = match best {
-        Some(b) => b,
-        None => synthesize_at(scene, settings)?,
-    };
-    result.synthesis_ms = started.elapsed().as_secs_f64() * 1e3;
-    result.starting_height = settings.height;
-    Ok(result)
+    match best {
+        Some(b) => Ok(b),
+        None => synthesize_at(scene, approach, settings),
+    }
 }
 
 /// `a` comes from a lower palm than `b`. A success beats every earlier result:
 /// among grasps with closure (Q− ≤ −margin), the lowest palm wins, since it
 /// wraps the fingers furthest around the object (measured: in 40 randomised
 /// ball trials 100 % held against 85 % when the most negative Q− chose). Among
-/// failures the more negative Q− wins (a missing Q− counts as +∞).
+/// failures the more negative Q− wins.
 fn better(a: &SynthesisResult, b: &SynthesisResult) -> bool {
-    let q = |r: &SynthesisResult| {
-        r.quality
-            .as_ref()
-            .and_then(|q| q.q_minus)
-            .unwrap_or(f64::INFINITY)
-    };
-    a.success || (!b.success && q(a) < q(b))
+    a.success || (!b.success && q_minus_of(a) < q_minus_of(b))
+}
+
+/// The result's Q−, +∞ when it is missing.
+fn q_minus_of(r: &SynthesisResult) -> f64 {
+    r.quality
+        .as_ref()
+        .and_then(|q| q.q_minus)
+        .unwrap_or(f64::INFINITY)
 }
 
 /// One synthesis from the pre-grasp at `settings.height`.
 fn synthesize_at(
     scene: &Scene,
+    approach: &Approach,
     settings: &SynthesisSettings,
 ) -> Result<SynthesisResult, SynthesisError> {
     let started = Instant::now();
-    let pre = pregrasp(scene, settings)?;
+    let pre = pregrasp(scene, approach, settings)?;
     let geometry = HandGeometry::new(scene)?;
     let mut hand = Hand {
         geometry: &geometry,
@@ -328,6 +376,7 @@ fn failure_reason(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::math::Vec3;
     use crate::scene::ObjectSpec;
 
     fn grasp(object: ObjectSpec, settings: &SynthesisSettings) -> SynthesisResult {
@@ -355,6 +404,31 @@ mod tests {
             );
             assert_eq!(r.loss_history.len(), r.iterations);
         }
+    }
+
+    #[test]
+    fn approaches_are_tried_in_order_until_one_closes() {
+        let cylinder = ObjectSpec::parse("cylinder:r=0.03,h=0.12").unwrap();
+        let r = grasp(cylinder.clone(), &SynthesisSettings::default());
+        assert!(r.success, "{:?}", r.reason);
+        let normal = Vec3::from(r.pregrasp.palm_normal);
+        assert!(
+            (normal - Vec3::x()).norm() < 1e-9,
+            "the side closes first: {normal:?}"
+        );
+        // From below the table the open hand cannot even be placed: the next one wins.
+        let below = Approach {
+            direction: Vec3::z(),
+            fingers: Vec3::x(),
+        };
+        let settings = SynthesisSettings {
+            approaches: vec![below, Approach::top()],
+            ..SynthesisSettings::default()
+        };
+        let r = grasp(cylinder, &settings);
+        assert!(r.success, "{:?}", r.reason);
+        let normal = Vec3::from(r.pregrasp.palm_normal);
+        assert!((normal + Vec3::z()).norm() < 1e-9, "{normal:?}");
     }
 
     #[test]
@@ -394,6 +468,10 @@ mod tests {
             },
             SynthesisSettings {
                 mu: -1.0,
+                ..SynthesisSettings::default()
+            },
+            SynthesisSettings {
+                approaches: Vec::new(),
                 ..SynthesisSettings::default()
             },
         ] {

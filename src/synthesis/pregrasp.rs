@@ -1,4 +1,4 @@
-//! The pre-grasp: the arm's IK puts the palm above the object, facing it.
+//! The pre-grasp: the arm's IK puts the palm at the object, facing it.
 
 use nalgebra::{Matrix3, Rotation3, UnitQuaternion};
 use serde::Serialize;
@@ -6,36 +6,53 @@ use serde::Serialize;
 use super::{SynthesisError, SynthesisSettings};
 use crate::ik::{IkSettings, IkSolver, JointSelection, SiteTarget};
 use crate::math::Vec3;
-use crate::scene::{PALM_SITE, Scene};
+use crate::scene::{Kinematics, PALM_SITE, Scene};
 
 /// Where the palm comes from: its inner-face normal points along `direction`
 /// (toward the object) and the fingers along `fingers` (made orthogonal to it).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Approach {
-    /// Palm normal, world frame (default (0, 0, −1): from above).
+    /// Palm normal, world frame.
     pub direction: Vec3,
-    /// Finger direction, world frame (default (1, 0, 0)).
+    /// Finger direction, world frame.
     pub fingers: Vec3,
 }
 
-impl Default for Approach {
-    fn default() -> Self {
+impl Approach {
+    /// From above: palm normal (0, 0, −1), fingers along +x (the course's
+    /// palm quaternion (0.7071, 0, 0.7071, 0)); the thumb opposes the fingers
+    /// along x and the fingers spread along y.
+    pub fn top() -> Self {
         Self {
             direction: Vec3::new(0.0, 0.0, -1.0),
             fingers: Vec3::new(1.0, 0.0, 0.0),
         }
     }
-}
 
-impl Approach {
+    /// From the side: palm normal (1, 0, 0) (away from the robot's base),
+    /// fingers along +y, so they curl about the vertical axis; the thumb is
+    /// below them and the fingers are stacked along z.
+    pub fn side() -> Self {
+        Self {
+            direction: Vec3::new(1.0, 0.0, 0.0),
+            fingers: Vec3::new(0.0, 1.0, 0.0),
+        }
+    }
+
     /// The palm site's orientation: local x = palm normal, z = fingers, y = z × x.
-    /// For the default this is the course's quaternion (0.7071, 0, 0.7071, 0).
+    /// For [`Approach::top`] this is the course's quaternion (0.7071, 0, 0.7071, 0).
     pub fn palm_orientation(&self) -> Result<UnitQuaternion<f64>, SynthesisError> {
-        let x = self.direction.try_normalize(1e-9);
+        let finite = self
+            .direction
+            .iter()
+            .chain(self.fingers.iter())
+            .all(|v| v.is_finite());
+        let x = self.direction.try_normalize(1e-9).filter(|_| finite);
         let z = x.and_then(|x| (self.fingers - x * x.dot(&self.fingers)).try_normalize(1e-9));
         let (Some(x), Some(z)) = (x, z) else {
             return Err(SynthesisError::BadSettings(
-                "approach direction and finger direction must be non-zero and not parallel".into(),
+                "approach direction and finger direction must be finite, non-zero and not parallel"
+                    .into(),
             ));
         };
         let y = z.cross(&x);
@@ -44,11 +61,48 @@ impl Approach {
     }
 }
 
+impl std::str::FromStr for Approach {
+    type Err = String;
+    /// `top` ([`Approach::top`]), `side` ([`Approach::side`]), or six numbers
+    /// `DX,DY,DZ,FX,FY,FZ`: the palm normal, then the finger direction, world frame.
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        match s {
+            "top" => return Ok(Self::top()),
+            "side" => return Ok(Self::side()),
+            _ => {}
+        }
+        let expected = "expected top, side or six numbers DX,DY,DZ,FX,FY,FZ";
+        let numbers: Vec<f64> = s
+            .split(',')
+            .map(|t| t.trim().parse::<f64>())
+            .collect::<Result<_, _>>()
+            .map_err(|_| format!("approach `{s}`: {expected}"))?;
+        let [dx, dy, dz, fx, fy, fz] = numbers[..] else {
+            return Err(format!(
+                "approach `{s}`: {expected}, got {} numbers",
+                numbers.len()
+            ));
+        };
+        let approach = Self {
+            direction: Vec3::new(dx, dy, dz),
+            fingers: Vec3::new(fx, fy, fz),
+        };
+        approach
+            .palm_orientation()
+            .map_err(|e| format!("approach `{s}`: {e}"))?;
+        Ok(approach)
+    }
+}
+
 /// The pre-grasp configuration and how well the arm reached it.
 #[derive(Debug, Clone, Serialize)]
 pub struct PreGrasp {
     /// The palm target position \[m\].
     pub palm_target: [f64; 3],
+    /// The palm normal of the approach (unit, world frame).
+    pub palm_normal: [f64; 3],
+    /// The finger direction of the approach (unit, orthogonal to the normal, world frame).
+    pub fingers: [f64; 3],
     /// Whether the arm's IK converged.
     pub converged: bool,
     /// Position error of the palm \[m\].
@@ -73,10 +127,28 @@ pub fn preshape(scene: &Scene, qpos: &mut [f64]) {
     }
 }
 
-/// Solves the arm for the palm pose above the object: target p = c + H·(−a) +
-/// s·f, with c the object centre, a the approach direction, f the finger
-/// direction and s the palm offset; orientation from [`Approach::palm_orientation`].
-pub fn pregrasp(scene: &Scene, settings: &SynthesisSettings) -> Result<PreGrasp, SynthesisError> {
+/// Clearance \[m\] above the table to which a pre-grasp that would reach into
+/// the table is raised: the closing fingers then stay clear of the objective's
+/// 5 mm penalty band.
+const TABLE_CLEARANCE: f64 = 0.01;
+/// Range of the hand–table distance query \[m\]: farther counts as clear.
+const TABLE_RANGE: f64 = 0.05;
+
+/// Solves the arm for the palm pose at the object: target p = c + H·(−a) +
+/// s·f + δ·ẑ, with c the object centre, a the approach direction, f the finger
+/// direction and s the palm offset; δ = 0 when the open hand clears the table
+/// there, else δ = 1 cm − d₀ with d₀ < 0 the least hand–table distance at δ = 0
+/// (a side approach at the centre height of an object on the table would put
+/// the hand's lower edge and the open thumb into it). One correction, not a
+/// loop: it leaves the open hand 8–10 mm above the table (8.2 mm for the
+/// cylinder r = 3 cm, h = 12 cm: the signed distance of an overlap is not
+/// exactly the vertical depth), above the 5 mm penalty band. Orientation from
+/// [`Approach::palm_orientation`].
+pub fn pregrasp(
+    scene: &Scene,
+    approach: &Approach,
+    settings: &SynthesisSettings,
+) -> Result<PreGrasp, SynthesisError> {
     let object = scene.handles().object.as_ref().ok_or_else(|| {
         SynthesisError::Scene("an object (a body `object` with a free joint)".into())
     })?;
@@ -86,11 +158,28 @@ pub fn pregrasp(scene: &Scene, settings: &SynthesisSettings) -> Result<PreGrasp,
         qpos0[object.qpos_adr + 1],
         qpos0[object.qpos_adr + 2],
     );
-    let a = &settings.approach;
-    let orientation = a.palm_orientation()?;
+    let orientation = approach.palm_orientation()?;
     let fingers = orientation * Vec3::z();
     let normal = orientation * Vec3::x();
     let target = centre - normal * settings.height + fingers * settings.palm_offset;
+    let first = reach(scene, target, orientation)?;
+    let clearance = table_distance(scene, &first.qpos);
+    if !first.converged || clearance >= 0.0 {
+        return Ok(first);
+    }
+    reach(
+        scene,
+        target + Vec3::z() * (TABLE_CLEARANCE - clearance),
+        orientation,
+    )
+}
+
+/// The arm's IK for the palm at `target` with `orientation`, hand in its pre-shape.
+fn reach(
+    scene: &Scene,
+    target: Vec3,
+    orientation: UnitQuaternion<f64>,
+) -> Result<PreGrasp, SynthesisError> {
     let palm =
         SiteTarget::position(scene.handles().palm, PALM_SITE, target).with_orientation(orientation);
     let ik = IkSettings {
@@ -99,11 +188,13 @@ pub fn pregrasp(scene: &Scene, settings: &SynthesisSettings) -> Result<PreGrasp,
         ..IkSettings::default()
     };
     let mut solver = IkSolver::new(scene, ik)?;
-    let mut initial = qpos0.clone();
+    let mut initial = scene.start().qpos.clone();
     preshape(scene, &mut initial);
     let result = solver.solve(std::slice::from_ref(&palm), JointSelection::Arm, &initial)?;
     Ok(PreGrasp {
         palm_target: target.into(),
+        palm_normal: (orientation * Vec3::x()).into(),
+        fingers: (orientation * Vec3::z()).into(),
         converged: result.converged,
         position_error: result.max_position_error(),
         orientation_error: result.max_orientation_error(),
@@ -111,13 +202,28 @@ pub fn pregrasp(scene: &Scene, settings: &SynthesisSettings) -> Result<PreGrasp,
     })
 }
 
+/// The least signed distance \[m\] from any hand geom to the table at `qpos`,
+/// at most 5 cm (and 5 cm without a table).
+fn table_distance(scene: &Scene, qpos: &[f64]) -> f64 {
+    let h = scene.handles();
+    let Some(table) = h.table else {
+        return TABLE_RANGE;
+    };
+    let mut kin = Kinematics::new(scene);
+    kin.set_qpos_frames(qpos);
+    h.hand_geoms
+        .iter()
+        .map(|&g| kin.geom_distance(g, table, TABLE_RANGE).distance)
+        .fold(TABLE_RANGE, f64::min)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
 
     #[test]
-    fn default_approach_is_the_course_quaternion() {
-        let q = Approach::default().palm_orientation().unwrap();
+    fn top_approach_is_the_course_quaternion() {
+        let q = Approach::top().palm_orientation().unwrap();
         let course = UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(1.0, 0.0, 1.0, 0.0));
         assert!(q.angle_to(&course) < 1e-4);
         let parallel = Approach {
@@ -125,5 +231,63 @@ mod tests {
             fingers: Vec3::z() * 2.0,
         };
         assert!(parallel.palm_orientation().is_err());
+    }
+
+    #[test]
+    fn side_approach_faces_along_x_with_the_thumb_side_down() {
+        let q = Approach::side().palm_orientation().unwrap();
+        assert!((q * Vec3::x() - Vec3::x()).norm() < 1e-12);
+        assert!((q * Vec3::z() - Vec3::y()).norm() < 1e-12);
+        // The thumb sits on the palm's local +y side.
+        assert!((q * Vec3::y() + Vec3::z()).norm() < 1e-12);
+    }
+
+    #[test]
+    fn a_side_pregrasp_rises_to_keep_the_hand_off_the_table() {
+        let scene =
+            Scene::build(&crate::scene::ObjectSpec::parse("cylinder:r=0.03,h=0.12").unwrap())
+                .unwrap();
+        let settings = SynthesisSettings::default();
+        let side = pregrasp(&scene, &Approach::side(), &settings).unwrap();
+        assert!(side.converged);
+        let clearance = table_distance(&scene, &side.qpos);
+        assert!(
+            clearance > settings.table_clearance && clearance < TABLE_CLEARANCE + 1e-4,
+            "{clearance}"
+        );
+        let centre_z = 0.90 + 0.06;
+        assert!(
+            side.palm_target[2] > centre_z + 1e-3,
+            "{:?}",
+            side.palm_target
+        );
+        // From above the open hand clears the table: no rise.
+        let top = pregrasp(&scene, &Approach::top(), &settings).unwrap();
+        assert!((top.palm_target[2] - (centre_z + settings.height)).abs() < 1e-9);
+    }
+
+    #[test]
+    fn approaches_parse_by_name_or_as_six_numbers() {
+        assert_eq!("top".parse::<Approach>().unwrap(), Approach::top());
+        assert_eq!("side".parse::<Approach>().unwrap(), Approach::side());
+        let a: Approach = "0,-1,0, 1,0,0".parse().unwrap();
+        assert_eq!(a.direction, -Vec3::y());
+        assert_eq!(a.fingers, Vec3::x());
+        for bad in [
+            "",
+            "up",
+            "1,0,0",
+            "1,0,0,0,1,0,0",
+            "1,0,0,x,1,0",
+            "1,0,0,2,0,0",
+            "0,0,0,1,0,0",
+            "nan,0,0,0,1,0",
+        ] {
+            let e = bad.parse::<Approach>().unwrap_err();
+            assert!(
+                e.starts_with("approach `") && !e.contains('\n'),
+                "{bad}: {e}"
+            );
+        }
     }
 }
