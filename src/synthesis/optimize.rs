@@ -120,7 +120,7 @@ const DESCENT: f64 = 0.01;
 
 /// Synthesises a grasp of the scene's object: for each approach of
 /// `settings.approaches` in order, a search over the palm's distance from the
-/// object centre (see [`search_heights`]). Among the approaches that close, the
+/// object centre in 1 cm steps down to 0.09 m. Among the approaches that close, the
 /// one whose closing palm is nearest the centre wins, the earlier one on a tie
 /// (the rule of the search within one approach, carried across them: the palm
 /// nearest the centre wraps the fingers furthest around the object); once one
