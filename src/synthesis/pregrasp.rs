@@ -131,19 +131,26 @@ pub fn preshape(scene: &Scene, qpos: &mut [f64]) {
 /// the table is raised: the closing fingers then stay clear of the objective's
 /// 5 mm penalty band.
 const TABLE_CLEARANCE: f64 = 0.01;
+/// Least vertical share 1 − a_z² of the rise direction for a pre-grasp to be
+/// raised: approaches within 45° of the vertical are not (rising would move the
+/// palm mostly along the approach, which the distance search already does).
+const MIN_ACROSS: f64 = 0.5;
 /// Range of the hand–table distance query \[m\]: farther counts as clear.
 const TABLE_RANGE: f64 = 0.05;
 
 /// Solves the arm for the palm pose at the object: target p = c + H·(−a) +
-/// s·f + δ·ẑ, with c the object centre, a the approach direction, f the finger
-/// direction and s the palm offset; δ = 0 when the open hand clears the table
-/// there, else δ = 1 cm − d₀ with d₀ < 0 the least hand–table distance at δ = 0
-/// (a side approach at the centre height of an object on the table would put
-/// the hand's lower edge and the open thumb into it). One correction, not a
-/// loop: it leaves the open hand 8–10 mm above the table (8.2 mm for the
-/// cylinder r = 3 cm, h = 12 cm: the signed distance of an overlap is not
-/// exactly the vertical depth), above the 5 mm penalty band. Orientation from
-/// [`Approach::palm_orientation`].
+/// s·f, with c the object centre, a the approach direction, f the finger
+/// direction and s the palm offset. When the open hand there reaches into the
+/// table (least hand–table distance d₀ < 0: a side approach at the centre
+/// height of an object on the table puts the hand's lower edge and the open
+/// thumb into it), the target moves by (1 cm − d₀)·u/u_z along u = ẑ − a_z·a,
+/// the vertical's part across the approach, so it rises by 1 cm − d₀; not when
+/// u_z = 1 − a_z² < 0.5 (within 45° of the vertical: such a pre-grasp stays
+/// rejected, as from above, and the search tries the next distance). One
+/// correction, not a loop: it leaves the open hand 8–10 mm above the table
+/// (8.2 mm for the cylinder r = 3 cm, h = 12 cm: the signed distance of an
+/// overlap is not exactly the vertical depth), above the 5 mm penalty band.
+/// Orientation from [`Approach::palm_orientation`].
 pub fn pregrasp(
     scene: &Scene,
     approach: &Approach,
@@ -164,14 +171,12 @@ pub fn pregrasp(
     let target = centre - normal * settings.height + fingers * settings.palm_offset;
     let first = reach(scene, target, orientation)?;
     let clearance = table_distance(scene, &first.qpos);
-    if !first.converged || clearance >= 0.0 {
+    let across = Vec3::z() - normal * normal.z;
+    if !first.converged || clearance >= 0.0 || across.z < MIN_ACROSS {
         return Ok(first);
     }
-    reach(
-        scene,
-        target + Vec3::z() * (TABLE_CLEARANCE - clearance),
-        orientation,
-    )
+    let rise = across * ((TABLE_CLEARANCE - clearance) / across.z);
+    reach(scene, target + rise, orientation)
 }
 
 /// The arm's IK for the palm at `target` with `orientation`, hand in its pre-shape.
