@@ -10,6 +10,17 @@ fn dexgrasp(args: &[&str]) -> Output {
         .expect("the binary runs")
 }
 
+/// Runs `dexgrasp args…`, which must succeed, and parses its JSON output.
+fn json_of(args: &[&str]) -> serde_json::Value {
+    let out = dexgrasp(args);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    serde_json::from_slice(&out.stdout).unwrap()
+}
+
 fn temp_dir(name: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("dexgrasp-cli-{name}-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
@@ -34,7 +45,7 @@ fn assert_one_line_error(out: &Output, needle: &str) {
 fn scene_exports_and_the_export_loads_again() {
     let dir = temp_dir("export");
     let xml = dir.join("scene.xml");
-    let out = dexgrasp(&[
+    let summary = json_of(&[
         "scene",
         "--object",
         "cube",
@@ -42,12 +53,6 @@ fn scene_exports_and_the_export_loads_again() {
         xml.to_str().unwrap(),
         "--json",
     ]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let summary: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert_eq!(summary["arm_joints"].as_array().unwrap().len(), 7);
     assert_eq!(summary["hand_joints"].as_array().unwrap().len(), 16);
     let text = std::fs::read_to_string(&xml).unwrap();
@@ -55,13 +60,7 @@ fn scene_exports_and_the_export_loads_again() {
         text.contains(r#"<key name="start""#),
         "keyframe in the export"
     );
-    let again = dexgrasp(&["scene", "--model", xml.to_str().unwrap(), "--json"]);
-    assert!(
-        again.status.success(),
-        "{}",
-        String::from_utf8_lossy(&again.stderr)
-    );
-    let reloaded: serde_json::Value = serde_json::from_slice(&again.stdout).unwrap();
+    let reloaded = json_of(&["scene", "--model", xml.to_str().unwrap(), "--json"]);
     assert_eq!(summary["nq"], reloaded["nq"]);
     for i in 0..3 {
         let (a, b) = (
@@ -291,13 +290,7 @@ fn quality_reports_metrics_and_rejects_bad_contacts() {
         {"position": [-0.025, -0.0433, 0], "normal": [0.5, 0.866, 0]}]}"#,
     )
     .unwrap();
-    let out = dexgrasp(&["quality", "--contacts", path, "--json"]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let r: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let r = json_of(&["quality", "--contacts", path, "--json"]);
     assert_eq!(r["rank"], 6);
     assert_eq!(r["force_closure"], true);
     assert!(r["q_minus"].as_f64().unwrap() < 0.0 && r["epsilon"].as_f64().unwrap() > 0.0);
@@ -331,7 +324,7 @@ fn quality_reports_metrics_and_rejects_bad_contacts() {
 #[test]
 fn grasp_synthesises_validates_and_writes_its_files() {
     let dir = temp_dir("grasp");
-    let out = dexgrasp(&[
+    let r = json_of(&[
         "grasp",
         "--object",
         "ball",
@@ -339,12 +332,6 @@ fn grasp_synthesises_validates_and_writes_its_files() {
         "--out",
         dir.to_str().unwrap(),
     ]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let r: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert_eq!(r["success"], true, "{}", r["synthesis"]["reason"]);
     assert!(r["q_minus"].as_f64().unwrap() < 0.0);
     assert!(r["q_plus"].as_f64().unwrap() < 1e-5 && r["epsilon"].as_f64().unwrap() > 0.0);
@@ -432,7 +419,7 @@ fn grasp_takes_the_approach_it_is_given() {
         ("top", [0.0, 0.0, -1.0]),
         ("0,-1,0,1,0,0", [0.0, -1.0, 0.0]),
     ] {
-        let out = dexgrasp(&[
+        let r = json_of(&[
             "grasp",
             "--object",
             "cylinder:r=0.03,h=0.12",
@@ -441,12 +428,6 @@ fn grasp_takes_the_approach_it_is_given() {
             "--no-validate",
             "--json",
         ]);
-        assert!(
-            out.status.success(),
-            "{}",
-            String::from_utf8_lossy(&out.stderr)
-        );
-        let r: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
         let got: Vec<f64> = r["synthesis"]["pregrasp"]["palm_normal"]
             .as_array()
             .unwrap()
@@ -464,7 +445,7 @@ fn mjcf_objects_compose_export_and_reload() {
     let dir = temp_dir("mjcf");
     let example = concat!(env!("CARGO_MANIFEST_DIR"), "/assets/objects/hex_prism.xml");
     let xml = dir.join("scene.xml");
-    let out = dexgrasp(&[
+    let summary = json_of(&[
         "scene",
         "--object",
         &format!("mjcf:{example}"),
@@ -472,12 +453,6 @@ fn mjcf_objects_compose_export_and_reload() {
         xml.to_str().unwrap(),
         "--json",
     ]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let summary: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert_eq!(summary["object"], "hex_prism");
     let z = summary["object_position"][2].as_f64().unwrap();
     assert!(
@@ -493,18 +468,12 @@ fn mjcf_objects_compose_export_and_reload() {
     let moved = dir.join("elsewhere");
     std::fs::create_dir_all(&moved).unwrap();
     std::fs::copy(&xml, moved.join("scene.xml")).unwrap();
-    let again = dexgrasp(&[
+    let reloaded = json_of(&[
         "scene",
         "--model",
         moved.join("scene.xml").to_str().unwrap(),
         "--json",
     ]);
-    assert!(
-        again.status.success(),
-        "{}",
-        String::from_utf8_lossy(&again.stderr)
-    );
-    let reloaded: serde_json::Value = serde_json::from_slice(&again.stdout).unwrap();
     assert_eq!(summary["nq"], reloaded["nq"]);
     assert_eq!(summary["ngeom"], reloaded["ngeom"]);
     std::fs::remove_dir_all(&dir).ok();
@@ -561,19 +530,13 @@ fn grasp_synthesises_a_ball_read_from_mjcf() {
            <geom type="sphere" size="0.05" mass="0.1" friction="1"/></body></worldbody></mujoco>"#,
     )
     .unwrap();
-    let out = dexgrasp(&[
+    let r = json_of(&[
         "grasp",
         "--object",
         &format!("mjcf:{}", path.display()),
         "--no-validate",
         "--json",
     ]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let r: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert_eq!(r["success"], true, "{}", r["synthesis"]["reason"]);
     std::fs::remove_dir_all(&dir).ok();
 }
@@ -582,12 +545,6 @@ fn grasp_synthesises_a_ball_read_from_mjcf() {
 /// stays a flag.
 #[test]
 fn a_negative_pose_is_followed_by_more_flags() {
-    let out = dexgrasp(&["scene", "--pose", "1.0,-0.25,0.95", "--json"]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let summary: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let summary = json_of(&["scene", "--pose", "1.0,-0.25,0.95", "--json"]);
     assert_eq!(summary["object_position"][1].as_f64(), Some(-0.25));
 }

@@ -20,8 +20,8 @@
   motor), so a finger is overdamped (no overshoot) and closes 0 -> 0.8 rad in about
   0.2 s, torque-limited at first. No frictionloss: 0.001 N m of dry friction was
   under 0.2 % of the squeeze, changed no lift or 6/6 verdict in 200 randomised trials, and cost a
-  constraint row per joint (16 of 47 rows while holding a cube, about a fifth of a
-  simulation step). kp 5 makes a servo commanded 0.1 rad past
+  constraint row per joint (16 of the 47 rows while holding a cube; without these
+  and the arm's 7, a step took 94 instead of 119 us). kp 5 makes a servo commanded 0.1 rad past
   contact push with 0.5 N m: about 3 N at the fingertip from the proximal joint alone,
   about 5 N when all three flexion joints are commanded past contact; the servo is
   linear up to 0.14 rad past contact and saturates at +-0.7 N m beyond. (Stable at
