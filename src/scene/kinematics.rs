@@ -1,5 +1,6 @@
 //! Forward kinematics and site Jacobians of a scene, for solvers.
 
+use mujoco_rs::prelude::MjtGeomBase;
 use nalgebra::Rotation3;
 
 use super::{BodyId, Data, GeomId, JointId, RobotJoint, Scene, SiteId};
@@ -111,6 +112,41 @@ impl Kinematics {
         }
     }
 
+    /// The support function of a geom at the current configuration,
+    /// h(u) = max{u·x : x in the geom} \[m\] for a world direction u: how far
+    /// the geom reaches along u. With the geom's centre c and rotation R,
+    /// h(u) = u·c + h₀(Rᵀu), where for v = Rᵀu h₀ is r‖v‖ (sphere),
+    /// r‖v‖ + l|v_z| (capsule, half-length l), r‖(v_x, v_y)‖ + l|v_z|
+    /// (cylinder), ‖(a v_x, b v_y, c v_z)‖ (ellipsoid), Σ sᵢ|vᵢ| (box,
+    /// half-extents s) and maxₖ v·xₖ over a mesh's vertices xₖ (MuJoCo
+    /// collides with their convex hull). The width of the geom across u is
+    /// h(u) + h(−u). `None` for planes, height fields and SDFs.
+    pub fn geom_support(&self, geom: GeomId, u: &Vec3) -> Option<f64> {
+        let model = self.data.model();
+        let g = geom.0;
+        let centre = Vec3::from(self.data.geom_xpos()[g]);
+        let v = rotation_from_xmat(&self.data.geom_xmat()[g]).transpose() * u;
+        let [a, b, c] = model.geom_size()[g];
+        let local = match model.geom_type()[g] {
+            MjtGeomBase::mjGEOM_SPHERE => a * v.norm(),
+            MjtGeomBase::mjGEOM_CAPSULE => a * v.norm() + b * v.z.abs(),
+            MjtGeomBase::mjGEOM_CYLINDER => a * v.x.hypot(v.y) + b * v.z.abs(),
+            MjtGeomBase::mjGEOM_ELLIPSOID => Vec3::new(a * v.x, b * v.y, c * v.z).norm(),
+            MjtGeomBase::mjGEOM_BOX => a * v.x.abs() + b * v.y.abs() + c * v.z.abs(),
+            MjtGeomBase::mjGEOM_MESH => {
+                let mesh = usize::try_from(model.geom_dataid()[g]).ok()?;
+                let start = model.mesh_vertadr()[mesh] as usize;
+                let count = model.mesh_vertnum()[mesh] as usize;
+                model.mesh_vert()[start..start + count]
+                    .iter()
+                    .map(|x| v.dot(&Vec3::new(x[0].into(), x[1].into(), x[2].into())))
+                    .fold(f64::NEG_INFINITY, f64::max)
+            }
+            _ => return None,
+        };
+        Some(u.dot(&centre) + local)
+    }
+
     /// Whether `joint` moves `site`: the joint's body is the site's body or one
     /// of its ancestors.
     pub fn joint_moves_site(&self, joint: JointId, site: SiteId) -> bool {
@@ -145,5 +181,67 @@ impl Kinematics {
         self.data
             .jac(true, false, &[point.x, point.y, point.z], body.0)
             .0
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scene::ObjectSpec;
+
+    /// The object's width h(u) + h(−u) along a world direction, and h(u) − u·c.
+    fn object_support(spec: &str, yaw: f64, u: Vec3) -> (f64, f64) {
+        let spec = ObjectSpec::parse(spec).unwrap();
+        let centre = spec.world_position();
+        let half = yaw / 2.0;
+        let spec = spec
+            .with_pose(centre, Some([half.cos(), 0.0, 0.0, half.sin()]))
+            .unwrap();
+        let scene = Scene::build(&spec).unwrap();
+        let mut kin = Kinematics::new(&scene);
+        kin.set_qpos_frames(&scene.start().qpos);
+        let geom = scene.handles().object.as_ref().unwrap().geom;
+        let h = |u: &Vec3| kin.geom_support(geom, u).unwrap();
+        (h(&u) + h(&-u), h(&u) - u.dot(&Vec3::from(centre)))
+    }
+
+    #[test]
+    fn support_of_each_primitive_matches_its_closed_form() {
+        let diagonal = Vec3::new(1.0, 1.0, 0.0).normalize();
+        let (yaw, c, s) = (0.3_f64, 0.3_f64.cos(), 0.3_f64.sin());
+        let cases = [
+            ("sphere:r=0.04", 0.0, diagonal, 0.04),
+            (
+                "box:hx=0.03,hy=0.02,hz=0.05",
+                yaw,
+                Vec3::x(),
+                0.03 * c + 0.02 * s,
+            ),
+            ("box:hx=0.03,hy=0.02,hz=0.05", 0.0, Vec3::z(), 0.05),
+            (
+                "cylinder:r=0.03,h=0.12",
+                0.0,
+                Vec3::new(0.6, 0.0, 0.8),
+                0.03 * 0.6 + 0.06 * 0.8,
+            ),
+            ("capsule:r=0.03,h=0.05", 0.0, Vec3::z(), 0.055),
+            (
+                "ellipsoid:a=0.04,b=0.03,c=0.05",
+                yaw,
+                Vec3::x(),
+                (0.04f64 * c).hypot(0.03 * s),
+            ),
+        ];
+        for (spec, yaw, u, expected) in cases {
+            let (width, reach) = object_support(spec, yaw, u);
+            assert!(
+                (reach - expected).abs() < 1e-9,
+                "{spec} along {u:?}: {reach} ≠ {expected}"
+            );
+            assert!(
+                (width - 2.0 * expected).abs() < 1e-9,
+                "{spec}: width {width}"
+            );
+        }
     }
 }

@@ -20,13 +20,18 @@
 //!    - penetration deeper than the allowance and hand–table proximity are
 //!      penalised quadratically.
 //!
-//! 3. **Distance search**: steps 1–2 run for palm distances from H down to
-//!    0.09 m in 1 cm steps along the approach; the nearest palm whose open hand
-//!    clears the object and the table and whose grasp closes wins (nearer palms
-//!    wrap the fingers further around the object and hold heavier objects).
-//! 4. **Approach choice**: the search runs for each approach of
+//! 3. **Distance search**: steps 1–2 run for palm distances along the
+//!    approach from H down to 0.09 m in 1 cm steps; the nearest palm whose
+//!    open hand clears the object and the table and whose grasp closes wins
+//!    (nearer palms wrap the fingers further around the object and hold
+//!    heavier objects).
+//! 4. **Approach choice**: each distance is tried for every approach of
 //!    [`SynthesisSettings::approaches`] (default from the side, then from
-//!    above); of those that close, the palm nearest the centre wins.
+//!    above), the earlier first; an approach from above is preceded by its
+//!    turn about the vertical that pinches the object across its narrowest
+//!    width ([`Approach::turned_to_narrowest`]), when that is at least 5 mm
+//!    narrower. The distances go nearest first, so the first grasp that
+//!    closes is the one that wins, and the rest are not tried.
 //!
 //! The result reports Q+, Q−, ε, rank, per-finger distance and penetration, the
 //! loss history and the time; when closure is not reached it says why.
@@ -54,7 +59,11 @@ pub struct SynthesisSettings {
     /// [`synthesize`]). Default: [`Approach::side`], then [`Approach::top`]
     /// (measured on 40 randomised trials each, seed 0: the narrow upright
     /// cylinder, capsule and hexagonal prism lifted in every trial, from above
-    /// alone in 57–65 %).
+    /// alone in 57–65 %). Each one from above is searched after its turn to
+    /// the object's narrowest width, when it has one (measured on 40 trials,
+    /// seed 0: the pebble mesh lifted in 90 % against 77.5 % without the
+    /// turn; with the turn in place of the unturned approach instead of
+    /// before it, the box lifted in 87.5 %).
     pub approaches: Vec<Approach>,
     /// Shift of the palm target along the finger direction \[m\]; default −0.06:
     /// the palm sits back toward the wrist so the object lies under the fingers

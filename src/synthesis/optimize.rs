@@ -2,6 +2,7 @@
 //! the Q+ term's finite-difference gradient added once all fingertips touch,
 //! and Q− as the verdict once Q+ meets its threshold.
 
+use std::cmp::Reverse;
 use std::time::Instant;
 
 use nalgebra::{DMatrix, DVector};
@@ -118,14 +119,20 @@ const MIN_HEIGHT: f64 = 0.09;
 /// How far the palm descends per retry \[m\].
 const DESCENT: f64 = 0.01;
 
-/// Synthesises a grasp of the scene's object: for each approach of
-/// `settings.approaches` in order, a search over the palm's distance from the
-/// object centre in 1 cm steps down to 0.09 m. Among the approaches that close, the
-/// one whose closing palm is nearest the centre wins, the earlier one on a tie
-/// (the rule of the search within one approach, carried across them: the palm
-/// nearest the centre wraps the fingers furthest around the object); once one
-/// closes at the nearest distance searched, the later ones are skipped. When
-/// none closes, the most negative Q− wins. The result's `pregrasp` says which
+/// Synthesises a grasp of the scene's object: a search over the palm's
+/// distance from the object centre along each approach of
+/// `settings.approaches`, from H down to 0.09 m in 1 cm steps. The palm
+/// nearest the centre whose grasp closes wins, the earlier approach on a tie:
+/// nearer palms wrap the fingers further around the object (measured: in 40
+/// randomised ball trials 100 % held against 85 % when the most negative Q−
+/// chose; taking the side approach whenever it closed lifted the cube in 95 %
+/// and the box in 90 %, this rule 97.5 % and 97.5 %: side grasps that close
+/// only from a distant palm hold heavy boxes by the fingertips). So the
+/// distances are tried nearest first, each for every approach in order, and
+/// the first grasp that closes is the answer: the same grasp a search of every
+/// distance would choose, found without optimising the hand at the distances
+/// beyond it. When none closes, the most negative Q− wins (on a tie the earlier
+/// approach, then the farther palm). The result's `pregrasp` says which
 /// approach and `grasp_height` which distance.
 pub fn synthesize(
     scene: &Scene,
@@ -133,74 +140,85 @@ pub fn synthesize(
 ) -> Result<SynthesisResult, SynthesisError> {
     settings.validate()?;
     let started = Instant::now();
-    let mut best: Option<SynthesisResult> = None;
-    for approach in &settings.approaches {
-        let result = search_heights(scene, approach, settings)?;
-        if best.as_ref().is_none_or(|b| preferred(&result, b)) {
-            best = Some(result);
-        }
-        if best
-            .as_ref()
-            .is_some_and(|b| b.success && b.grasp_height < MIN_HEIGHT + 1e-9)
-        {
-            break;
+    let approaches = candidates(scene, &settings.approaches);
+    let mut best: Option<(Rank, SynthesisResult)> = None;
+    for (step, height) in distances(settings.height).into_iter().enumerate() {
+        let attempt = SynthesisSettings {
+            height,
+            ..settings.clone()
+        };
+        for (index, approach) in approaches.iter().enumerate() {
+            let result = synthesize_at(scene, approach, &attempt)?;
+            if result.success {
+                return Ok(finished(result, settings, started));
+            }
+            let rank = Rank {
+                q_minus: q_minus_of(&result),
+                approach: index,
+                farther: Reverse(step),
+            };
+            if best.as_ref().is_none_or(|(b, _)| rank < *b) {
+                best = Some((rank, result));
+            }
         }
     }
-    let mut result = best.ok_or_else(|| {
+    let (_, result) = best.ok_or_else(|| {
         SynthesisError::BadSettings("approaches must name at least one approach".into())
     })?;
+    Ok(finished(result, settings, started))
+}
+
+/// The approaches searched, in order: each of `approaches`, preceded by its
+/// turn to the object's narrowest width at the start state when it has one
+/// ([`Approach::turned_to_narrowest`]).
+fn candidates(scene: &Scene, approaches: &[Approach]) -> Vec<Approach> {
+    let Some(object) = scene.handles().object.as_ref() else {
+        return approaches.to_vec();
+    };
+    let mut kin = Kinematics::new(scene);
+    kin.set_qpos_frames(&scene.start().qpos);
+    approaches
+        .iter()
+        .flat_map(|a| {
+            let turned = a.turned_to_narrowest(|u| kin.geom_support(object.geom, u));
+            turned.into_iter().chain(std::iter::once(a.clone()))
+        })
+        .collect()
+}
+
+/// The chosen result, with the whole search's time and the starting distance asked for.
+fn finished(
+    mut result: SynthesisResult,
+    settings: &SynthesisSettings,
+    started: Instant,
+) -> SynthesisResult {
     result.synthesis_ms = started.elapsed().as_secs_f64() * 1e3;
     result.starting_height = settings.height;
-    Ok(result)
+    result
 }
 
-/// Whether a later approach's result `a` beats the best so far, `b`: a success
-/// beats a failure; of two successes the palm nearer the object centre wins
-/// (measured on 40 randomised trials each, seed 0: taking the side approach
-/// whenever it closed lifted the cube in 95 % and the box in 90 %, this rule
-/// 97.5 % and 97.5 %: side grasps that close only from a distant palm hold
-/// heavy boxes by the fingertips); of two failures the more negative Q−.
-fn preferred(a: &SynthesisResult, b: &SynthesisResult) -> bool {
-    match (a.success, b.success) {
-        (true, false) => true,
-        (true, true) => a.grasp_height < b.grasp_height - 1e-9,
-        (false, false) => q_minus_of(a) < q_minus_of(b),
-        (false, true) => false,
+/// The palm distances searched, nearest first: H, H − 1 cm, … down to 0.09 m
+/// (H alone when it is nearer than that) \[m\].
+fn distances(start: f64) -> Vec<f64> {
+    let mut heights = vec![start];
+    let mut height = start - DESCENT;
+    while height >= MIN_HEIGHT - 1e-9 {
+        heights.push(height);
+        height -= DESCENT;
     }
+    heights.reverse();
+    heights
 }
 
-/// The search along one approach: the palm starts H from the object centre
-/// and descends along the approach in 1 cm steps (not below 0.09 m), the hand
-/// is optimised at each, and the lowest palm whose open hand is clear of the
-/// object and the table and whose grasp closes with margin wins; when none
-/// closes, the most negative Q− wins.
-fn search_heights(
-    scene: &Scene,
-    approach: &Approach,
-    settings: &SynthesisSettings,
-) -> Result<SynthesisResult, SynthesisError> {
-    let mut attempt = settings.clone();
-    let mut best: Option<SynthesisResult> = None;
-    while attempt.height >= MIN_HEIGHT - 1e-9 {
-        let result = synthesize_at(scene, approach, &attempt)?;
-        if best.as_ref().is_none_or(|b| better(&result, b)) {
-            best = Some(result);
-        }
-        attempt.height -= DESCENT;
-    }
-    match best {
-        Some(b) => Ok(b),
-        None => synthesize_at(scene, approach, settings),
-    }
-}
-
-/// `a` comes from a lower palm than `b`. A success beats every earlier result:
-/// among grasps with closure (Q− ≤ −margin), the lowest palm wins, since it
-/// wraps the fingers furthest around the object (measured: in 40 randomised
-/// ball trials 100 % held against 85 % when the most negative Q− chose). Among
-/// failures the more negative Q− wins.
-fn better(a: &SynthesisResult, b: &SynthesisResult) -> bool {
-    a.success || (!b.success && q_minus_of(a) < q_minus_of(b))
+/// The order of failed attempts, best first: the more negative Q−, then the
+/// earlier approach, then the farther palm.
+#[derive(Debug, PartialEq, PartialOrd)]
+struct Rank {
+    q_minus: f64,
+    /// Index into `approaches`.
+    approach: usize,
+    /// Index into [`distances`] (nearest first), reversed.
+    farther: Reverse<usize>,
 }
 
 /// The result's Q−, +∞ when it is missing.
@@ -440,6 +458,28 @@ mod tests {
         let r = grasp(far, &SynthesisSettings::default());
         assert!(!r.success);
         assert!(r.reason.unwrap().contains("cannot reach"));
+    }
+
+    #[test]
+    fn distances_are_nearest_first_down_to_the_lowest() {
+        let d = distances(0.14);
+        assert_eq!(d.len(), 6);
+        assert!((d[0] - MIN_HEIGHT).abs() < 1e-9 && d[5] == 0.14, "{d:?}");
+        assert!(d.windows(2).all(|w| (w[1] - w[0] - DESCENT).abs() < 1e-9));
+        assert_eq!(distances(0.05), vec![0.05]);
+    }
+
+    #[test]
+    fn failures_rank_by_q_minus_then_approach_then_farther_palm() {
+        let rank = |q_minus, approach, step| Rank {
+            q_minus,
+            approach,
+            farther: Reverse(step),
+        };
+        assert!(rank(-0.2, 1, 0) < rank(-0.1, 0, 5));
+        assert!(rank(-0.1, 0, 0) < rank(-0.1, 1, 5));
+        assert!(rank(-0.1, 0, 5) < rank(-0.1, 0, 0));
+        assert!(rank(0.3, 0, 0) < rank(f64::INFINITY, 0, 0));
     }
 
     #[test]

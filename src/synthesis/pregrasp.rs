@@ -1,5 +1,7 @@
 //! The pre-grasp: the arm's IK puts the palm at the object, facing it.
 
+use std::f64::consts::{FRAC_PI_2, PI};
+
 use nalgebra::{Matrix3, Rotation3, UnitQuaternion};
 use serde::Serialize;
 
@@ -37,6 +39,42 @@ impl Approach {
             direction: Vec3::new(1.0, 0.0, 0.0),
             fingers: Vec3::new(0.0, 1.0, 0.0),
         }
+    }
+
+    /// This approach turned about its palm normal a so that the fingers f span
+    /// the narrowest width of the object across a: from above, the thumb
+    /// opposes the fingers along f, so the grip closes across the object's
+    /// narrowest part (an elongated object is pinched across, not end to end).
+    /// The candidates are f(θ) = cos θ f + sin θ (a × f) for θ in 3° steps over
+    /// [−90°, 90°), the turns that keep the fingers on f's side; the width
+    /// across u is w(u) = h(u) + h(−u) with `support` the object's support
+    /// function h. `None` (no turn) unless the narrowest width is at least 5 mm
+    /// narrower than along f (a round object keeps f) and the approach is
+    /// within 45° of the vertical (turning a side approach would swing the
+    /// thumb or the fingers into the table), or when the support is unknown.
+    pub fn turned_to_narrowest(&self, support: impl Fn(&Vec3) -> Option<f64>) -> Option<Self> {
+        let orientation = self.palm_orientation().ok()?;
+        let (normal, fingers) = (orientation * Vec3::x(), orientation * Vec3::z());
+        if !near_vertical(&normal) {
+            return None;
+        }
+        let width = |u: &Vec3| Some(support(u)? + support(&-u)?);
+        let current = width(&fingers)?;
+        let side = normal.cross(&fingers);
+        let (narrowest, turned) = (0..TURN_STEPS)
+            .map(|k| {
+                let theta = -FRAC_PI_2 + PI * k as f64 / TURN_STEPS as f64;
+                fingers * theta.cos() + side * theta.sin()
+            })
+            .filter_map(|f| Some((width(&f)?, f)))
+            .fold(None, |best: Option<(f64, Vec3)>, (w, f)| match best {
+                Some((b, _)) if b <= w => best,
+                _ => Some((w, f)),
+            })?;
+        (narrowest <= current - MIN_NARROWING).then_some(Self {
+            direction: normal,
+            fingers: turned,
+        })
     }
 
     /// The palm site's orientation: local x = palm normal, z = fingers, y = z × x.
@@ -135,6 +173,15 @@ const TABLE_CLEARANCE: f64 = 0.01;
 /// raised: approaches within 45° of the vertical are not (rising would move the
 /// palm mostly along the approach, which the distance search already does).
 const MIN_ACROSS: f64 = 0.5;
+/// Whether a unit palm normal a is within 45° of the vertical: 1 − a_z² < 0.5.
+fn near_vertical(normal: &Vec3) -> bool {
+    1.0 - normal.z * normal.z < MIN_ACROSS
+}
+
+/// Turns tried by [`Approach::turned_to_narrowest`] over 180° (3° apart).
+const TURN_STEPS: usize = 60;
+/// Least narrowing \[m\] for which [`Approach::turned_to_narrowest`] turns the fingers.
+const MIN_NARROWING: f64 = 0.005;
 /// Range of the hand–table distance query \[m\]: farther counts as clear.
 const TABLE_RANGE: f64 = 0.05;
 
@@ -171,10 +218,10 @@ pub fn pregrasp(
     let target = centre - normal * settings.height + fingers * settings.palm_offset;
     let first = reach(scene, target, orientation)?;
     let clearance = table_distance(scene, &first.qpos);
-    let across = Vec3::z() - normal * normal.z;
-    if !first.converged || clearance >= 0.0 || across.z < MIN_ACROSS {
+    if !first.converged || clearance >= 0.0 || near_vertical(&normal) {
         return Ok(first);
     }
+    let across = Vec3::z() - normal * normal.z;
     let rise = across * ((TABLE_CLEARANCE - clearance) / across.z);
     reach(scene, target + rise, orientation)
 }
@@ -269,6 +316,22 @@ mod tests {
         // From above the open hand clears the table: no rise.
         let top = pregrasp(&scene, &Approach::top(), &settings).unwrap();
         assert!((top.palm_target[2] - (centre_z + settings.height)).abs() < 1e-9);
+    }
+
+    #[test]
+    fn from_above_the_fingers_turn_to_span_the_narrowest_width() {
+        // A box 9 cm long along x and 6 cm wide along y: h(u) = Σ sᵢ|uᵢ|.
+        let long = |u: &Vec3| Some(0.045 * u.x.abs() + 0.03 * u.y.abs() + 0.03 * u.z.abs());
+        let turned = Approach::top().turned_to_narrowest(long).unwrap();
+        assert!((turned.fingers.y.abs() - 1.0).abs() < 1e-9, "{turned:?}");
+        assert!((turned.direction + Vec3::z()).norm() < 1e-12);
+        // Along y already, round, from the side, or unknown: no turn.
+        let wide = |u: &Vec3| Some(0.03 * u.x.abs() + 0.045 * u.y.abs() + 0.03 * u.z.abs());
+        let round = |u: &Vec3| Some(0.04 * u.norm());
+        assert_eq!(Approach::top().turned_to_narrowest(wide), None);
+        assert_eq!(Approach::top().turned_to_narrowest(round), None);
+        assert_eq!(Approach::side().turned_to_narrowest(long), None);
+        assert_eq!(Approach::top().turned_to_narrowest(|_| None), None);
     }
 
     #[test]
