@@ -220,10 +220,13 @@ pub struct SynthesisArgs {
     /// Shift of the palm target along the fingers [m] (negative: toward the wrist).
     #[arg(long, default_value_t = -0.06, allow_hyphen_values = true)]
     pub palm_offset: f64,
-    /// Approach: auto (side, then top if the side finds no closure), top (palm
-    /// down, fingers along +x), side (palm facing +x, fingers along +y, curling
-    /// about the vertical), or the palm normal and the finger direction in the
-    /// world frame, DX,DY,DZ,FX,FY,FZ.
+    /// Approach: auto (side and top; the nearest palm whose grasp closes wins,
+    /// the side on a tie), top (palm down, fingers along +x), side (palm facing
+    /// +x, fingers along +y, curling about the vertical), or the palm normal
+    /// and the finger direction in the world frame, DX,DY,DZ,FX,FY,FZ. An
+    /// approach within 45° of the vertical is also tried turned about it to
+    /// pinch the object across its narrowest width; `synthesis.pregrasp`
+    /// reports the palm normal and fingers used.
     #[arg(long, default_value = "auto", allow_hyphen_values = true)]
     pub approach: String,
     /// Seed (synthesis is deterministic; the seed is recorded).

@@ -27,11 +27,12 @@
 //!    heavier objects).
 //! 4. **Approach choice**: each distance is tried for every approach of
 //!    [`SynthesisSettings::approaches`] (default from the side, then from
-//!    above), the earlier first; an approach from above is preceded by its
-//!    turn about the vertical that pinches the object across its narrowest
-//!    width ([`Approach::turned_to_narrowest`]), when that is at least 5 mm
-//!    narrower. The distances go nearest first, so the first grasp that
-//!    closes is the one that wins, and the rest are not tried.
+//!    above), the earlier first. An approach from above is also tried turned
+//!    about the vertical so that it pinches the object across its narrowest
+//!    width ([`Approach::turned_to_narrowest`], when that is at least 5 mm
+//!    narrower); of the two, the one that closes, or the more negative Q−,
+//!    stands for the approach. The distances go nearest first, so the first
+//!    grasp that closes is the one that wins, and the rest are not tried.
 //!
 //! The result reports Q+, Q−, ε, rank, per-finger distance and penetration, the
 //! loss history and the time; when closure is not reached it says why.
@@ -59,11 +60,11 @@ pub struct SynthesisSettings {
     /// [`synthesize`]). Default: [`Approach::side`], then [`Approach::top`]
     /// (measured on 40 randomised trials each, seed 0: the narrow upright
     /// cylinder, capsule and hexagonal prism lifted in every trial, from above
-    /// alone in 57–65 %). Each one from above is searched after its turn to
-    /// the object's narrowest width, when it has one (measured on 40 trials,
-    /// seed 0: the pebble mesh lifted in 90 % against 77.5 % without the
-    /// turn; with the turn in place of the unturned approach instead of
-    /// before it, the box lifted in 87.5 %).
+    /// alone in 57–65 %). Each one from above is also tried turned to the
+    /// object's narrowest width, when it has one (measured on 40 trials, seed
+    /// 0: the pebble mesh lifted in 90 % against 77.5 % without the turn;
+    /// with the turn alone in place of the unturned approach, the box lifted
+    /// in 87.5 %).
     pub approaches: Vec<Approach>,
     /// Shift of the palm target along the finger direction \[m\]; default −0.06:
     /// the palm sits back toward the wrist so the object lies under the fingers

@@ -147,8 +147,8 @@ pub fn synthesize(
             height,
             ..settings.clone()
         };
-        for (index, approach) in approaches.iter().enumerate() {
-            let result = synthesize_at(scene, approach, &attempt)?;
+        for (index, candidate) in approaches.iter().enumerate() {
+            let result = candidate.synthesize(scene, &attempt)?;
             if result.success {
                 return Ok(finished(result, settings, started));
             }
@@ -168,20 +168,49 @@ pub fn synthesize(
     Ok(finished(result, settings, started))
 }
 
-/// The approaches searched, in order: each of `approaches`, preceded by its
-/// turn to the object's narrowest width at the start state when it has one
-/// ([`Approach::turned_to_narrowest`]).
-fn candidates(scene: &Scene, approaches: &[Approach]) -> Vec<Approach> {
-    let Some(object) = scene.handles().object.as_ref() else {
-        return approaches.to_vec();
-    };
+/// One approach of the search and its turn to the object's narrowest width
+/// ([`Approach::turned_to_narrowest`]), when it has one.
+struct Candidate {
+    approach: Approach,
+    turned: Option<Approach>,
+}
+
+impl Candidate {
+    /// The grasp at one distance: the approach's, or its turn's when that
+    /// is stronger: it closes and the approach does not, or both close (or
+    /// both fail) and its Q− is at least as negative. Measured on 100
+    /// randomised trials each (seed 0): taking the turn whenever it closed
+    /// lifted the cube in 96 % with 89 % 6/6 (the turn lines the pinch up
+    /// with the faces but can close more weakly: Q− −0.0012 against −0.0025
+    /// unturned in one trial that then failed a push), this rule 97 % and
+    /// 90 %; the pebble mesh lifted in 87 % with either.
+    fn synthesize(
+        &self,
+        scene: &Scene,
+        attempt: &SynthesisSettings,
+    ) -> Result<SynthesisResult, SynthesisError> {
+        let plain = synthesize_at(scene, &self.approach, attempt)?;
+        let Some(turned) = &self.turned else {
+            return Ok(plain);
+        };
+        let turned = synthesize_at(scene, turned, attempt)?;
+        let stronger =
+            (turned.success, -q_minus_of(&turned)) >= (plain.success, -q_minus_of(&plain));
+        Ok(if stronger { turned } else { plain })
+    }
+}
+
+/// The approaches searched, in order, each with its turn to the object's
+/// narrowest width at the start state.
+fn candidates(scene: &Scene, approaches: &[Approach]) -> Vec<Candidate> {
+    let object = scene.handles().object.as_ref();
     let mut kin = Kinematics::new(scene);
     kin.set_qpos_frames(&scene.start().qpos);
     approaches
         .iter()
-        .flat_map(|a| {
-            let turned = a.turned_to_narrowest(|u| kin.geom_support(object.geom, u));
-            turned.into_iter().chain(std::iter::once(a.clone()))
+        .map(|a| Candidate {
+            approach: a.clone(),
+            turned: object.and_then(|o| a.turned_to_narrowest(|u| kin.geom_support(o.geom, u))),
         })
         .collect()
 }
