@@ -84,7 +84,11 @@ pub struct ValidationSettings {
     /// 16.7 and 17.4. 0 turns early ends off; default 0.005.
     pub settled_speed: f64,
     /// Time the object must stay slower than [`Self::settled_speed`] before a
-    /// stage may end early \[s\]; default 0.1.
+    /// stage may end early \[s\]; default 0.05. Measured against 0.1 on 100
+    /// randomised trials each of the ball and the cube and 40 of six other
+    /// shapes (seed 0): every lift verdict the same, three of 440 6/6 counts
+    /// one push different (two up, one down), and 7–10 % less simulated time
+    /// (ball 5.37 → 4.97 s, cube 5.49 → 5.07 s a trial).
     pub settled_duration: f64,
     /// Interval of the object trajectory's samples \[s\]; default 0.02.
     pub sample_interval: f64,
@@ -117,7 +121,7 @@ impl Default for ValidationSettings {
             disturbance_strict_displacement: 0.02,
             disturbance_max_angle_deg: 15.0,
             settled_speed: 0.005,
-            settled_duration: 0.1,
+            settled_duration: 0.05,
             sample_interval: 0.02,
             frame_interval: 0.04,
         }
