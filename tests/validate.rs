@@ -147,8 +147,8 @@ fn the_ik_grasp_lifts_the_ball_and_resists_the_pushes() {
     let state = JointValues::from_qpos(scene.model(), &report.final_qpos);
     assert!(state.0.contains_key("object") && state.0.contains_key("th_j3"));
 
-    // Without early ends every stage runs its full duration: 5 s of staged
-    // execution (0.5 close, 0.3 squeeze, 0.2 settle, 2 lift, 2 hold), then 0.5 s
+    // Without early ends every stage runs its full duration: 4.5 s of staged
+    // execution (0.5 close, 0.3 squeeze, 0.2 settle, 1.5 lift, 2 hold), then 0.5 s
     // of release and 6 × 2 s of pushes. The verdicts are the same, and the early
     // ends saved simulated time.
     let full_length = ValidationSettings {
@@ -160,9 +160,9 @@ fn the_ik_grasp_lifts_the_ball_and_resists_the_pushes() {
         frames.push((stage, data.time()))
     })
     .unwrap();
-    assert!((full.simulated_seconds - 17.5).abs() < 1e-6);
-    assert_eq!(full.trajectory.len(), 251, "every 20 ms from t = 0 to 5 s");
-    assert_eq!(frames.len(), 126, "every 40 ms from t = 0 to 5 s");
+    assert!((full.simulated_seconds - 17.0).abs() < 1e-6);
+    assert_eq!(full.trajectory.len(), 226, "every 20 ms from t = 0 to 4.5 s");
+    assert_eq!(frames.len(), 113, "every 40 ms from t = 0 to 4.48 s");
     assert!(frames.iter().any(|(s, _)| *s == Stage::Lift));
     assert_eq!(frames.last().map(|f| f.0), Some(Stage::Hold));
     let early = report.disturbance.as_ref().unwrap();

@@ -33,11 +33,13 @@ pub struct ValidationSettings {
     pub max_penetration: f64,
     /// Height the palm rises \[m\]; default 0.20.
     pub lift_height: f64,
-    /// Duration of the lift \[s\]; default 2.0: minimum-jerk timing, so the peak
-    /// acceleration is 5.77·h/T² = 0.29 m/s² for h = 0.2 m. With 1 s (1.15 m/s²),
-    /// heavy cubes (0.4–0.5 kg, μ ≈ 0.6) that held their weight in the disturbance
-    /// test slid out of the fingers at the start of the lift (measured: 100
-    /// randomised cube trials, lift success 94 % with 1 s, 96 % with 2 s).
+    /// Duration of the lift \[s\]; default 1.5: minimum-jerk timing, so the peak
+    /// acceleration is 5.77·h/T² = 0.51 m/s² for h = 0.2 m. Measured on 100
+    /// randomised trials each of the ball and the cube and 40 of six other
+    /// shapes (seed 0): against 2 s (0.29 m/s²), one lift of 440 lost (a 0.24 kg
+    /// box that passed 4 of 6 pushes) and 9 % less simulated time; with 1 s
+    /// (1.15 m/s²) three heavy, slippery objects (0.48 kg, μ 0.51–0.71) slid out
+    /// of the fingers at the start of the lift.
     pub lift_duration: f64,
     /// Spacing of the lift's IK waypoints along the palm's path \[m\]; default 0.01.
     pub waypoint_spacing: f64,
@@ -107,7 +109,7 @@ impl Default for ValidationSettings {
             squeeze_joints: ALLEGRO_FLEXION_JOINTS.map(String::from).to_vec(),
             max_penetration: 0.01,
             lift_height: 0.20,
-            lift_duration: 2.0,
+            lift_duration: 1.5,
             waypoint_spacing: 0.01,
             hold_duration: 2.0,
             min_object_rise: 0.15,
