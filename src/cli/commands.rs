@@ -379,6 +379,7 @@ fn synthesis_settings(args: &SynthesisArgs) -> anyhow::Result<SynthesisSettings>
     Ok(SynthesisSettings {
         height: args.height,
         palm_offset: args.palm_offset,
+        palm_shift: args.palm_shift,
         approaches: approaches(&args.approach)?,
         ..SynthesisSettings::default()
     })

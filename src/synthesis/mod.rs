@@ -3,7 +3,9 @@
 //! 1. **Pre-grasp** ([`pregrasp`]): the arm's IK puts the palm site at the
 //!    object centre plus the starting distance H along the approach, palm
 //!    facing the object (raised when the open hand would reach into the
-//!    table), hand in a thumb-opposed pre-shape.
+//!    table), shifted back along the fingers and, from above, 2 cm across
+//!    them away from the thumb ([`SynthesisSettings::palm_shift`]), hand in
+//!    a thumb-opposed pre-shape.
 //! 2. **Hand optimisation** ([`synthesize`]) over the hand's joints q, arm fixed:
 //!    - before contact, L(q) = β Σᵢ (dᵢ(q) − g)², dᵢ the signed distance from
 //!      fingertip geom i to the object geom (`mj_geomDistance`, exact for every
@@ -69,6 +71,25 @@ pub struct SynthesisSettings {
     /// the palm sits back toward the wrist so the object lies under the fingers
     /// and the thumb (measured: ball and cube hold in physics from 0.12–0.14 m).
     pub palm_offset: f64,
+    /// Shift w of the palm target across the approach, along the palm's
+    /// local y axis b = f × a (finger direction × palm normal: the thumb's
+    /// side of the hand; from above with the fingers along +x, b = +y) \[m\],
+    /// for approaches within 45° of the vertical only; default −0.02, 2 cm
+    /// away from the thumb. The thumb's base sits 1.9 cm toward b from the
+    /// palm's centre line and, even at its rotation limit (th_j0 = 1.396), the
+    /// thumb pressed at the index-finger end of the row: on a pebble lying
+    /// along the row 2.9 cm from its centre, pushing it along the row as well
+    /// as across, so the grasp turned the object out of the hand during the
+    /// hold. Measured at w = 0 / −0.02 m (seed 0, 1 thread; the pebble, ball
+    /// and cube 100 randomised trials, the rest 40), lift and 6/6: pebble
+    /// 87 / 100 % and 72 / 84 %, cube 96 / 99 % and 89 / 92 %, box
+    /// (7 × 6 × 9 cm) 95 / 95 % and 85 / 90 %, hexagonal prism 97.5 / 100 %
+    /// and 92.5 / 95 %; ball, cylinder, capsule, ellipsoid unchanged. Of the
+    /// 13 pebble trials that failed at 0, 11 lifted at −0.01 m and 10 of the
+    /// 11 tried at −0.03 m. From the side b is vertical (the thumb below) and
+    /// the same shift raised the hand toward the top of the tall cylinder
+    /// (r = 3 cm, h = 12 cm): lift 100 → 77.5 %, so it is not applied there.
+    pub palm_shift: f64,
     /// Friction coefficient μ of the metrics' cones; default 0.5 (half the simulated
     /// fingertip–object friction of 1.0, for margin).
     pub mu: f64,
@@ -104,6 +125,7 @@ impl Default for SynthesisSettings {
             height: 0.14,
             approaches: vec![Approach::side(), Approach::top()],
             palm_offset: -0.06,
+            palm_shift: -0.02,
             mu: 0.5,
             cone_edges: 8,
             q_minus_directions: 20,
@@ -139,10 +161,15 @@ impl SynthesisSettings {
         ];
         crate::math::check_settings(&positive, &non_negative)
             .map_err(SynthesisError::BadSettings)?;
-        if !self.palm_offset.is_finite() {
-            return Err(SynthesisError::BadSettings(
-                "palm_offset must be finite".into(),
-            ));
+        for (name, value) in [
+            ("palm_offset", self.palm_offset),
+            ("palm_shift", self.palm_shift),
+        ] {
+            if !value.is_finite() {
+                return Err(SynthesisError::BadSettings(format!(
+                    "{name} must be finite"
+                )));
+            }
         }
         if self.approaches.is_empty() {
             return Err(SynthesisError::BadSettings(

@@ -185,9 +185,35 @@ const MIN_NARROWING: f64 = 0.005;
 /// Range of the hand–table distance query \[m\]: farther counts as clear.
 const TABLE_RANGE: f64 = 0.05;
 
-/// Solves the arm for the palm pose at the object: target p = c + H·(−a) +
-/// s·f, with c the object centre, a the approach direction, f the finger
-/// direction and s the palm offset. When the open hand there reaches into the
+/// The palm site's target for the palm `orientation` at the object centre c:
+/// p = c − H·a + s·f + w·b \[m\], with a the palm normal (the approach
+/// direction), f the finger direction, b = f × a the palm's local y axis (the
+/// thumb's side: the thumb's base sits 1.9 cm along b from the palm's centre
+/// line), H = `settings.height`, s = `settings.palm_offset` and w =
+/// `settings.palm_shift` for an approach within 45° of the vertical, 0 for one
+/// from the side (see [`SynthesisSettings::palm_shift`](super::SynthesisSettings::palm_shift)).
+fn palm_target(
+    centre: &Vec3,
+    orientation: &UnitQuaternion<f64>,
+    settings: &SynthesisSettings,
+) -> Vec3 {
+    let (normal, side, fingers) = (
+        orientation * Vec3::x(),
+        orientation * Vec3::y(),
+        orientation * Vec3::z(),
+    );
+    let shift = if near_vertical(&normal) {
+        settings.palm_shift
+    } else {
+        0.0
+    };
+    centre - normal * settings.height + fingers * settings.palm_offset + side * shift
+}
+
+/// Solves the arm for the palm pose at the object: target
+/// p = c − H·a + s·f + w·b (c the object centre, a the palm normal, f the
+/// finger direction, b the palm's local y axis, s the palm offset, w the palm
+/// shift from above; see `palm_target`). When the open hand there reaches into the
 /// table (least hand–table distance d₀ < 0: a side approach at the centre
 /// height of an object on the table puts the hand's lower edge and the open
 /// thumb into it), the target moves by (1 cm − d₀)·u/u_z along u = ẑ − a_z·a,
@@ -213,9 +239,8 @@ pub fn pregrasp(
         qpos0[object.qpos_adr + 2],
     );
     let orientation = approach.palm_orientation()?;
-    let fingers = orientation * Vec3::z();
     let normal = orientation * Vec3::x();
-    let target = centre - normal * settings.height + fingers * settings.palm_offset;
+    let target = palm_target(&centre, &orientation, settings);
     let first = reach(scene, target, orientation)?;
     let clearance = table_distance(scene, &first.qpos);
     if !first.converged || clearance >= 0.0 || near_vertical(&normal) {
@@ -316,6 +341,40 @@ mod tests {
         // From above the open hand clears the table: no rise.
         let top = pregrasp(&scene, &Approach::top(), &settings).unwrap();
         assert!((top.palm_target[2] - (centre_z + settings.height)).abs() < 1e-9);
+    }
+
+    #[test]
+    fn from_above_the_palm_shifts_away_from_the_thumb() {
+        let settings = SynthesisSettings {
+            height: 0.1,
+            palm_offset: -0.06,
+            palm_shift: -0.02,
+            ..SynthesisSettings::default()
+        };
+        let c = Vec3::new(1.0, -0.2, 0.95);
+        let target = |a: &Approach| palm_target(&c, &a.palm_orientation().unwrap(), &settings);
+        // From above (fingers +x, thumb side +y): back along x, up by H, 2 cm toward −y.
+        let top = target(&Approach::top());
+        assert!(
+            (top - Vec3::new(0.94, -0.22, 1.05)).norm() < 1e-12,
+            "{top:?}"
+        );
+        // Turned to fingers along +y, the thumb's side is −x: the shift is +x.
+        let turned = Approach {
+            direction: -Vec3::z(),
+            fingers: Vec3::y(),
+        };
+        let turned = target(&turned);
+        assert!(
+            (turned - Vec3::new(1.02, -0.26, 1.05)).norm() < 1e-12,
+            "{turned:?}"
+        );
+        // From the side no shift: back along +y by 6 cm, H along −x.
+        let side = target(&Approach::side());
+        assert!(
+            (side - Vec3::new(0.9, -0.26, 0.95)).norm() < 1e-12,
+            "{side:?}"
+        );
     }
 
     #[test]
