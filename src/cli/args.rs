@@ -222,7 +222,7 @@ pub struct SynthesisArgs {
     pub palm_offset: f64,
     /// Shift of the palm target across the approach, toward the thumb's side
     /// [m], for approaches from above only (negative: away from the thumb).
-    #[arg(long, default_value_t = -0.02, allow_hyphen_values = true)]
+    #[arg(long, default_value_t = -0.04, allow_hyphen_values = true)]
     pub palm_shift: f64,
     /// Approach: auto (side, then top if the side finds no closure), top (palm
     /// down, fingers along +x), side (palm facing +x, fingers along +y, curling

@@ -3,7 +3,7 @@
 //! 1. **Pre-grasp** ([`pregrasp`]): the arm's IK puts the palm site at the
 //!    object centre plus the starting distance H along the approach, palm
 //!    facing the object (raised when the open hand would reach into the
-//!    table), shifted back along the fingers and, from above, 2 cm across
+//!    table), shifted back along the fingers and, from above, 4 cm across
 //!    them away from the thumb ([`SynthesisSettings::palm_shift`]), hand in
 //!    a thumb-opposed pre-shape.
 //! 2. **Hand optimisation** ([`synthesize`]) over the hand's joints q, arm fixed:
@@ -74,21 +74,22 @@ pub struct SynthesisSettings {
     /// Shift w of the palm target across the approach, along the palm's
     /// local y axis b = f × a (finger direction × palm normal: the thumb's
     /// side of the hand; from above with the fingers along +x, b = +y) \[m\],
-    /// for approaches within 45° of the vertical only; default −0.02, 2 cm
+    /// for approaches within 45° of the vertical only; default −0.04, 4 cm
     /// away from the thumb. The thumb's base sits 1.9 cm toward b from the
     /// palm's centre line and, even at its rotation limit (th_j0 = 1.396), the
     /// thumb pressed at the index-finger end of the row: on a pebble lying
     /// along the row 2.9 cm from its centre, pushing it along the row as well
     /// as across, so the grasp turned the object out of the hand during the
-    /// hold. Measured at w = 0 / −0.02 m (seed 0, 1 thread; the pebble, ball
-    /// and cube 100 randomised trials, the rest 40), lift and 6/6: pebble
-    /// 87 / 100 % and 72 / 84 %, cube 96 / 99 % and 89 / 92 %, box
-    /// (7 × 6 × 9 cm) 95 / 95 % and 85 / 90 %, hexagonal prism 97.5 / 100 %
-    /// and 92.5 / 95 %; ball, cylinder, capsule, ellipsoid unchanged. Of the
-    /// 13 pebble trials that failed at 0, 11 lifted at −0.01 m and 10 of the
-    /// 11 tried at −0.03 m. From the side b is vertical (the thumb below) and
-    /// the same shift raised the hand toward the top of the tall cylinder
-    /// (r = 3 cm, h = 12 cm): lift 100 → 77.5 %, so it is not applied there.
+    /// hold. Measured at w = 0 / −0.02 / −0.03 / −0.04 / −0.05 m (seed 0,
+    /// 1 thread; pebble, ball and cube 100 randomised trials, the rest 40),
+    /// lift and, after the slash, 6/6 \[%\]: pebble 87/72, 100/84, 99/93,
+    /// 100/98, 100/98; cube 96/89, 99/92, 100/91, 100/97, 98/89; box
+    /// (7 × 6 × 9 cm) 95/85, 95/90, 100/90, 97.5/87.5, 100/97.5; hexagonal
+    /// prism 97.5/92.5, then 100/95 at every shift; ball 100/100, cylinder
+    /// 100/87.5, capsule 100/90, ellipsoid 100/100 at every shift. From the
+    /// side b is vertical (the thumb below) and a shift of −0.02 m there too
+    /// raised the hand toward the top of the tall cylinder (r = 3 cm,
+    /// h = 12 cm): lift 100 → 77.5 %, so it is not applied there.
     pub palm_shift: f64,
     /// Friction coefficient μ of the metrics' cones; default 0.5 (half the simulated
     /// fingertip–object friction of 1.0, for margin).
@@ -125,7 +126,7 @@ impl Default for SynthesisSettings {
             height: 0.14,
             approaches: vec![Approach::side(), Approach::top()],
             palm_offset: -0.06,
-            palm_shift: -0.02,
+            palm_shift: -0.04,
             mu: 0.5,
             cone_edges: 8,
             q_minus_directions: 20,
