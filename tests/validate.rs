@@ -161,7 +161,11 @@ fn the_ik_grasp_lifts_the_ball_and_resists_the_pushes() {
     })
     .unwrap();
     assert!((full.simulated_seconds - 17.0).abs() < 1e-6);
-    assert_eq!(full.trajectory.len(), 226, "every 20 ms from t = 0 to 4.5 s");
+    assert_eq!(
+        full.trajectory.len(),
+        226,
+        "every 20 ms from t = 0 to 4.5 s"
+    );
     assert_eq!(frames.len(), 113, "every 40 ms from t = 0 to 4.48 s");
     assert!(frames.iter().any(|(s, _)| *s == Stage::Lift));
     assert_eq!(frames.last().map(|f| f.0), Some(Stage::Hold));
