@@ -87,6 +87,7 @@ pub(super) fn lift_and_hold(
         |_| {},
     )?;
     let top = object_in_palm(timeline.data(), palm, object.body);
+    let top_rise = timeline.data().xpos()[object.body.0][2] - object_start_z;
     let mut watch = HoldWatch::new(timeline.data(), top, object, settings);
     let checks = steps_of(settings.hold_duration, dt).div_ceil(HOLD_CHECK_STEPS);
     for _ in 0..checks {
@@ -102,6 +103,7 @@ pub(super) fn lift_and_hold(
         ik_max_error: path.ik_max_error(),
         palm_rise: end.site_xpos()[palm.0][2] - palm_start_z,
         object_rise: end.xpos()[object.body.0][2] - object_start_z,
+        top_rise,
         lift_slip: (top.0 - in_hand.0).norm(),
         hold_slip: watch.slip,
         hold_angle_deg: watch.angle.to_degrees(),

@@ -48,6 +48,8 @@ pub enum Failure {
     NotLifted {
         /// Rise of the object's centre at the end of the hold \[m\].
         rise: f64,
+        /// Rise of the object's centre at the top of the lift, before the hold \[m\].
+        top_rise: f64,
         /// The required rise \[m\].
         required: f64,
     },
@@ -75,7 +77,19 @@ impl std::fmt::Display for Failure {
                 penetration * 1e3,
                 limit * 1e3
             ),
-            Failure::NotLifted { rise, required } => write!(
+            Failure::NotLifted {
+                rise,
+                top_rise,
+                required,
+            } if top_rise >= required => write!(
+                f,
+                "the object rose {:.0} mm in the lift, then fell during the hold to {:.0} mm, \
+                 under the {:.0} mm required",
+                top_rise * 1e3,
+                rise * 1e3,
+                required * 1e3
+            ),
+            Failure::NotLifted { rise, required, .. } => write!(
                 f,
                 "the object rose {:.0} mm, not the {:.0} mm required",
                 rise * 1e3,
@@ -101,6 +115,9 @@ pub struct LiftReport {
     pub palm_rise: f64,
     /// Rise of the object's centre from its start to the end of the hold \[m\].
     pub object_rise: f64,
+    /// Rise of the object's centre from its start to the top of the lift,
+    /// before the hold \[m\].
+    pub top_rise: f64,
     /// Displacement of the object relative to the palm during the lift \[m\].
     pub lift_slip: f64,
     /// Largest displacement of the object relative to the palm during the hold,
@@ -329,10 +346,20 @@ mod tests {
             (
                 Failure::NotLifted {
                     rise: 0.012,
+                    top_rise: 0.02,
                     required: 0.15,
                 }
                 .to_string(),
                 "rose 12 mm, not the 150 mm required",
+            ),
+            (
+                Failure::NotLifted {
+                    rise: -0.001,
+                    top_rise: 0.196,
+                    required: 0.15,
+                }
+                .to_string(),
+                "rose 196 mm in the lift, then fell during the hold to -1 mm, under the 150 mm",
             ),
             (
                 Failure::Penetration {

@@ -292,6 +292,7 @@ fn judge(lift: &LiftReport, settings: &ValidationSettings) -> Option<Failure> {
     if lift.object_rise < settings.min_object_rise {
         return Some(Failure::NotLifted {
             rise: lift.object_rise,
+            top_rise: lift.top_rise,
             required: settings.min_object_rise,
         });
     }
