@@ -40,7 +40,7 @@ fn world_mjcf(object: &ObjectSpec, container: &ContainerSpec) -> Result<String, 
     <quality shadowsize="2048"/>
   </visual>
   <asset>
-    <texture name="sky" type="skybox" builtin="gradient" rgb1="0.75 0.82 0.9" rgb2="0.2 0.25 0.3" width="256" height="256"/>
+    <texture name="sky" type="skybox" builtin="gradient" rgb1="0.75 0.82 0.9" rgb2="0.2 0.25 0.3" width="64" height="64"/>
     <texture name="floor" type="2d" builtin="checker" rgb1="0.42 0.44 0.46" rgb2="0.36 0.38 0.4" width="256" height="256"/>
     <material name="floor" texture="floor" texrepeat="6 6" reflectance="0.05"/>
     <material name="table" rgba="0.62 0.47 0.32 1"/>
