@@ -317,12 +317,16 @@ fn report(summary: &DemoSummary) -> Report {
 fn grasp_section(r: &mut Report, objects: &[ObjectDemo], heights: &[SweepRow]) {
     r.section("Grasp synthesis and validation in physics");
     r.paragraph(
-        "Pre-grasp by the arm's IK, the palm 0.14 m from the object centre (6 cm back toward \
-         the wrist) from the side and from above, nearer in 1 cm steps down to 0.09 m; the \
-         closing palm nearest the centre wins, the side on a tie. At each, the hand's objective: exact fingertip distances (mj_geomDistance), then Q+ and Q− \
-         of the fingertip contacts (μ = 0.5), closure when Q− ≤ −1e-3. Validation: close, \
-         squeeze 0.1 rad, lift 0.20 m along an IK-planned path, hold 2 s; then DexGraspBench's \
-         disturbance test (gravity off, a push of m·10 m/s² along ±x, ±y, ±z, 2 s each).",
+        "Pre-grasp by the arm's IK, the palm 0.09 m from the object centre (6 cm back toward \
+         the wrist; from above also 4 cm across, away from the thumb, and tried turned to pinch \
+         the object across its narrowest width) from the side and from above, farther in 1 cm \
+         steps up to 0.14 m; the first grasp that closes wins, so the palm nearest the centre, \
+         the side on a tie. At each, the hand's objective: exact fingertip distances \
+         (mj_geomDistance), then Q+ and Q− of the fingertip contacts (μ = 0.5), closure when \
+         Q− ≤ −1e-3. Validation: close, squeeze 0.1 rad, lift 0.20 m in 1.5 s along an \
+         IK-planned path, hold 2 s; then DexGraspBench's disturbance test (gravity off, a push \
+         of m·10 m/s² along ±x, ±y, ±z, 2 s each); every stage ends early once the object has \
+         settled and its verdict cannot change.",
     );
     let rows: Vec<Vec<String>> = objects
         .iter()
