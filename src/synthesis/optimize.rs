@@ -114,9 +114,9 @@ impl Hand<'_> {
     }
 }
 
-/// Lowest palm height the approach descends to \[m\].
+/// Nearest palm distance from the object centre searched \[m\].
 const MIN_HEIGHT: f64 = 0.09;
-/// How far the palm descends per retry \[m\].
+/// Spacing of the palm distances searched \[m\].
 const DESCENT: f64 = 0.01;
 
 /// Synthesises a grasp of the scene's object: a search over the palm's
@@ -226,8 +226,8 @@ fn finished(
     result
 }
 
-/// The palm distances searched, nearest first: H, H − 1 cm, … down to 0.09 m
-/// (H alone when it is nearer than that) \[m\].
+/// The palm distances searched \[m\]: H − k·1 cm for k = 0, 1, … while at
+/// least 0.09 m (H alone when it is nearer than that), nearest first.
 fn distances(start: f64) -> Vec<f64> {
     let mut heights = vec![start];
     let mut height = start - DESCENT;
