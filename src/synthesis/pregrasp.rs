@@ -67,10 +67,7 @@ impl Approach {
                 fingers * theta.cos() + side * theta.sin()
             })
             .filter_map(|f| Some((width(&f)?, f)))
-            .fold(None, |best: Option<(f64, Vec3)>, (w, f)| match best {
-                Some((b, _)) if b <= w => best,
-                _ => Some((w, f)),
-            })?;
+            .min_by(|(a, _), (b, _)| a.total_cmp(b))?;
         (narrowest <= current - MIN_NARROWING).then_some(Self {
             direction: normal,
             fingers: turned,
