@@ -22,9 +22,14 @@ pub const ARM_START: [f64; 7] = [0.0, -0.8, 0.0, 2.0, 0.0, -1.2, 3.2];
 /// Name of the keyframe that holds the start state.
 pub const START_KEY: &str = "start";
 
-/// Physics options. The course's: timestep 0.002 s, implicitfast, elliptic
-/// cones, impratio 10, Newton solver.
-const OPTION: &str = r#"<option timestep="0.002" integrator="implicitfast" cone="elliptic" impratio="10" solver="Newton"/>"#;
+/// Physics options: timestep 0.004 s, implicitfast, elliptic cones, impratio 10,
+/// Newton solver. The course used the same options at 0.002 s; 0.004 s is
+/// DexGraspBench's step (its `MjHO` scene, with implicitfast, elliptic cones and
+/// impratio 10 too), and it halves the cost of every validation. Measured on
+/// randomised trials (seed 0) against 0.002 s: the same success rates within
+/// one trial per object and hand–object penetrations of 0.2 mm instead of
+/// 0.06 mm at the median (the README's table "Time step").
+const OPTION: &str = r#"<option timestep="0.004" integrator="implicitfast" cone="elliptic" impratio="10" solver="Newton"/>"#;
 
 /// The world MJCF: everything except the robot.
 fn world_mjcf(object: &ObjectSpec, container: &ContainerSpec) -> Result<String, SceneError> {

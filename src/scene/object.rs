@@ -370,6 +370,10 @@ impl ObjectSpec {
 
     /// The MJCF `<body>` of the object: body, free joint and geom all named
     /// `object`. Inertia follows from the mass and the shape (uniform density).
+    /// The geom has contact priority, so its contacts take its friction and its
+    /// stiff contact parameters: solref time constant 0.008 s, twice the scene's
+    /// 4 ms step and so the stiffest MuJoCo accepts (its `refsafe` raises any
+    /// smaller value to 2·timestep), and solimp 0.95–0.99.
     pub(crate) fn body_mjcf(&self) -> Result<String, SceneError> {
         self.shape.validate()?;
         let (kind, size) = self.shape.mjcf_type_size();
@@ -381,7 +385,7 @@ impl ObjectSpec {
         Ok(format!(
             r#"<body name="object" pos="{pos}" quat="{quat}">
       <freejoint name="object"/>
-      <geom name="object" type="{kind}" {shape} mass="{mass}" friction="{mu} 0.005 0.0001" condim="6" priority="1" solref="0.004 1" solimp="0.95 0.99 0.001" material="object"/>
+      <geom name="object" type="{kind}" {shape} mass="{mass}" friction="{mu} 0.005 0.0001" condim="6" priority="1" solref="0.008 1" solimp="0.95 0.99 0.001" material="object"/>
     </body>"#,
             pos = fmt_list(&p),
             quat = fmt_list(&self.quaternion),

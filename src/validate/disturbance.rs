@@ -7,9 +7,8 @@ use mujoco_rs::prelude::{MjData, MjtState};
 
 use super::lift::object_rotation;
 use super::report::{DisturbanceReport, Push};
-use super::rest::{RestWatch, object_radius, object_speed, verdict_settled};
+use super::rest::{RestWatch, check_runs, object_radius, object_speed, verdict_settled};
 use super::simulate::step_checked;
-use super::timeline::steps_of;
 use super::{ValidationError, ValidationSettings};
 use crate::math::Vec3;
 use crate::scene::{Data, ObjectHandles, Scene, weightless};
@@ -23,9 +22,6 @@ const DIRECTIONS: [(&str, [f64; 3]); 6] = [
     ("+z", [0.0, 0.0, 1.0]),
     ("-z", [0.0, 0.0, -1.0]),
 ];
-
-/// Steps between two measurements of the object during a push (10 ms).
-const CHECK_STEPS: usize = 5;
 
 /// A saved simulation state (the grasp, the released grasp): `mj_getState` with
 /// `mjSTATE_INTEGRATION` (time, positions, velocities, controls, warm start, …).
@@ -176,9 +172,8 @@ fn push(
     let end = data.time() + seconds;
     let mut watch = RestWatch::new(rule.settled_speed, rule.settled_duration);
     let (mut displacement, mut angle): (f64, f64) = (0.0, 0.0);
-    let steps = steps_of(seconds, data.model_opt().timestep);
-    for _ in 0..steps.div_ceil(CHECK_STEPS) {
-        step_checked(data, CHECK_STEPS)?;
+    for steps in check_runs(seconds, data.model_opt().timestep) {
+        step_checked(data, steps)?;
         displacement = displacement.max((Vec3::from(data.xpos()[b]) - p0).norm());
         angle = angle.max(r0.angle_to(&object_rotation(data, object.body)));
         let resting = watch.at_rest(data.time(), object_speed(data, object));

@@ -5,16 +5,13 @@ use nalgebra::UnitQuaternion;
 
 use super::path::{PalmPath, follow};
 use super::report::{LiftReport, Stage};
-use super::rest::{RestWatch, object_radius, verdict_settled};
+use super::rest::{RestWatch, check_runs, object_radius, verdict_settled};
 use super::servos::Servos;
-use super::timeline::{Timeline, steps_of};
+use super::timeline::Timeline;
 use super::{ValidationError, ValidationSettings};
 use crate::ik::{IkSettings, IkSolver};
 use crate::math::{Vec3, rotation_from_xmat};
 use crate::scene::{BodyId, Data, Kinematics, ObjectHandles, Scene, SiteId};
-
-/// Steps between two measurements of the object in the palm during the hold (10 ms).
-const HOLD_CHECK_STEPS: usize = 5;
 
 /// Plans the lift from the configuration `qpos` (the commanded grasp): the
 /// [`PalmPath`] from the palm site's position p₀ there to p₀ + h·ẑ (h the lift
@@ -89,9 +86,8 @@ pub(super) fn lift_and_hold(
     let top = object_in_palm(timeline.data(), palm, object.body);
     let top_rise = timeline.data().xpos()[object.body.0][2] - object_start_z;
     let mut watch = HoldWatch::new(timeline.data(), top, object, settings);
-    let checks = steps_of(settings.hold_duration, dt).div_ceil(HOLD_CHECK_STEPS);
-    for _ in 0..checks {
-        timeline.run(Stage::Hold, HOLD_CHECK_STEPS, |_, _| {})?;
+    for steps in check_runs(settings.hold_duration, dt) {
+        timeline.run(Stage::Hold, steps, |_, _| {})?;
         let now = object_in_palm(timeline.data(), palm, object.body);
         if watch.settled(timeline.data(), now, object_start_z) {
             break;
@@ -113,8 +109,8 @@ pub(super) fn lift_and_hold(
 /// The hold's running maxima of the object's slip and turn in the palm since the
 /// top of the lift, and its early end.
 ///
-/// Every 10 ms the object's rate of motion is measured over the last interval
-/// Δt: r = (‖Δᴾp‖ + ρ·∠(ᴾq_prev, ᴾq) + |Δz|) / Δt \[m/s\], with ᴾp, ᴾq its pose in
+/// Every check interval (10 ms in whole steps) the object's rate of motion is
+/// measured over the time Δt since the last check: r = (‖Δᴾp‖ + ρ·∠(ᴾq_prev, ᴾq) + |Δz|) / Δt \[m/s\], with ᴾp, ᴾq its pose in
 /// the palm, ρ its bounding radius and z its height. Once r has stayed below the
 /// settled speed v_s for the settled duration
 /// ([`ValidationSettings::settled_speed`]), the hold ends if moving on at v_s
@@ -125,7 +121,8 @@ struct HoldWatch<'s> {
     settings: &'s ValidationSettings,
     body: BodyId,
     top: (Vec3, UnitQuaternion<f64>),
-    previous: (Vec3, UnitQuaternion<f64>, f64),
+    /// The last check: position and orientation in the palm, height, time.
+    previous: (Vec3, UnitQuaternion<f64>, f64, f64),
     radius: f64,
     end: f64,
     rest: RestWatch,
@@ -145,7 +142,7 @@ impl<'s> HoldWatch<'s> {
             settings,
             body: object.body,
             top,
-            previous: (top.0, top.1, data.xpos()[object.body.0][2]),
+            previous: (top.0, top.1, data.xpos()[object.body.0][2], data.time()),
             radius: object_radius(data, object),
             end: data.time() + settings.hold_duration,
             rest: RestWatch::new(settings.settled_speed, settings.settled_duration),
@@ -164,11 +161,10 @@ impl<'s> HoldWatch<'s> {
         let s = self.settings;
         self.slip = self.slip.max((p - self.top.0).norm());
         self.angle = self.angle.max(self.top.1.angle_to(&q));
-        let interval = HOLD_CHECK_STEPS as f64 * data.model_opt().timestep;
-        let (p0, q0, z0) = self.previous;
-        let z = data.xpos()[self.body.0][2];
-        let rate = ((p - p0).norm() + self.radius * q0.angle_to(&q) + (z - z0).abs()) / interval;
-        self.previous = (p, q, z);
+        let (p0, q0, z0, t0) = self.previous;
+        let (z, t) = (data.xpos()[self.body.0][2], data.time());
+        let rate = ((p - p0).norm() + self.radius * q0.angle_to(&q) + (z - z0).abs()) / (t - t0);
+        self.previous = (p, q, z, t);
         if !self.rest.at_rest(data.time(), rate) {
             return false;
         }

@@ -7,7 +7,7 @@ use std::time::Instant;
 use super::lift::object_in_palm;
 use super::path::{PalmPath, follow};
 use super::report::{CarryReport, PlaceFailure, PlaceReport, Stage, TrajectorySample};
-use super::rest::{RestWatch, object_speed};
+use super::rest::{RestWatch, check_runs, object_speed};
 use super::timeline::{FrameCallback, Timeline, minimum_jerk, steps_of};
 use super::validation::{Lifted, Rejection, Staged, Validation};
 use super::{Grasp, PlaceSettings, ValidationError};
@@ -17,9 +17,6 @@ use crate::scene::{ContactDepth, ContainerSpec, Data, GeomSet, Kinematics, Scene
 
 /// Legs of the carry shorter than this \[m\] are left out.
 const MIN_LEG: f64 = 1e-3;
-
-/// Steps between two measurements of the object's speed during the fall (10 ms).
-const REST_CHECK_STEPS: usize = 5;
 
 /// Peak of the minimum-jerk profile's velocity, max s′(τ) = 15/8 at τ = ½.
 const MINIMUM_JERK_PEAK_SPEED: f64 = 1.875;
@@ -320,8 +317,8 @@ impl Placement<'_> {
         let dt = timeline.data().model_opt().timestep;
         let start = timeline.data().time();
         let mut watch = RestWatch::new(s.rest_speed, s.rest_duration);
-        for _ in 0..steps_of(s.fall_duration, dt).div_ceil(REST_CHECK_STEPS) {
-            timeline.run(Stage::Fall, REST_CHECK_STEPS, |_, _| {})?;
+        for steps in check_runs(s.fall_duration, dt) {
+            timeline.run(Stage::Fall, steps, |_, _| {})?;
             let data = timeline.data();
             let speed = object_speed(data, &self.validation.object);
             if watch.at_rest(data.time(), speed) {
@@ -358,6 +355,7 @@ impl Placement<'_> {
             (true, false) => Some(PlaceFailure::Moving {
                 speed,
                 limit: self.settings.rest_speed,
+                duration: self.settings.rest_duration,
             }),
             (true, true) => None,
         };

@@ -228,12 +228,15 @@ pub enum PlaceFailure {
         /// The object's centre, world frame \[m\].
         position: [f64; 3],
     },
-    /// Inside the container, but not at rest by the end of the fall duration.
+    /// Inside the container, but by the end of the fall duration it had not
+    /// stayed slower than the rest speed for the rest duration.
     Moving {
         /// Speed bound ‖v‖ + ‖ω‖ ρ of the object's points at the end [m/s].
         speed: f64,
         /// The speed under which it counts as at rest [m/s].
         limit: f64,
+        /// How long it must stay under that speed \[s\].
+        duration: f64,
     },
 }
 
@@ -256,9 +259,15 @@ impl std::fmt::Display for PlaceFailure {
                 "the object came to rest outside the container at ({:.3}, {:.3}, {:.3}) m",
                 position[0], position[1], position[2]
             ),
-            PlaceFailure::Moving { speed, limit } => write!(
+            PlaceFailure::Moving {
+                speed,
+                limit,
+                duration,
+            } => write!(
                 f,
-                "the object is still moving at {speed:.2} m/s (rest below {limit:.2} m/s)"
+                "the object did not come to rest in the container: it never stayed slower than {:.0} mm/s for {duration} s (moving at {:.1} mm/s at the end)",
+                limit * 1e3,
+                speed * 1e3
             ),
         }
     }
@@ -379,11 +388,12 @@ mod tests {
             ),
             (
                 PlaceFailure::Moving {
-                    speed: 0.05,
+                    speed: 0.004,
                     limit: 0.02,
+                    duration: 0.5,
                 }
                 .to_string(),
-                "still moving at 0.05 m/s",
+                "never stayed slower than 20 mm/s for 0.5 s (moving at 4.0 mm/s at the end)",
             ),
         ];
         for (text, part) in cases {

@@ -1,8 +1,30 @@
 //! Rest: how fast the object's points move, how long it has stayed slow, and
 //! when a run may stop early because going on could not change its verdict.
 
+use super::timeline::steps_of;
 use crate::math::Vec3;
 use crate::scene::{Data, ObjectHandles};
+
+/// Interval \[s\] between two measurements of the object by the watches that
+/// end a stage early (the hold, the disturbance test's release and pushes, the
+/// placement's fall): 10 ms, rounded to whole time steps.
+const CHECK_INTERVAL: f64 = 0.01;
+
+/// Time steps of `dt` \[s\] between two measurements: [`CHECK_INTERVAL`] rounded
+/// to whole steps (3 at the scene's 4 ms).
+fn check_steps(dt: f64) -> usize {
+    steps_of(CHECK_INTERVAL, dt)
+}
+
+/// The steps between the measurements of a stage of `seconds` \[s\]: runs of
+/// [`check_steps`] and a shorter last one, so that they add up to the stage's
+/// own number of steps, `steps_of(seconds, dt)`.
+pub(super) fn check_runs(seconds: f64, dt: f64) -> impl Iterator<Item = usize> {
+    let (total, every) = (steps_of(seconds, dt), check_steps(dt));
+    (0..total)
+        .step_by(every)
+        .map(move |done| every.min(total - done))
+}
 
 /// The speed bound ‖v‖ + ‖ω‖ ρ \[m/s\] of every point of the object in `data`:
 /// v and ω from its free joint's `qvel` (the body origin's linear velocity,
@@ -75,6 +97,17 @@ mod tests {
         assert!(!watch.at_rest(0.35, 0.005));
         assert!(watch.at_rest(0.4, 0.005));
         assert!(!watch.at_rest(0.41, 0.01), "the bound itself is not slower");
+    }
+
+    #[test]
+    fn checks_are_10_ms_apart_in_whole_steps() {
+        assert_eq!(check_steps(0.002), 5);
+        assert_eq!(check_steps(0.004), 3);
+        assert_eq!(check_steps(0.05), 1);
+        let runs: Vec<usize> = check_runs(2.0, 0.004).collect();
+        assert_eq!(runs.iter().sum::<usize>(), 500, "2 s in 4 ms steps");
+        assert_eq!((runs.len(), runs[0], runs[166]), (167, 3, 2));
+        assert_eq!(check_runs(0.5, 0.002).collect::<Vec<_>>(), vec![5; 50]);
     }
 
     #[test]
