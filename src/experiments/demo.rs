@@ -323,8 +323,8 @@ fn grasp_section(r: &mut Report, objects: &[ObjectDemo], heights: &[SweepRow]) {
          steps up to 0.14 m; the first grasp that closes wins, so the palm nearest the centre, \
          the side on a tie. At each, the hand's objective: exact fingertip distances \
          (mj_geomDistance), then Q+ and Q− of the fingertip contacts (μ = 0.5), closure when \
-         Q− ≤ −1e-3. Validation: close, squeeze 0.1 rad, lift 0.20 m in 1.5 s along an \
-         IK-planned path, hold 2 s; then DexGraspBench's disturbance test (gravity off, a push \
+         Q− ≤ −1e-3. Validation in MuJoCo at DexGraspBench's 4 ms time step: close, squeeze \
+         0.1 rad, lift 0.20 m in 1.5 s along an IK-planned path, hold 2 s; then DexGraspBench's disturbance test (gravity off, a push \
          of m·10 m/s² along ±x, ±y, ±z, 2 s each); every stage ends early once the object has \
          settled and its verdict cannot change.",
     );

@@ -26,9 +26,10 @@ pub const START_KEY: &str = "start";
 /// Newton solver. The course used the same options at 0.002 s; 0.004 s is
 /// DexGraspBench's step (its `MjHO` scene, with implicitfast, elliptic cones and
 /// impratio 10 too), and it halves the cost of every validation. Measured on
-/// randomised trials (seed 0) against 0.002 s: the same success rates within
-/// one trial per object and hand–object penetrations of 0.2 mm instead of
-/// 0.06 mm at the median (the README's table "Time step").
+/// 540 randomised trials of eight objects (seed 0) against 0.002 s: every lift
+/// verdict the same, ten trials one push different (nine fewer passed), and
+/// hand–object penetration 0.2 mm instead of 0.06 mm at the median (the
+/// README's table "Time step").
 const OPTION: &str = r#"<option timestep="0.004" integrator="implicitfast" cone="elliptic" impratio="10" solver="Newton"/>"#;
 
 /// The world MJCF: everything except the robot.
