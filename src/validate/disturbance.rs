@@ -155,9 +155,10 @@ fn restore(data: &mut Data, state: &SavedState) -> Result<(), ValidationError> {
 
 /// Pushes `object` with `force` \[N\] for `seconds` and returns the largest
 /// displacement \[m\] of its centre and rotation \[rad\] from where it started.
-/// Every 10 ms it asks `stop(moved, resting, left)`: `moved` those maxima so
-/// far, `resting` whether the object has stayed slower than the rule's settled
-/// speed for its settled duration, `left` the time to go \[s\].
+/// Every 10 ms (in whole steps: 12 ms at 4 ms) it asks `stop(moved, resting,
+/// left)`: `moved` those maxima so far, `resting` whether the object has stayed
+/// slower than the rule's settled speed for its settled duration, `left` the
+/// time to go \[s\].
 fn push(
     data: &mut Data,
     object: &ObjectHandles,

@@ -61,8 +61,8 @@ pub(super) fn object_rotation(data: &Data, object: BodyId) -> UnitQuaternion<f64
 
 /// Follows the lift `path` through the arm's servos with the minimum-jerk
 /// timing u(t) = s(t / T_lift), then holds the last waypoint for the hold
-/// duration, measuring the object in the palm every 10 ms. `object_start_z` is
-/// the object's height before the grasp \[m\].
+/// duration, measuring the object in the palm every 10 ms (in whole steps: 12 ms
+/// at 4 ms). `object_start_z` is the object's height before the grasp \[m\].
 ///
 /// The hold ends early once the grasp has settled (see [`HoldWatch`]).
 pub(super) fn lift_and_hold(
@@ -109,11 +109,11 @@ pub(super) fn lift_and_hold(
 /// The hold's running maxima of the object's slip and turn in the palm since the
 /// top of the lift, and its early end.
 ///
-/// Every check interval (10 ms in whole steps) the object's rate of motion is
-/// measured over the time Δt since the last check: r = (‖Δᴾp‖ + ρ·∠(ᴾq_prev, ᴾq) + |Δz|) / Δt \[m/s\], with ᴾp, ᴾq its pose in
-/// the palm, ρ its bounding radius and z its height. Once r has stayed below the
-/// settled speed v_s for the settled duration
-/// ([`ValidationSettings::settled_speed`]), the hold ends if moving on at v_s
+/// At every check (10 ms in whole steps) the object's rate of motion is measured
+/// over the time Δt since the last check: r = (‖Δᴾp‖ + ρ·∠(ᴾq_prev, ᴾq) + |Δz|) / Δt
+/// \[m/s\], with ᴾp, ᴾq its pose in the palm, ρ its bounding radius and z its
+/// height. Once r has stayed below the settled speed v_s for the settled
+/// duration ([`ValidationSettings::settled_speed`]), the hold ends if moving on at v_s
 /// for the time t left could not change its verdict: slip + v_s·t, angle +
 /// (v_s/ρ)·t each below its limit or already past it, and the rise farther than
 /// v_s·t from the required rise.

@@ -59,7 +59,8 @@ pub fn place_object(
 ///    as a carry leg, so that nothing but the container holds the object.
 /// 5. **Fall**: the object is given up to `fall_duration` to come to rest, that
 ///    is, to stay slower than `rest_speed` (every point of it) for
-///    `rest_duration`, measured every 10 ms; the fall ends as soon as it is.
+///    `rest_duration`, measured every 10 ms (in whole steps: 12 ms at 4 ms); the
+///    fall ends as soon as it is.
 ///
 /// Success: the object's centre ends inside the container
 /// ([`ContainerSpec::contains`]) and at rest. A failed placement is an `Ok`
