@@ -4,6 +4,8 @@ use std::path::PathBuf;
 
 use clap::{Args, Parser, Subcommand};
 
+use dexgrasp::synthesis::SynthesisSettings;
+
 /// Multi-fingered grasping in MuJoCo: an Allegro hand on a Sawyer arm.
 #[derive(Debug, Parser)]
 #[command(name = "dexgrasp", version, about)]
@@ -121,7 +123,7 @@ pub enum Command {
         )]
         heights: Vec<f64>,
         /// Shift of the palm target along the fingers [m].
-        #[arg(long, default_value_t = -0.06, allow_hyphen_values = true)]
+        #[arg(long, default_value_t = SynthesisSettings::default().palm_offset, allow_hyphen_values = true)]
         palm_offset: f64,
         #[command(flatten)]
         run: RunArgs,
@@ -215,14 +217,14 @@ pub enum BenchCommand {
 #[derive(Debug, Args)]
 pub struct SynthesisArgs {
     /// Starting height of the palm above the object centre [m].
-    #[arg(long, default_value_t = 0.14, allow_hyphen_values = true)]
+    #[arg(long, default_value_t = SynthesisSettings::default().height, allow_hyphen_values = true)]
     pub height: f64,
     /// Shift of the palm target along the fingers [m] (negative: toward the wrist).
     #[arg(long, default_value_t = -0.06, allow_hyphen_values = true)]
     pub palm_offset: f64,
     /// Shift of the palm target across the approach, toward the thumb's side
     /// [m], for approaches from above only (negative: away from the thumb).
-    #[arg(long, default_value_t = -0.04, allow_hyphen_values = true)]
+    #[arg(long, default_value_t = SynthesisSettings::default().palm_shift, allow_hyphen_values = true)]
     pub palm_shift: f64,
     /// Approach: auto (side and top; the nearest palm whose grasp closes wins,
     /// the side on a tie), top (palm down, fingers along +x), side (palm facing

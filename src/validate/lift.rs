@@ -165,10 +165,10 @@ impl<'s> HoldWatch<'s> {
         let (z, t) = (data.xpos()[self.body.0][2], data.time());
         let rate = ((p - p0).norm() + self.radius * q0.angle_to(&q) + (z - z0).abs()) / (t - t0);
         self.previous = (p, q, z, t);
-        if !self.rest.at_rest(data.time(), rate) {
+        if !self.rest.at_rest(t, rate) {
             return false;
         }
-        let reach = s.settled_speed * (self.end - data.time()).max(0.0);
+        let reach = s.settled_speed * (self.end - t).max(0.0);
         let rise = z - object_start_z;
         verdict_settled(self.slip, reach, &[s.max_slip])
             && verdict_settled(
