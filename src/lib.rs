@@ -12,15 +12,18 @@
 //! | [`quality`] | contacts, friction cones, grasp matrix, Q+, Q−, Ferrari–Canny ε (pure mathematics) | nalgebra |
 //! | [`synthesis`] | pre-grasp by IK, then the hand's joint-space objective: exact distances, then force closure | scene, ik, quality |
 //! | [`validate`] | staged grasp execution through the servos, IK-planned lift and hold, the disturbance test | scene, ik |
+//! | [`record`] | grasp records: write, read, replay | scene, synthesis, validate |
 //! | [`experiments`] | the demo and its report | everything above |
 //!
 //! The command-line program `dexgrasp` is a thin layer over this library.
 #![warn(missing_docs)]
 
 pub mod experiments;
+pub mod files;
 pub mod ik;
 pub mod math;
 pub mod quality;
+pub mod record;
 pub mod scene;
 pub mod synthesis;
 pub mod validate;

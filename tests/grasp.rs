@@ -67,8 +67,8 @@ fn sweep_is_deterministic_and_covers_the_seed_heights() {
 fn trials_with_the_same_seed_give_the_same_table() {
     let ball = ObjectSpec::builtin("ball").unwrap();
     let task = TrialTask::Grasp(validated());
-    let a = run_trials("ball", &ball, 3, 5, &task).unwrap();
-    let b = run_trials("ball", &ball, 3, 5, &task).unwrap();
+    let a = run_trials("ball", &ball, 3, 5, &task, None).unwrap();
+    let b = run_trials("ball", &ball, 3, 5, &task, None).unwrap();
     let key = |r: &dexgrasp::experiments::TrialReport| {
         r.trial_list
             .iter()

@@ -81,7 +81,10 @@ fn assert_placed(scene: &Scene, report: &PlaceReport, below: f64) {
     ] {
         assert!(stages.contains(&stage), "{stage:?}");
     }
-    assert_eq!(report.final_qpos.len(), scene.model().ffi().nq as usize);
+    assert_eq!(
+        report.final_state.qpos.len(),
+        scene.model().ffi().nq as usize
+    );
 }
 
 #[test]

@@ -79,6 +79,7 @@ fn ik_grasp(scene: &Scene, c: Vec3, height: f64) -> (Grasp, f64) {
         arm: values(&arm.qpos, &h.arm_joints),
         hand_closed: values(&hand.qpos, &h.hand_joints),
         hand_open: Some(values(&pre_shape, &h.hand_joints)),
+        hand_squeezed: None,
     };
     (grasp, arm.max_position_error())
 }
@@ -106,7 +107,7 @@ fn the_ik_grasp_lifts_the_ball_and_resists_the_pushes() {
         grasp.hand_closed,
         serde_json::to_string(&ValidationReport {
             trajectory: Vec::new(),
-            final_qpos: Vec::new(),
+            final_state: Default::default(),
             ..report.clone()
         })
         .unwrap()
@@ -144,7 +145,7 @@ fn the_ik_grasp_lifts_the_ball_and_resists_the_pushes() {
     let end = report.trajectory.last().unwrap();
     assert!(end.position[2] > BALL[2] + 0.15);
     // The end state names every joint, the ball's free joint included.
-    let state = JointValues::from_qpos(scene.model(), &report.final_qpos);
+    let state = JointValues::from_qpos(scene.model(), &report.final_state.qpos);
     assert!(state.0.contains_key("object") && state.0.contains_key("th_j3"));
 
     // Without early ends every stage runs its full duration: 4.5 s of staged
@@ -334,6 +335,7 @@ fn a_scene_without_an_object_is_an_error() {
         arm: Vec::new(),
         hand_closed: vec![0.0],
         hand_open: None,
+        hand_squeezed: None,
     };
     let err = validate_grasp(&scene, &grasp, &ValidationSettings::default()).unwrap_err();
     assert!(matches!(err, ValidationError::NoObject), "{err}");

@@ -133,6 +133,17 @@ pub enum Command {
         #[command(subcommand)]
         what: BenchCommand,
     },
+    /// Validate a grasp record again (same scene, grasp and settings) and
+    /// compare the verdict with the recorded one; exit 1 when they differ.
+    Replay {
+        /// The record (`{label}.grasp.json`, written by grasp, place and
+        /// `bench grasp --records`).
+        #[arg(value_name = "FILE.grasp.json")]
+        record: PathBuf,
+        /// Print JSON.
+        #[arg(long)]
+        json: bool,
+    },
     /// Run the demo: every built-in object, hold in physics, pictures, report.md.
     Demo {
         /// Output folder.
@@ -192,6 +203,9 @@ pub enum BenchCommand {
         /// Seed.
         #[arg(long, default_value_t = 0)]
         seed: u64,
+        /// Write every trial's grasp record here, as {label}_{index}.grasp.json.
+        #[arg(long, value_name = "DIR")]
+        records: Option<PathBuf>,
         /// Print JSON.
         #[arg(long)]
         json: bool,

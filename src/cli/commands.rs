@@ -9,6 +9,7 @@ use dexgrasp::experiments::{
 };
 use dexgrasp::experiments::{PlaceOptions, PlaceRun, TrialTask, run_place};
 use dexgrasp::ik::{IkResult, IkSettings, IkSolver, JointSelection, TargetSet};
+use dexgrasp::record::{GraspRecord, Verdict, replay};
 use dexgrasp::scene::{JointValues, Marker, ObjectSpec, Renderer, Scene};
 use dexgrasp::validate::ValidationSettings;
 
@@ -90,6 +91,7 @@ pub fn dispatch(command: Command) -> anyhow::Result<()> {
                 place,
                 approach,
                 seed,
+                records,
                 json,
             } => {
                 let synthesis = SynthesisSettings {
@@ -107,9 +109,12 @@ pub fn dispatch(command: Command) -> anyhow::Result<()> {
                         validation: Some(ValidationSettings::default()),
                     })
                 };
-                bench_grasp_cmd(&object, objects.as_deref(), trials, &task, seed, json)
+                let objects = objects.as_deref();
+                let records = records.as_deref();
+                bench_grasp_cmd(&object, objects, trials, &task, seed, records, json)
             }
         },
+        Command::Replay { record, json } => replay_cmd(&record, json),
         Command::Demo { out } => demo_cmd(out),
     }
 }
@@ -636,6 +641,7 @@ fn bench_grasp_cmd(
     trials: usize,
     task: &TrialTask,
     seed: u64,
+    records: Option<&std::path::Path>,
     as_json: bool,
 ) -> anyhow::Result<()> {
     if trials == 0 {
@@ -660,7 +666,7 @@ fn bench_grasp_cmd(
         .collect::<Result<Vec<_>, _>>()?;
     let reports = parsed
         .iter()
-        .map(|(name, spec)| run_trials(name, spec, trials, seed, task))
+        .map(|(name, spec)| run_trials(name, spec, trials, seed, task, records))
         .collect::<Result<Vec<_>, _>>()?;
     if as_json {
         let text = if reports.len() == 1 {
@@ -675,6 +681,43 @@ fn bench_grasp_cmd(
             trials, reports[0].machine
         );
         print!("{}", trials_markdown(&reports));
+    }
+    Ok(())
+}
+
+/// `dexgrasp replay`: the record validated again; an error when the verdicts differ.
+fn replay_cmd(path: &std::path::Path, as_json: bool) -> anyhow::Result<()> {
+    let record = GraspRecord::read(path)?;
+    let replay = replay(&record)?;
+    if as_json {
+        println!("{}", serde_json::to_string_pretty(&replay)?);
+    } else {
+        let verdict = |v: &Verdict| {
+            let pushes = v
+                .disturbance_passed
+                .map_or(String::new(), |p| format!(", disturbance {p}/6"));
+            match &v.failure {
+                None => format!("success{pushes}"),
+                Some(why) => format!("failed: {why}{pushes}"),
+            }
+        };
+        println!("{}: recorded {}", replay.label, verdict(&replay.original));
+        println!("{}: replayed {}", replay.label, verdict(&replay.replayed));
+        println!(
+            "{}: {}",
+            replay.label,
+            match (replay.agrees, replay.identical) {
+                (true, true) => "same verdict, every number identical",
+                (true, false) => "same verdict (some numbers differ)",
+                _ => "DIFFERENT verdict",
+            }
+        );
+    }
+    if !replay.agrees {
+        bail!(
+            "{}: the replay's verdict differs from the record's",
+            path.display()
+        );
     }
     Ok(())
 }

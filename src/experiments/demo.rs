@@ -205,6 +205,7 @@ pub fn run_demo(options: &DemoOptions) -> Result<DemoSummary, ExperimentError> {
                 DEMO_TRIALS,
                 0,
                 &TrialTask::Grasp(grasp_options.clone()),
+                None,
             )
         })
         .collect::<Result<Vec<_>, _>>()?;

@@ -5,7 +5,8 @@
 use std::path::Path;
 
 use super::{ExperimentError, loss_curve};
-use crate::scene::{JointValues, Renderer, Scene};
+use crate::record::GraspRecord;
+use crate::scene::{Renderer, Scene, SimulationState};
 
 /// Picture size \[px\].
 const PICTURE: (u32, u32) = (640, 480);
@@ -39,6 +40,14 @@ impl<'a> OutputDir<'a> {
         })
     }
 
+    /// `{name}.grasp.json`: the grasp record.
+    pub(super) fn record(&mut self, record: &GraspRecord) -> Result<(), ExperimentError> {
+        let file = format!("{}.grasp.json", self.name);
+        record.write(&self.dir.join(&file))?;
+        self.files.push(file);
+        Ok(())
+    }
+
     /// `{name}_scene.xml`: the scene as self-contained MJCF.
     pub(super) fn scene(&mut self) -> Result<(), ExperimentError> {
         let file = format!("{}_scene.xml", self.name);
@@ -59,10 +68,11 @@ impl<'a> OutputDir<'a> {
         Ok(())
     }
 
-    /// `{name}_final_state.json`: `qpos` (size nq) as named joint values.
-    pub(super) fn final_state(&mut self, qpos: &[f64]) -> Result<(), ExperimentError> {
+    /// `{name}_final_state.json`: the whole state as a [`crate::scene::StateFile`] (joint
+    /// positions and velocities, actuator targets, by name and as arrays).
+    pub(super) fn final_state(&mut self, state: &SimulationState) -> Result<(), ExperimentError> {
         let file = format!("{}_final_state.json", self.name);
-        let values = JointValues::from_qpos(self.scene.model(), qpos);
+        let values = state.to_file(self.scene.model());
         let text = serde_json::to_string_pretty(&values)
             .map_err(|e| ExperimentError::Plot(e.to_string()))?;
         let path = self.dir.join(&file);

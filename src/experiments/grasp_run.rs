@@ -9,6 +9,7 @@ use serde::Serialize;
 
 use super::ExperimentError;
 use super::files::OutputDir;
+use crate::record::{GraspRecord, Outcome};
 use crate::scene::{Data, Scene};
 use crate::synthesis::{SynthesisResult, SynthesisSettings, preshape, synthesize};
 use crate::validate::{
@@ -49,6 +50,9 @@ pub struct GraspRun {
     pub object_trajectory: Vec<TrajectorySample>,
     /// Files written (relative to the output folder).
     pub files: Vec<String>,
+    /// The grasp record (written as `{object}.grasp.json` with the files).
+    #[serde(skip)]
+    pub record: GraspRecord,
 }
 
 /// What to run and where to write.
@@ -76,6 +80,7 @@ pub fn grasp_of(scene: &Scene, synthesis: &SynthesisResult) -> Grasp {
                 .map(|j| open[j.qpos_adr])
                 .collect(),
         ),
+        hand_squeezed: None,
     }
 }
 
@@ -88,10 +93,10 @@ pub fn run_grasp(
 ) -> Result<GraspRun, ExperimentError> {
     let started = Instant::now();
     let synthesis = synthesize(scene, &options.synthesis)?;
+    let grasp = grasp_of(scene, &synthesis);
     let mut frames: Vec<Vec<f64>> = Vec::new();
     let validation = match &options.validation {
         Some(settings) if synthesis.pregrasp.converged => {
-            let grasp = grasp_of(scene, &synthesis);
             let mut record = |stage: Stage, data: &Data| {
                 if out.is_some() && matches!(stage, Stage::Lift | Stage::Hold) {
                     frames.push(data.qpos().to_vec());
@@ -107,6 +112,15 @@ pub fn run_grasp(
         _ => None,
     };
     let total_ms = started.elapsed().as_secs_f64() * 1e3;
+    let outcome = options
+        .validation
+        .as_ref()
+        .zip(validation.as_ref())
+        .map(|(settings, report)| Outcome::Grasp {
+            settings: settings.clone(),
+            report: report.clone(),
+        });
+    let record = GraspRecord::new(scene, &options.synthesis, &synthesis, &grasp, outcome)?;
     let quality = synthesis.quality.as_ref();
     let held = validation.as_ref().is_none_or(|v| v.success);
     let validated_ok = options.validation.is_none() || validation.is_some();
@@ -133,6 +147,7 @@ pub fn run_grasp(
         synthesis,
         validation,
         files: Vec::new(),
+        record,
     };
     if let Some(dir) = out {
         run.files = write_files(scene, &run, &frames, dir)?;
@@ -149,10 +164,11 @@ fn write_files(
     dir: &Path,
 ) -> Result<Vec<String>, ExperimentError> {
     let mut out = OutputDir::create(dir, scene, &run.object)?;
+    out.record(&run.record)?;
     out.scene()?;
     out.loss_curve(&run.loss_history)?;
     if let Some(v) = &run.validation {
-        out.final_state(&v.final_qpos)?;
+        out.final_state(&v.final_state)?;
     }
     out.pictures(&run.synthesis.qpos, "grasp", &GRASP_CAMERAS)?;
     if let Some(last) = frames.last() {

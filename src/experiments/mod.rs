@@ -41,6 +41,9 @@ pub enum ExperimentError {
     /// Validation in physics could not run.
     #[error(transparent)]
     Validation(#[from] crate::validate::ValidationError),
+    /// A grasp record could not be made, written or read.
+    #[error(transparent)]
+    Record(#[from] crate::record::RecordError),
     /// Drawing a plot failed.
     #[error("plot {0}")]
     Plot(String),

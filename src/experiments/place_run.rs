@@ -11,6 +11,7 @@ use serde::Serialize;
 use super::files::OutputDir;
 use super::grasp_run::GRASP_CAMERAS;
 use super::{ExperimentError, grasp_of};
+use crate::record::{GraspRecord, Outcome};
 use crate::scene::{Data, Scene};
 use crate::synthesis::{SynthesisResult, SynthesisSettings, synthesize};
 use crate::validate::{PlaceReport, PlaceSettings, Stage, place_object_recorded};
@@ -47,6 +48,9 @@ pub struct PlaceRun {
     pub place: Option<PlaceReport>,
     /// Files written (relative to the output folder).
     pub files: Vec<String>,
+    /// The grasp record (written as `{object}.grasp.json` with the files).
+    #[serde(skip)]
+    pub record: GraspRecord,
 }
 
 /// The stages shown in the video: from the lift to the rest in the container.
@@ -68,10 +72,10 @@ pub fn run_place(
         return Err(crate::validate::ValidationError::NoContainer.into());
     }
     let synthesis = synthesize(scene, &options.synthesis)?;
+    let grasp = grasp_of(scene, &synthesis);
     let mut frames: Vec<Vec<f64>> = Vec::new();
     let place = match synthesis.pregrasp.converged {
         true => {
-            let grasp = grasp_of(scene, &synthesis);
             let mut record = |stage: Stage, data: &Data| {
                 if out.is_some() && in_video(stage) {
                     frames.push(data.qpos().to_vec());
@@ -87,6 +91,11 @@ pub fn run_place(
         false => None,
     };
     let total_ms = started.elapsed().as_secs_f64() * 1e3;
+    let outcome = place.as_ref().map(|report| Outcome::Place {
+        settings: options.place.clone(),
+        report: report.clone(),
+    });
+    let record = GraspRecord::new(scene, &options.synthesis, &synthesis, &grasp, outcome)?;
     let mut run = PlaceRun {
         object: scene.object().map_or("object".into(), |o| o.label.clone()),
         success: synthesis.success && place.as_ref().is_some_and(|p| p.success),
@@ -98,6 +107,7 @@ pub fn run_place(
         synthesis,
         place,
         files: Vec::new(),
+        record,
     };
     if let Some(dir) = out {
         run.files = write_files(scene, &run, &frames, dir)?;
@@ -115,14 +125,15 @@ fn write_files(
     dir: &Path,
 ) -> Result<Vec<String>, ExperimentError> {
     let mut out = OutputDir::create(dir, scene, &run.object)?;
+    out.record(&run.record)?;
     out.scene()?;
     out.loss_curve(&run.synthesis.loss_history)?;
     if let Some(p) = &run.place {
-        out.final_state(&p.final_qpos)?;
+        out.final_state(&p.final_state)?;
     }
     out.pictures(&run.synthesis.qpos, "grasp", &GRASP_CAMERAS)?;
     if let Some(p) = &run.place {
-        out.pictures(&p.final_qpos, "placed", &["front", "closeup", "top"])?;
+        out.pictures(&p.final_state.qpos, "placed", &["front", "closeup", "top"])?;
     }
     if !frames.is_empty() {
         out.gif(frames, "place", "closeup")?;

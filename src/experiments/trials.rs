@@ -6,6 +6,7 @@
 //! a grasp. Trials run in parallel (rayon) and, being seeded one by one, give the
 //! same table for the same seed on any number of threads.
 
+use std::path::Path;
 use std::time::Instant;
 
 use nalgebra::UnitQuaternion;
@@ -19,6 +20,7 @@ use super::{
     run_place,
 };
 use crate::math::{Vec3, wxyz};
+use crate::record::TrialKey;
 use crate::scene::{ObjectSpec, Scene};
 use crate::synthesis::SynthesisResult;
 
@@ -150,11 +152,14 @@ fn trial_rng(seed: u64, index: usize) -> ChaCha8Rng {
     ChaCha8Rng::seed_from_u64(seed ^ (index as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15))
 }
 
+/// Runs trial `index`; with `records`, writes its grasp record there as
+/// `{label}_{index:04}.grasp.json`.
 fn run_trial(
     base: &ObjectSpec,
     task: &TrialTask,
     seed: u64,
     index: usize,
+    records: Option<&Path>,
 ) -> Result<Trial, ExperimentError> {
     let mut rng = trial_rng(seed, index);
     let p0 = base.world_position();
@@ -189,10 +194,10 @@ fn run_trial(
         simulated_seconds: 0.0,
         failure: None,
     };
-    Ok(match task {
+    let (trial, mut record) = match task {
         TrialTask::Grasp(options) => {
             let run = run_grasp(&scene, options, None)?;
-            Trial {
+            let trial = Trial {
                 success: run.success,
                 disturbance_passed: run.disturbance_passed,
                 disturbance_passed_strict: run.disturbance_passed_strict,
@@ -205,11 +210,12 @@ fn run_trial(
                     run.validation.as_ref().and_then(|v| v.failure.as_ref()),
                 ),
                 ..trial
-            }
+            };
+            (trial, run.record)
         }
         TrialTask::Place(options) => {
             let run = run_place(&scene, options, None)?;
-            Trial {
+            let trial = Trial {
                 success: run.lift_success && run.synthesis.success,
                 inside_container: Some(run.success),
                 penetration: run.place.as_ref().map(|p| p.penetration),
@@ -221,9 +227,15 @@ fn run_trial(
                     run.place.as_ref().and_then(|p| p.failure.as_ref()),
                 ),
                 ..trial
-            }
+            };
+            (trial, run.record)
         }
-    })
+    };
+    if let Some(dir) = records {
+        record.trial = Some(TrialKey { seed, index });
+        record.write(&dir.join(format!("{}_{index:04}.grasp.json", object.label)))?;
+    }
+    Ok(trial)
 }
 
 /// The first thing that went wrong: the synthesis's reason, else the physics'.
@@ -237,21 +249,27 @@ fn failure_of(
     }
 }
 
-/// Runs `trials` randomised trials of `object` (the label `name` in the report).
+/// Runs `trials` randomised trials of `object` (the label `name` in the
+/// report); with `records`, writes every trial's grasp record into that folder
+/// (created if needed) as `{label}_{index:04}.grasp.json`.
 pub fn run_trials(
     name: &str,
     object: &ObjectSpec,
     trials: usize,
     seed: u64,
     task: &TrialTask,
+    records: Option<&Path>,
 ) -> Result<TrialReport, ExperimentError> {
+    if let Some(dir) = records {
+        std::fs::create_dir_all(dir).map_err(|e| ExperimentError::io(dir, e))?;
+    }
     let started = Instant::now();
     let bar = progress_bar(trials as u64, "trials");
     bar.set_message(name.to_string());
     let list = (0..trials)
         .into_par_iter()
         .map(|i| {
-            let t = run_trial(object, task, seed, i);
+            let t = run_trial(object, task, seed, i, records);
             bar.inc(1);
             t
         })

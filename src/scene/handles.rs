@@ -91,6 +91,9 @@ pub struct Handles {
     pub fingertips: [SiteId; 4],
     /// Fingertip collision geoms, when the model names them.
     pub fingertip_geoms: Option<[GeomId; 4]>,
+    /// The hand's root body: the nearest common ancestor of the palm's and the
+    /// fingertips' bodies (where a floating hand's free joint would sit).
+    pub hand_root: BodyId,
     /// Arm joints: the 1-dof joints on the kinematic chain from the world to the palm's body.
     pub arm_joints: Vec<RobotJoint>,
     /// Hand joints: the 1-dof joints in the subtree of the hand's root body.
@@ -140,6 +143,7 @@ impl Handles {
             hand_geoms,
             table: model.name_to_id(MjtObjBase::mjOBJ_GEOM, TABLE).map(GeomId),
             palm,
+            hand_root: BodyId(hand_root),
             fingertips,
             fingertip_geoms,
             arm_joints,

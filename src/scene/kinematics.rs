@@ -170,6 +170,11 @@ impl Kinematics {
         Vec3::from(self.data.xpos()[body.0])
     }
 
+    /// World pose of a body's frame: position \[m\] and orientation `(w, x, y, z)`.
+    pub fn body_pose(&self, body: BodyId) -> ([f64; 3], [f64; 4]) {
+        (self.data.xpos()[body.0], self.data.xquat()[body.0])
+    }
+
     /// The body a geom is fixed to.
     pub fn geom_body(&self, geom: GeomId) -> BodyId {
         BodyId(self.data.model().geom_bodyid()[geom.0] as usize)

@@ -19,6 +19,7 @@ mod mesh;
 mod mjcf_object;
 mod object;
 mod render;
+mod snapshot;
 mod state;
 mod weightless;
 
@@ -38,7 +39,8 @@ pub use kinematics::{GeomDistance, Kinematics};
 pub use mesh::TriangleMesh;
 pub use object::{BUILTIN_OBJECTS, ObjectSpec, SHAPE_SPECS, Shape, TABLE_SPOT_XY, TABLE_TOP_Z};
 pub use render::{CAMERAS, Image, Marker, Renderer};
-pub use state::JointValues;
+pub use snapshot::{STATE_FORMAT, STATE_VERSION, SimulationState, StateFile};
+pub use state::{JointValue, JointValues};
 pub use weightless::weightless;
 
 /// Simulation state of a scene's model.
@@ -183,6 +185,26 @@ pub struct Scene {
     mjcf: String,
     object: Option<ObjectSpec>,
     container: Option<ContainerSpec>,
+    source: SceneSource,
+}
+
+/// Where a scene's model came from.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case")]
+pub enum SceneSource {
+    /// Composed by [`Scene::build`]: our arm and hand models (by name) with the
+    /// table, the container and the object.
+    Composed {
+        /// The arm model (`sawyer`).
+        arm: String,
+        /// The hand model (`allegro_right`).
+        hand: String,
+    },
+    /// Loaded by [`Scene::load`] from this MJCF file (absolute path).
+    Mjcf {
+        /// The file.
+        path: String,
+    },
 }
 
 impl Scene {
@@ -199,6 +221,10 @@ impl Scene {
             mjcf: composed.mjcf,
             object: Some(object.clone()),
             container: Some(container),
+            source: SceneSource::Composed {
+                arm: "sawyer".into(),
+                hand: "allegro_right".into(),
+            },
         })
     }
 
@@ -223,7 +249,18 @@ impl Scene {
             start,
             mjcf,
             object: None,
+            source: SceneSource::Mjcf {
+                path: std::fs::canonicalize(path)
+                    .unwrap_or_else(|_| path.to_path_buf())
+                    .display()
+                    .to_string(),
+            },
         })
+    }
+
+    /// Where the model came from.
+    pub fn source(&self) -> &SceneSource {
+        &self.source
     }
 
     /// The compiled model.

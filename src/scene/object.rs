@@ -148,6 +148,10 @@ impl Shape {
 pub struct ObjectSpec {
     /// The label used in names of files and reports (`ball`, `cube`, …).
     pub label: String,
+    /// The spec string that [`ObjectSpec::parse`] rebuilds the shape from,
+    /// file paths made absolute (`ball`, `cylinder:r=0.03,h=0.12`,
+    /// `mesh:/abs/part.obj`); mass, friction and pose are apart.
+    pub spec: String,
     /// The shape.
     pub shape: Shape,
     /// Mass \[kg\].
@@ -205,6 +209,7 @@ impl ObjectSpec {
         };
         Ok(Self {
             label: name.to_string(),
+            spec: name.to_string(),
             shape,
             mass: Self::DEFAULT_MASS,
             friction: Self::DEFAULT_FRICTION,
@@ -237,6 +242,7 @@ impl ObjectSpec {
         if kind == "mjcf" {
             return Self::from_mjcf(std::path::Path::new(rest));
         }
+        let mut spec = spec.to_string();
         let shape = match kind {
             "sphere" => {
                 let [r] = params(rest, ["r"])?;
@@ -263,6 +269,7 @@ impl ObjectSpec {
                 radii: params(rest, ["a", "b", "c"])?,
             },
             "mesh" => {
+                spec = format!("mesh:{}", absolute(std::path::Path::new(rest))?);
                 let mesh = super::TriangleMesh::read(std::path::Path::new(rest))?.centred();
                 Shape::Mesh {
                     vertices: mesh.vertices,
@@ -274,6 +281,7 @@ impl ObjectSpec {
         shape.validate()?;
         Ok(Self {
             label: kind.to_string(),
+            spec,
             shape,
             mass: Self::DEFAULT_MASS,
             friction: Self::DEFAULT_FRICTION,
@@ -299,6 +307,7 @@ impl ObjectSpec {
             .unwrap_or_else(|| "mjcf".into());
         Self {
             label,
+            spec: format!("mjcf:{}", absolute(path)?),
             shape: object.shape,
             mass: Self::DEFAULT_MASS,
             friction: Self::DEFAULT_FRICTION,
@@ -412,6 +421,12 @@ impl ObjectSpec {
             _ => String::new(),
         }
     }
+}
+
+/// `path` made absolute (symbolic links resolved), as text.
+fn absolute(path: &std::path::Path) -> Result<String, SceneError> {
+    let full = std::fs::canonicalize(path).map_err(|e| SceneError::io(path, e))?;
+    Ok(full.display().to_string())
 }
 
 /// The shape specs [`ObjectSpec::parse`] accepts.

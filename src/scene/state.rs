@@ -2,8 +2,9 @@
 //!
 //! The format is a JSON object from joint name to value: a number for a hinge or
 //! slide joint [rad or m], a list of 7 numbers `(x, y, z, qw, qx, qy, qz)` for a
-//! free joint, 4 for a ball joint. It is what `final_state.json` holds and what
-//! `--qpos FILE.json` reads; joints that a file does not name keep their start values.
+//! free joint, 4 for a ball joint. It is what `--qpos FILE.json` reads (or the
+//! `qpos` of a state file, [`super::StateFile`], such as `final_state.json`);
+//! joints that a file does not name keep their start values.
 
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -11,7 +12,7 @@ use std::path::Path;
 use mujoco_rs::prelude::{MjModel, MjtJoint, MjtObjBase};
 use serde::{Deserialize, Serialize};
 
-use super::{Scene, SceneError};
+use super::{Scene, SceneError, StateFile};
 
 /// One joint's coordinates: a scalar for 1-dof joints, a list otherwise.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -50,11 +51,23 @@ impl JointValues {
     /// Reads a JSON file of joint values.
     pub fn read(path: &Path) -> Result<Self, SceneError> {
         let text = std::fs::read_to_string(path).map_err(|e| SceneError::io(path, e))?;
-        serde_json::from_str(&text).map_err(|e| {
-            SceneError::JointValues(format!(
-                "{}: expected a JSON object from joint name to number or list: {e}",
-                path.display()
-            ))
+        Self::parse(&text).map_err(|e| SceneError::JointValues(format!("{}: {e}", path.display())))
+    }
+
+    /// Joint values from JSON text: an object from joint name to value, or a
+    /// state file (`"format": "dexgrasp-state"`), whose `qpos` it takes.
+    pub fn parse(text: &str) -> Result<Self, String> {
+        let value: serde_json::Value = serde_json::from_str(text).map_err(|e| e.to_string())?;
+        if value.get("format").is_some() {
+            let state: StateFile =
+                serde_json::from_value(value).map_err(|e| format!("state file: {e}"))?;
+            state.check().map_err(|e| e.to_string())?;
+            return Ok(state.qpos);
+        }
+        serde_json::from_value(value).map_err(|e| {
+            format!(
+                "expected a JSON object from joint name to number or list, or a state file: {e}"
+            )
         })
     }
 

@@ -45,14 +45,14 @@ mod pregrasp;
 
 use std::collections::BTreeMap;
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 pub use objective::{FingerContact, GraspQuality};
 pub use optimize::synthesize;
 pub use pregrasp::{Approach, PreGrasp, pregrasp, preshape};
 
 /// Settings of the synthesis, each with its default.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct SynthesisSettings {
     /// Starting distance H of the palm site from the object centre, along the
     /// approach (from above: its height above the centre) \[m\]; default 0.14.
@@ -208,7 +208,7 @@ pub enum SynthesisError {
 }
 
 /// The outcome of a synthesis: the grasp and an honest account of it.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct SynthesisResult {
     /// Every fingertip touches and Q− ≤ −margin (force closure by the sufficient
     /// condition, with margin).

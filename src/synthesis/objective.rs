@@ -2,7 +2,7 @@
 //! and the force-closure metrics of the fingertip contacts.
 
 use nalgebra::{DMatrix, DVector};
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use super::{SynthesisError, SynthesisSettings};
 use crate::math::Vec3;
@@ -10,7 +10,7 @@ use crate::quality::{Contact, DirectionSet, FrictionCone, GraspMatrix, evaluate_
 use crate::scene::{FINGERTIP_SITES, GeomDistance, GeomId, Kinematics, RobotJoint, Scene};
 
 /// One fingertip's distance to the object at the answer.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct FingerContact {
     /// The fingertip site's name.
     pub site: String,
@@ -21,7 +21,7 @@ pub struct FingerContact {
 }
 
 /// The force-closure metrics of the fingertip contacts (see [`crate::quality`]).
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct GraspQuality {
     /// Q+ (0 when the origin is inside the hull of the contact wrenches).
     pub q_plus: f64,

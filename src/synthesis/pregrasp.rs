@@ -3,7 +3,7 @@
 use std::f64::consts::{FRAC_PI_2, PI};
 
 use nalgebra::{Matrix3, Rotation3, UnitQuaternion};
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use super::{SynthesisError, SynthesisSettings};
 use crate::ik::{IkSettings, IkSolver, JointSelection, SiteTarget};
@@ -12,7 +12,7 @@ use crate::scene::{Kinematics, PALM_SITE, Scene};
 
 /// Where the palm comes from: its inner-face normal points along `direction`
 /// (toward the object) and the fingers along `fingers` (made orthogonal to it).
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Approach {
     /// Palm normal, world frame.
     pub direction: Vec3,
@@ -130,7 +130,7 @@ impl std::str::FromStr for Approach {
 }
 
 /// The pre-grasp configuration and how well the arm reached it.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct PreGrasp {
     /// The palm target position \[m\].
     pub palm_target: [f64; 3],

@@ -83,7 +83,7 @@ pub(super) fn disturb(
         simulated_seconds += data.time() - start;
         let turned_little = angle < rule.angle;
         pushes.push(Push {
-            direction,
+            direction: direction.to_string(),
             displacement,
             angle_deg: angle.to_degrees(),
             passed: turned_little && displacement < settings.disturbance_max_displacement,

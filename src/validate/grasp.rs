@@ -3,7 +3,8 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::ValidationError;
+use super::servos::squeezed;
+use super::{ValidationError, ValidationSettings};
 use crate::scene::{Handles, RobotJoint};
 
 /// A grasp: where the arm puts the hand, and how the hand closes.
@@ -16,6 +17,11 @@ pub struct Grasp {
     /// The hand's open pre-shape \[rad\], same order; `None` opens every hand joint
     /// to 0 (clamped to its range), as in the scene's start state.
     pub hand_open: Option<Vec<f64>>,
+    /// The hand's servo targets during the squeeze \[rad\], same order; `None`
+    /// presses the settings' squeeze joints on by the settings' squeeze past
+    /// [`Self::hand_closed`] ([`super::ValidationSettings::squeeze`]).
+    #[serde(default)]
+    pub hand_squeezed: Option<Vec<f64>>,
 }
 
 impl Grasp {
@@ -27,7 +33,25 @@ impl Grasp {
         if let Some(open) = &self.hand_open {
             check_values("hand_open", open, &handles.hand_joints)?;
         }
+        if let Some(squeezed) = &self.hand_squeezed {
+            check_values("hand_squeezed", squeezed, &handles.hand_joints)?;
+        }
         Ok(())
+    }
+
+    /// The squeeze's servo targets \[rad\]: [`Self::hand_squeezed`], or the
+    /// settings' squeeze applied to [`Self::hand_closed`] (each squeeze joint
+    /// pressed on by `settings.squeeze`, clamped to its range). An unknown
+    /// squeeze joint is an error naming the hand's joints.
+    pub fn squeeze_targets(
+        &self,
+        handles: &Handles,
+        settings: &ValidationSettings,
+    ) -> Result<Vec<f64>, ValidationError> {
+        match &self.hand_squeezed {
+            Some(targets) => Ok(targets.clone()),
+            None => squeezed(handles, &self.hand_closed, settings),
+        }
     }
 
     /// The open pre-shape \[rad\]: [`Self::hand_open`] or every joint at 0 within its range.

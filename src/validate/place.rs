@@ -13,7 +13,9 @@ use super::validation::{Lifted, Rejection, Staged, Validation};
 use super::{Grasp, PlaceSettings, ValidationError};
 use crate::ik::{IkSettings, IkSolver};
 use crate::math::Vec3;
-use crate::scene::{ContactDepth, ContainerSpec, Data, GeomSet, Kinematics, Scene, contact_depth};
+use crate::scene::{
+    ContactDepth, ContainerSpec, Data, GeomSet, Kinematics, Scene, SimulationState, contact_depth,
+};
 
 /// Legs of the carry shorter than this \[m\] are left out.
 const MIN_LEG: f64 = 1e-3;
@@ -375,7 +377,7 @@ impl Placement<'_> {
             object_final_speed: speed,
             fall_seconds: fall.map_or(0.0, |f| f.seconds),
             trajectory,
-            final_qpos: data.qpos().to_vec(),
+            final_state: SimulationState::of(&data),
             simulated_seconds: data.time(),
             wall_ms: 0.0,
         }

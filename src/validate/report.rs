@@ -1,9 +1,11 @@
 //! What a validation found.
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
+
+use crate::scene::SimulationState;
 
 /// A stage of the staged execution.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Stage {
     /// The hand closes from its pre-shape to the grasp.
@@ -27,7 +29,7 @@ pub enum Stage {
 }
 
 /// Why a grasp failed.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "reason", rename_all = "snake_case")]
 pub enum Failure {
     /// At the pre-grasp configuration (hand open) the robot already overlaps
@@ -105,7 +107,7 @@ impl std::fmt::Display for Failure {
 }
 
 /// The lift and the hold.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct LiftReport {
     /// IK waypoints of the palm's straight path up.
     pub waypoints: usize,
@@ -129,10 +131,10 @@ pub struct LiftReport {
 }
 
 /// One push of the disturbance test.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Push {
     /// Direction of the force: `+x`, `-x`, `+y`, `-y`, `+z` or `-z` (world frame).
-    pub direction: &'static str,
+    pub direction: String,
     /// Largest displacement of the object's centre during the push \[m\].
     pub displacement: f64,
     /// Largest rotation of the object during the push \[deg\].
@@ -144,7 +146,7 @@ pub struct Push {
 }
 
 /// The disturbance test of DexGraspBench.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct DisturbanceReport {
     /// Magnitude of the force F = m·a \[N\].
     pub force: f64,
@@ -165,7 +167,7 @@ pub struct DisturbanceReport {
 }
 
 /// The object's pose at one instant.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct TrajectorySample {
     /// Simulated time \[s\].
     pub time: f64,
@@ -178,7 +180,7 @@ pub struct TrajectorySample {
 }
 
 /// Everything a validation found.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ValidationReport {
     /// Lifted and held without slipping (the disturbance test is reported apart).
     pub success: bool,
@@ -195,9 +197,9 @@ pub struct ValidationReport {
     /// The object's pose from the start of the close to the end of the hold, every
     /// `sample_interval`.
     pub trajectory: Vec<TrajectorySample>,
-    /// The whole state `qpos` (size nq) at the end of the hold (or where the
-    /// validation stopped), for `JointValues::from_qpos`.
-    pub final_qpos: Vec<f64>,
+    /// The whole simulation state at the end of the hold (or where the
+    /// validation stopped).
+    pub final_state: SimulationState,
     /// Simulated time, disturbance pushes included \[s\].
     pub simulated_seconds: f64,
     /// Wall-clock time of the whole validation \[ms\].
@@ -205,7 +207,7 @@ pub struct ValidationReport {
 }
 
 /// Why a placement failed.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "reason", rename_all = "snake_case")]
 pub enum PlaceFailure {
     /// The grasp was rejected, or the lift and hold failed; nothing was carried.
@@ -274,7 +276,7 @@ impl std::fmt::Display for PlaceFailure {
 }
 
 /// The carry over the container.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct CarryReport {
     /// The palm's commanded path: its corners from the top of the lift to the
     /// release point, world frame \[m\].
@@ -293,7 +295,7 @@ pub struct CarryReport {
 }
 
 /// Everything a placement found.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct PlaceReport {
     /// Lifted, held, carried, released, and at rest inside the container.
     pub success: bool,
@@ -325,8 +327,8 @@ pub struct PlaceReport {
     /// The object's pose from the start of the close to the end, every
     /// `sample_interval`.
     pub trajectory: Vec<TrajectorySample>,
-    /// The whole state `qpos` (size nq) at the end, for `JointValues::from_qpos`.
-    pub final_qpos: Vec<f64>,
+    /// The whole simulation state at the end.
+    pub final_state: SimulationState,
     /// Simulated time \[s\].
     pub simulated_seconds: f64,
     /// Wall-clock time of the whole placement \[ms\].

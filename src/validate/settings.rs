@@ -1,5 +1,7 @@
 //! Settings of a validation, each with its default and checked when used.
 
+use serde::{Deserialize, Serialize};
+
 use super::ValidationError;
 
 /// The Allegro hand's flexion joints: the three of each finger and the thumb's
@@ -11,7 +13,7 @@ pub const ALLEGRO_FLEXION_JOINTS: [&str; 11] = [
 
 /// Settings of [`super::validate_grasp`]. Durations are simulated time \[s\] and
 /// are rounded to whole time steps; lengths in metres, angles in degrees.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ValidationSettings {
     /// Closing the hand from its open pre-shape to the grasp \[s\]; default 0.5.
     pub close_duration: f64,
@@ -179,7 +181,7 @@ impl ValidationSettings {
 /// [`ValidationSettings`] (its disturbance test is not run), then the carry over
 /// the container, the release and the fall. Durations in simulated seconds,
 /// lengths in metres.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct PlaceSettings {
     /// The staged grasp, lift and hold; default [`ValidationSettings::default`].
     pub grasp: ValidationSettings,

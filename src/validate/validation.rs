@@ -8,10 +8,12 @@ use super::grasp::Grasp;
 use super::lift::{lift_and_hold, plan_lift};
 use super::path::PalmPath;
 use super::report::{Failure, LiftReport, Stage, TrajectorySample, ValidationReport};
-use super::servos::{Servos, configuration, squeezed};
+use super::servos::{Servos, configuration};
 use super::timeline::{FrameCallback, Timeline, minimum_jerk, steps_of};
 use super::{ValidationError, ValidationSettings};
-use crate::scene::{ContactDepth, Data, GeomSet, ObjectHandles, Scene, contact_depth};
+use crate::scene::{
+    ContactDepth, Data, GeomSet, ObjectHandles, Scene, SimulationState, contact_depth,
+};
 
 /// Robot–world overlap \[m\] above which the pre-grasp counts as a collision
 /// (a resting touch has a contact distance of about 0).
@@ -138,7 +140,7 @@ impl<'a> Validation<'a> {
             arm: &grasp.arm,
             open: grasp.open_shape(h),
             closed: &grasp.hand_closed,
-            squeezed: squeezed(h, &grasp.hand_closed, settings)?,
+            squeezed: grasp.squeeze_targets(h, settings)?,
         })
     }
 
@@ -168,7 +170,7 @@ impl<'a> Validation<'a> {
             lift: Some(lifted.lift),
             disturbance,
             trajectory,
-            final_qpos: data.qpos().to_vec(),
+            final_state: SimulationState::of(&data),
             simulated_seconds,
             wall_ms: 0.0,
         })
@@ -322,7 +324,7 @@ fn rejected(rejection: Rejection) -> ValidationReport {
         lift: None,
         disturbance: None,
         trajectory,
-        final_qpos: data.qpos().to_vec(),
+        final_state: SimulationState::of(&data),
         simulated_seconds: data.time(),
         wall_ms: 0.0,
     }

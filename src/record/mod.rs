@@ -1,0 +1,357 @@
+//! Grasp records: every grasp as a file that others can replay and judge.
+//!
+//! A [`GraspRecord`] (format `dexgrasp-grasp`, version [`RECORD_VERSION`]) holds
+//! what it takes to rebuild the scene and run the grasp again: the object
+//! (spec, pose, mass, friction), the robot model and its joint names in order,
+//! the palm and hand-root poses, the arm's joints and the hand's pre-grasp,
+//! grasp and squeeze vectors, the synthesis settings and result, and the
+//! validation's settings and verdict. [`replay`] validates a record again and
+//! compares the verdicts; the schema is documented in `docs/formats.md`.
+
+mod replay;
+
+use std::io::Read;
+use std::path::Path;
+
+use serde::{Deserialize, Serialize};
+
+pub use replay::{Replay, Verdict, replay};
+
+use crate::math::wxyz;
+use crate::scene::{Kinematics, ObjectSpec, Scene, SceneError, SceneSource};
+use crate::synthesis::{SynthesisResult, SynthesisSettings};
+use crate::validate::{
+    Grasp, PlaceReport, PlaceSettings, ValidationError, ValidationReport, ValidationSettings,
+};
+
+/// The `format` field of a grasp record.
+pub const RECORD_FORMAT: &str = "dexgrasp-grasp";
+/// The record version this build writes and reads.
+pub const RECORD_VERSION: u32 = 1;
+/// Largest record file read \[bytes\] (16 MiB; a record is a few tens of kB).
+pub const MAX_RECORD_BYTES: u64 = 16 << 20;
+
+/// What can go wrong with a record.
+#[derive(Debug, thiserror::Error)]
+pub enum RecordError {
+    /// Reading or writing the file failed.
+    #[error("{path}: {source}")]
+    Io {
+        /// The file.
+        path: String,
+        /// The cause.
+        source: std::io::Error,
+    },
+    /// The file is not a record this build reads.
+    #[error("{path}: {reason}")]
+    Malformed {
+        /// The file.
+        path: String,
+        /// What is wrong, naming the field.
+        reason: String,
+    },
+    /// The record does not fit the scene it names.
+    #[error("record: {0}")]
+    Mismatch(String),
+    /// Rebuilding the scene failed.
+    #[error(transparent)]
+    Scene(#[from] SceneError),
+    /// Validation could not run.
+    #[error(transparent)]
+    Validation(#[from] ValidationError),
+}
+
+/// The object of a composed scene.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ObjectRecord {
+    /// The spec [`ObjectSpec::parse`] rebuilds the shape from (paths absolute).
+    pub spec: String,
+    /// The label of files and reports.
+    pub label: String,
+    /// The mesh or MJCF file, when the shape comes from one (absolute path).
+    pub file: Option<String>,
+    /// Scale applied to the file's coordinates (1: metres as written).
+    pub scale: f64,
+    /// Initial pose, world frame: `(x, y, z, qw, qx, qy, qz)` \[m\].
+    pub pose: [f64; 7],
+    /// Mass \[kg\].
+    pub mass: f64,
+    /// Sliding friction coefficient μ.
+    pub friction: f64,
+}
+
+impl ObjectRecord {
+    /// The record of `object`.
+    pub fn of(object: &ObjectSpec) -> Self {
+        let file = ["mesh:", "mjcf:"]
+            .iter()
+            .find_map(|prefix| object.spec.strip_prefix(prefix))
+            .map(str::to_string);
+        Self {
+            spec: object.spec.clone(),
+            label: object.label.clone(),
+            file,
+            scale: 1.0,
+            pose: object.free_joint_qpos(),
+            mass: object.mass,
+            friction: object.friction,
+        }
+    }
+
+    /// The object again: parsed from its spec, with its mass, friction and the
+    /// exact recorded pose.
+    pub fn object(&self) -> Result<ObjectSpec, SceneError> {
+        let p = [self.pose[0], self.pose[1], self.pose[2]];
+        let q = [self.pose[3], self.pose[4], self.pose[5], self.pose[6]];
+        let mut object = ObjectSpec::parse(&self.spec)?
+            .with_mass(self.mass)?
+            .with_friction(self.friction)?
+            .with_pose(p, Some(q))?;
+        // The recorded quaternion is already unit; keep its exact digits.
+        object.quaternion = q;
+        Ok(object)
+    }
+}
+
+/// The robot's joints, in the order of the record's vectors.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct JointNames {
+    /// Arm joints, from the base to the wrist (empty for a floating hand).
+    pub arm: Vec<String>,
+    /// Hand joints, in the model's order.
+    pub hand: Vec<String>,
+}
+
+/// How the grasp was validated, and what the validation found.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "task", rename_all = "snake_case")]
+pub enum Outcome {
+    /// `dexgrasp grasp`: lift, hold and the disturbance test.
+    Grasp {
+        /// The settings used.
+        settings: ValidationSettings,
+        /// The report (the object's trajectory left out).
+        report: ValidationReport,
+    },
+    /// `dexgrasp place`: lift, hold, carry into the container, release.
+    Place {
+        /// The settings used.
+        settings: PlaceSettings,
+        /// The report (the object's trajectory left out).
+        report: PlaceReport,
+    },
+}
+
+/// One randomised trial's key: the draw is a function of these alone.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub struct TrialKey {
+    /// The run's seed.
+    pub seed: u64,
+    /// The trial's index.
+    pub index: usize,
+}
+
+/// One grasp, everything needed to run it again; see the module docs.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct GraspRecord {
+    /// Always [`RECORD_FORMAT`].
+    pub format: String,
+    /// [`RECORD_VERSION`].
+    pub version: u32,
+    /// The program that wrote it (`dexgrasp 0.1.0`).
+    pub created_by: String,
+    /// The object's label.
+    pub label: String,
+    /// The randomised trial it came from, if any.
+    pub trial: Option<TrialKey>,
+    /// The scene's model.
+    pub scene: SceneSource,
+    /// The object, for composed scenes (a loaded scene holds its own).
+    pub object: Option<ObjectRecord>,
+    /// Joint names of the vectors below.
+    pub joints: JointNames,
+    /// The palm site's pose at the grasp, world frame: `(x, y, z, qw, qx, qy, qz)`.
+    pub palm_pose: [f64; 7],
+    /// The hand root body's pose at the grasp, world frame, likewise.
+    pub hand_root_pose: [f64; 7],
+    /// The arm's joints during the close \[rad\] (`joints.arm` order).
+    pub arm: Vec<f64>,
+    /// The hand's open pre-grasp shape \[rad\] (`joints.hand` order).
+    pub pregrasp: Vec<f64>,
+    /// The hand's grasp, where the synthesis closed it \[rad\].
+    pub grasp: Vec<f64>,
+    /// The hand's servo targets during the squeeze, as applied \[rad\].
+    pub squeeze: Vec<f64>,
+    /// The synthesis settings.
+    pub synthesis_settings: SynthesisSettings,
+    /// The synthesis's result and metrics.
+    pub synthesis: SynthesisResult,
+    /// The validation, when it ran.
+    pub outcome: Option<Outcome>,
+}
+
+impl GraspRecord {
+    /// The record of `grasp`, synthesised by `synthesis` in `scene`. The squeeze
+    /// is the one `validation` applies (the default settings' when `None`).
+    pub fn new(
+        scene: &Scene,
+        settings: &SynthesisSettings,
+        synthesis: &SynthesisResult,
+        grasp: &Grasp,
+        outcome: Option<Outcome>,
+    ) -> Result<Self, RecordError> {
+        let h = scene.handles();
+        let squeeze = match &outcome {
+            Some(Outcome::Grasp { settings, .. }) => grasp.squeeze_targets(h, settings),
+            Some(Outcome::Place { settings, .. }) => grasp.squeeze_targets(h, &settings.grasp),
+            None => grasp.squeeze_targets(h, &ValidationSettings::default()),
+        }?;
+        let mut kinematics = Kinematics::new(scene);
+        kinematics.set_qpos_frames(&synthesis.qpos);
+        let palm = kinematics.site_position(h.palm);
+        let turn =
+            nalgebra::UnitQuaternion::from_rotation_matrix(&kinematics.site_rotation(h.palm));
+        let (root, root_turn) = kinematics.body_pose(h.hand_root);
+        let names =
+            |joints: &[crate::scene::RobotJoint]| joints.iter().map(|j| j.name.clone()).collect();
+        Ok(Self {
+            format: RECORD_FORMAT.into(),
+            version: RECORD_VERSION,
+            created_by: format!("dexgrasp {}", env!("CARGO_PKG_VERSION")),
+            label: scene.object().map_or("object".into(), |o| o.label.clone()),
+            trial: None,
+            scene: scene.source().clone(),
+            object: scene.object().map(ObjectRecord::of),
+            joints: JointNames {
+                arm: names(&h.arm_joints),
+                hand: names(&h.hand_joints),
+            },
+            palm_pose: pose7(palm.into(), wxyz(&turn)),
+            hand_root_pose: pose7(root, root_turn),
+            arm: grasp.arm.clone(),
+            pregrasp: grasp.open_shape(h),
+            grasp: grasp.hand_closed.clone(),
+            squeeze,
+            synthesis_settings: settings.clone(),
+            synthesis: synthesis.clone(),
+            outcome: outcome.map(Outcome::without_trajectory),
+        })
+    }
+
+    /// The grasp as validation takes it: every vector explicit.
+    pub fn to_grasp(&self) -> Grasp {
+        Grasp {
+            arm: self.arm.clone(),
+            hand_closed: self.grasp.clone(),
+            hand_open: Some(self.pregrasp.clone()),
+            hand_squeezed: Some(self.squeeze.clone()),
+        }
+    }
+
+    /// The scene the record was made in, built again (composed with the
+    /// recorded object, or loaded from the recorded file); its joints must be
+    /// the record's.
+    pub fn scene(&self) -> Result<Scene, RecordError> {
+        let scene = match (&self.scene, &self.object) {
+            (SceneSource::Composed { .. }, Some(object)) => Scene::build(&object.object()?)?,
+            (SceneSource::Composed { .. }, None) => {
+                return Err(RecordError::Mismatch(
+                    "a composed scene needs its `object`".into(),
+                ));
+            }
+            (SceneSource::Mjcf { path }, _) => Scene::load(Path::new(path))?,
+        };
+        let h = scene.handles();
+        let names = |joints: &[crate::scene::RobotJoint]| -> Vec<String> {
+            joints.iter().map(|j| j.name.clone()).collect()
+        };
+        for (what, recorded, model) in [
+            ("arm", &self.joints.arm, names(&h.arm_joints)),
+            ("hand", &self.joints.hand, names(&h.hand_joints)),
+        ] {
+            if *recorded != model {
+                return Err(RecordError::Mismatch(format!(
+                    "the record's {what} joints [{}] are not the model's [{}]",
+                    recorded.join(", "),
+                    model.join(", ")
+                )));
+            }
+        }
+        Ok(scene)
+    }
+
+    /// Writes the record as pretty JSON to `path`, atomically (a temporary
+    /// file in the same folder, then a rename).
+    pub fn write(&self, path: &Path) -> Result<(), RecordError> {
+        let text = serde_json::to_string_pretty(self).map_err(|e| RecordError::Malformed {
+            path: path.display().to_string(),
+            reason: e.to_string(),
+        })?;
+        crate::files::write_atomic(path, text.as_bytes()).map_err(|source| RecordError::Io {
+            path: path.display().to_string(),
+            source,
+        })
+    }
+
+    /// Reads a record (at most [`MAX_RECORD_BYTES`]); a wrong format or
+    /// version, or a field that does not parse, is an error naming it.
+    pub fn read(path: &Path) -> Result<Self, RecordError> {
+        let io = |source| RecordError::Io {
+            path: path.display().to_string(),
+            source,
+        };
+        let malformed = |reason: String| RecordError::Malformed {
+            path: path.display().to_string(),
+            reason,
+        };
+        let mut text = String::new();
+        std::fs::File::open(path)
+            .map_err(io)?
+            .take(MAX_RECORD_BYTES + 1)
+            .read_to_string(&mut text)
+            .map_err(io)?;
+        if text.len() as u64 > MAX_RECORD_BYTES {
+            return Err(malformed(format!(
+                "larger than {} MiB, not a grasp record",
+                MAX_RECORD_BYTES >> 20
+            )));
+        }
+        let value: serde_json::Value =
+            serde_json::from_str(&text).map_err(|e| malformed(e.to_string()))?;
+        let format = value.get("format").and_then(|f| f.as_str());
+        let version = value.get("version").and_then(|v| v.as_u64());
+        if format != Some(RECORD_FORMAT) || version != Some(u64::from(RECORD_VERSION)) {
+            return Err(malformed(format!(
+                "format {format:?} version {version:?}: this build reads `{RECORD_FORMAT}` version {RECORD_VERSION}"
+            )));
+        }
+        serde_json::from_value(value).map_err(|e| malformed(e.to_string()))
+    }
+}
+
+impl Outcome {
+    /// The outcome with the object's trajectory dropped (it is in the run's
+    /// JSON, not in the record).
+    fn without_trajectory(self) -> Self {
+        match self {
+            Outcome::Grasp {
+                settings,
+                mut report,
+            } => {
+                report.trajectory.clear();
+                Outcome::Grasp { settings, report }
+            }
+            Outcome::Place {
+                settings,
+                mut report,
+            } => {
+                report.trajectory.clear();
+                Outcome::Place { settings, report }
+            }
+        }
+    }
+}
+
+fn pose7(p: [f64; 3], q: [f64; 4]) -> [f64; 7] {
+    [p[0], p[1], p[2], q[0], q[1], q[2], q[3]]
+}
