@@ -18,7 +18,8 @@ fn main() -> anyhow::Result<()> {
 
     // The palm 0.14 m above the ball's centre, facing down (palm normal −z,
     // fingers along +x), and the index fingertip at a point in front of it.
-    let palm_down = UnitQuaternion::from_quaternion(Quaternion::new(0.7071, 0.0, 0.7071, 0.0));
+    let h = std::f64::consts::FRAC_1_SQRT_2; // (w, x, y, z) = (0.7071, 0, 0.7071, 0)
+    let palm_down = UnitQuaternion::from_quaternion(Quaternion::new(h, 0.0, h, 0.0));
     let targets = [
         SiteTarget::position(site("palm")?, "palm", Vec3::new(1.0, -0.2, 1.09))
             .with_orientation(palm_down),

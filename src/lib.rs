@@ -15,6 +15,10 @@
 //! | [`experiments`] | the demo and its report | everything above |
 //!
 //! The command-line program `dexgrasp` is a thin layer over this library.
+//!
+//! The method with its formulas, every measurement and every file format are in
+//! the repository's `docs/method.md`, `docs/benchmarks.md` and `docs/formats.md`;
+//! `examples/` holds runnable programs that use this API.
 #![warn(missing_docs)]
 
 pub mod experiments;

@@ -32,8 +32,7 @@ use crate::scene::{Kinematics, RobotJoint, Scene};
 /// decreasing), or a budget; after a stall, if restarts are allowed, it
 /// restarts from the stalled point with every hinge pinned on a limit turned by
 /// ∓2π and clamped back into range, when it has any and the last start was not such a wrap,
-/// else from a random configuration (measured: 7–20 % fewer mean iterations on
-/// `bench ik`'s arm problem, seeds 0–3), and it returns the best configuration
+/// else from a random configuration, and it returns the best configuration
 /// seen. Over arm and hand together it first solves the arm for the palm, then
 /// each finger, retrying a stage that stalls over its own joints.
 pub struct IkSolver {
@@ -173,7 +172,7 @@ impl IkSolver {
     /// the palm in place, each finger (the targets moved by one chain of hand
     /// joints) is a small problem of its own: solve it with the finger's joints,
     /// the rest fixed. A joint descent from there converges where one from afar
-    /// often stalls (measured by `bench ik`). A stage that stalls is retried over
+    /// often stalls (`docs/benchmarks.md`). A stage that stalls is retried over
     /// its own joints (see [`IkSolver::solve_stage`]), so a finger caught in a
     /// wrong local minimum (the elbow-flipped twin of its answer, a near miss of
     /// ~10⁻⁴ m) costs a few steps of a 4-joint problem rather than a restart of

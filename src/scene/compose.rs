@@ -23,13 +23,9 @@ pub const ARM_START: [f64; 7] = [0.0, -0.8, 0.0, 2.0, 0.0, -1.2, 3.2];
 pub const START_KEY: &str = "start";
 
 /// Physics options: timestep 0.004 s, implicitfast, elliptic cones, impratio 10,
-/// Newton solver. The course used the same options at 0.002 s; 0.004 s is
-/// DexGraspBench's step (its `MjHO` scene, with implicitfast, elliptic cones and
-/// impratio 10 too), and it halves the cost of every validation. Measured on
-/// 540 randomised trials of eight objects (seed 0) against 0.002 s: every lift
-/// verdict the same, ten trials one push different (nine fewer passed), and
-/// hand–object penetration 0.2 mm instead of 0.06 mm at the median (the
-/// README's table "Time step").
+/// Newton solver. 0.004 s is DexGraspBench's step (its `MjHO` scene, with
+/// implicitfast, elliptic cones and impratio 10 too); the course's 0.002 s is
+/// compared with it in `docs/benchmarks.md`, "Time step".
 const OPTION: &str = r#"<option timestep="0.004" integrator="implicitfast" cone="elliptic" impratio="10" solver="Newton"/>"#;
 
 /// The world MJCF: everything except the robot.

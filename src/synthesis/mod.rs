@@ -59,38 +59,22 @@ pub struct SynthesisSettings {
     pub height: f64,
     /// The approaches searched, in order; of those that close, the palm
     /// nearest the object centre wins, the earlier on a tie (see
-    /// [`synthesize`]). Default: [`Approach::side`], then [`Approach::top`]
-    /// (measured on 40 randomised trials each, seed 0: the narrow upright
-    /// cylinder, capsule and hexagonal prism lifted in every trial, from above
-    /// alone in 57–65 %). Each one from above is also tried turned to the
-    /// object's narrowest width, when it has one (measured on 40 trials, seed
-    /// 0: the pebble mesh lifted in 90 % against 77.5 % without the turn;
-    /// with the turn alone in place of the unturned approach, the box lifted
-    /// in 87.5 %).
+    /// [`synthesize`]). Each one within 45° of the vertical is also tried
+    /// turned to the object's narrowest width ([`Approach::turned_to_narrowest`]).
+    /// Must not be empty. Default: [`Approach::side`], then [`Approach::top`]
+    /// (measured in `docs/benchmarks.md`, "Synthesis").
     pub approaches: Vec<Approach>,
-    /// Shift of the palm target along the finger direction \[m\]; default −0.06:
-    /// the palm sits back toward the wrist so the object lies under the fingers
-    /// and the thumb (measured: ball and cube hold in physics from 0.12–0.14 m).
+    /// Shift s of the palm target along the finger direction \[m\]; default
+    /// −0.06: the palm sits back toward the wrist so the object lies under the
+    /// fingers and the thumb. Must be finite.
     pub palm_offset: f64,
     /// Shift w of the palm target across the approach, along the palm's
     /// local y axis b = f × a (finger direction × palm normal: the thumb's
     /// side of the hand; from above with the fingers along +x, b = +y) \[m\],
     /// for approaches within 45° of the vertical only; default −0.04, 4 cm
-    /// away from the thumb. The thumb's base sits 1.9 cm toward b from the
-    /// palm's centre line and, even at its rotation limit (th_j0 = 1.396), the
-    /// thumb pressed at the index-finger end of the row: on a pebble lying
-    /// along the row 2.9 cm from its centre, pushing it along the row as well
-    /// as across, so the grasp turned the object out of the hand during the
-    /// hold. Measured at w = 0 / −0.02 / −0.03 / −0.04 / −0.05 m (seed 0,
-    /// 1 thread; pebble, ball and cube 100 randomised trials, the rest 40),
-    /// lift and, after the slash, 6/6 \[%\]: pebble 87/72, 100/84, 99/93,
-    /// 100/98, 100/98; cube 96/89, 99/92, 100/91, 100/97, 98/89; box
-    /// (7 × 6 × 9 cm) 95/85, 95/90, 100/90, 97.5/87.5, 100/97.5; hexagonal
-    /// prism 97.5/92.5, then 100/95 at every shift; ball 100/100, cylinder
-    /// 100/87.5, capsule 100/90, ellipsoid 100/100 at every shift. From the
-    /// side b is vertical (the thumb below) and a shift of −0.02 m there too
-    /// raised the hand toward the top of the tall cylinder (r = 3 cm,
-    /// h = 12 cm): lift 100 → 77.5 %, so it is not applied there.
+    /// away from the thumb, so that the thumb presses opposite the middle of
+    /// the finger row. Must be finite. The trials at five shifts, from above
+    /// and from the side, are in `docs/benchmarks.md`, "Synthesis".
     pub palm_shift: f64,
     /// Friction coefficient μ of the metrics' cones; default 0.5 (half the simulated
     /// fingertip–object friction of 1.0, for margin).
@@ -102,8 +86,8 @@ pub struct SynthesisSettings {
     /// Q+ below which the necessary condition counts as met; default 1e-5.
     pub q_plus_threshold: f64,
     /// Margin of the sufficient condition: closure counts when Q− ≤ −margin;
-    /// default 1e-3. Grasps with Q− in (−1e-3, 0) are marginal and, in our
-    /// measurements, mostly drop the object in physics.
+    /// default 1e-3 (marginal grasps, Q− in (−1e-3, 0), mostly drop the object
+    /// in physics: `docs/benchmarks.md`).
     pub q_minus_margin: f64,
     /// Target gap g between fingertip and surface \[m\]; default 0.0005.
     pub gap: f64,

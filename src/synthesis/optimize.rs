@@ -123,11 +123,8 @@ const DESCENT: f64 = 0.01;
 /// distance from the object centre along each approach of
 /// `settings.approaches`, from H down to 0.09 m in 1 cm steps. The palm
 /// nearest the centre whose grasp closes wins, the earlier approach on a tie:
-/// nearer palms wrap the fingers further around the object (measured: in 40
-/// randomised ball trials 100 % held against 85 % when the most negative Q−
-/// chose; taking the side approach whenever it closed lifted the cube in 95 %
-/// and the box in 90 %, this rule 97.5 % and 97.5 %: side grasps that close
-/// only from a distant palm hold heavy boxes by the fingertips). So the
+/// nearer palms wrap the fingers further around the object (the rules
+/// measured against it are in `docs/benchmarks.md`, "Synthesis"). So the
 /// distances are tried nearest first, each for every approach in order, and
 /// the first grasp that closes is the answer: the same grasp a search of every
 /// distance would choose, found without optimising the hand at the distances
@@ -178,12 +175,8 @@ struct Candidate {
 impl Candidate {
     /// The grasp at one distance: the approach's, or its turn's when that
     /// is stronger: it closes and the approach does not, or both close (or
-    /// both fail) and its Q− is at least as negative. Measured on 100
-    /// randomised trials each (seed 0): taking the turn whenever it closed
-    /// lifted the cube in 96 % with 89 % 6/6 (the turn lines the pinch up
-    /// with the faces but can close more weakly: Q− −0.0012 against −0.0025
-    /// unturned in one trial that then failed a push), this rule 97 % and
-    /// 90 %; the pebble mesh lifted in 87 % with either.
+    /// both fail) and its Q− is at least as negative (measured against taking
+    /// the turn whenever it closes in `docs/benchmarks.md`).
     fn synthesize(
         &self,
         scene: &Scene,

@@ -41,26 +41,19 @@ pub fn place_object(
 /// 1. **Grasp, lift and hold**: stages 0–4 of [`super::validate_grasp_recorded`]
 ///    with `settings.grasp` (no disturbance test). When they fail, nothing is
 ///    carried ([`PlaceFailure::Grasp`]).
-/// 2. **Carry** along a palm path of straight legs, the palm's orientation kept,
-///    each leg's IK waypoints `waypoint_spacing` apart, as in the lift. With d the
-///    height of the palm site above the lowest point of the hand and the object
-///    at the end of the hold (measured, [`GeomSet::lowest_z`]), δ the object's
-///    horizontal offset from the palm, c the container's centre and z_rim its
-///    rim: up to z_carry = max(z_top, z_rim + carry_clearance + d) when the lift
-///    did not already clear the rim by the clearance, across to the palm position
-///    c − δ at that height, so that the object hangs over the container's
-///    centre, and down to z_rim + release_clearance + d. Each leg of length L
-///    takes T = max(1.875 L / v_max, √(5.774 L / a_max)), so that its minimum-jerk
-///    timing stays under the peak speed and acceleration. A plan that misses by
-///    more than `max_carry_ik_error` is not run ([`PlaceFailure::Unreachable`]).
+/// 2. **Carry** along a palm path of straight legs (up, across, down; the palm's
+///    orientation kept, IK waypoints `waypoint_spacing` apart) until the object
+///    hangs over the container's centre with the lowest point of hand and object
+///    `release_clearance` above the rim ([`GeomSet::lowest_z`]); a leg of length
+///    L takes T = max(1.875 L / v_max, √(5.774 L / a_max)). The path's corners
+///    are derived in `docs/method.md`. A plan that misses by more than
+///    `max_carry_ik_error` is not run ([`PlaceFailure::Unreachable`]).
 /// 3. **Open** (`open_duration`): the hand's targets move from the squeezed grasp
 ///    to the open pre-shape, the arm held.
 /// 4. **Retreat**: the open hand's palm rises `retreat_height` straight up, timed
 ///    as a carry leg, so that nothing but the container holds the object.
-/// 5. **Fall**: the object is given up to `fall_duration` to come to rest, that
-///    is, to stay slower than `rest_speed` (every point of it) for
-///    `rest_duration`, measured every 10 ms (in whole steps: 12 ms at 4 ms); the
-///    fall ends as soon as it is.
+/// 5. **Fall**: up to `fall_duration` for the object to stay slower than
+///    `rest_speed` (every point of it) for `rest_duration`.
 ///
 /// Success: the object's centre ends inside the container
 /// ([`ContainerSpec::contains`]) and at rest. A failed placement is an `Ok`

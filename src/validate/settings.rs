@@ -22,9 +22,8 @@ pub struct ValidationSettings {
     /// Extra flexion Δq \[rad\] commanded past the grasp on [`Self::squeeze_joints`],
     /// so that the servos press: a joint stopped at contact pushes with kp·Δq, with
     /// the Allegro's kp = 5 N·m/rad 0.5 N·m at the default (inside its ±0.7 N·m
-    /// limit, so the press still grows with Δq); default 0.1. On the ball, 0.15
-    /// held as well but less reliably under the disturbance test (the firmer
-    /// squeeze turned the ball by more than 15° in some grasps) and pressed deeper.
+    /// limit, so the press still grows with Δq); default 0.1 (others measured in
+    /// `docs/benchmarks.md`).
     pub squeeze: f64,
     /// The hand joints the squeeze presses; default [`ALLEGRO_FLEXION_JOINTS`].
     pub squeeze_joints: Vec<String>,
@@ -33,13 +32,9 @@ pub struct ValidationSettings {
     pub max_penetration: f64,
     /// Height the palm rises \[m\]; default 0.20.
     pub lift_height: f64,
-    /// Duration of the lift \[s\]; default 1.5: minimum-jerk timing, so the peak
-    /// acceleration is 5.77·h/T² = 0.51 m/s² for h = 0.2 m. Measured on 100
-    /// randomised trials each of the ball and the cube and 40 of six other
-    /// shapes (seed 0): against 2 s (0.29 m/s²), one lift of 440 lost (a 0.24 kg
-    /// box that passed 4 of 6 pushes) and 9 % less simulated time; with 1 s
-    /// (1.15 m/s²) three heavy, slippery objects (0.48 kg, μ 0.51–0.71) slid out
-    /// of the fingers at the start of the lift.
+    /// Duration T of the lift \[s\]; default 1.5. Minimum-jerk timing, so the
+    /// peak acceleration is 5.77·h/T² (0.51 m/s² for h = 0.2 m); 1 s and 2 s
+    /// are measured in `docs/benchmarks.md`.
     pub lift_duration: f64,
     /// Spacing of the lift's IK waypoints along the palm's path \[m\]; default 0.01.
     pub waypoint_spacing: f64,
@@ -78,19 +73,12 @@ pub struct ValidationSettings {
     /// not change the stage's verdict (displacement + v_s·t and angle +
     /// (v_s/ρ)·t each below a limit or already past it), the stage stops there.
     /// The hand holds still under a constant load, so a grasp at rest has found
-    /// its equilibrium. Measured on 100 randomised trials each of the cube and
-    /// the ball (seed 0), against full-length stages: every lift verdict and
-    /// every 6/6 count the same, one strict count different (a loose grasp whose
-    /// −y push moved 20.05 mm in full and 19.66 mm here, because its release
-    /// ended earlier), with 5.6 and 5.3 simulated seconds per trial instead of
-    /// 16.7 and 17.4. 0 turns early ends off; default 0.005.
+    /// its equilibrium. 0 turns early ends off; default 0.005 (against
+    /// full-length stages in `docs/benchmarks.md`).
     pub settled_speed: f64,
     /// Time the object must stay slower than [`Self::settled_speed`] before a
-    /// stage may end early \[s\]; default 0.05. Measured against 0.1 on 100
-    /// randomised trials each of the ball and the cube and 40 of six other
-    /// shapes (seed 0): every lift verdict the same, three of 440 6/6 counts
-    /// one push different (two up, one down), and 7–10 % less simulated time
-    /// (ball 5.37 → 4.97 s, cube 5.49 → 5.07 s a trial).
+    /// stage may end early \[s\]; default 0.05 (against 0.1 in
+    /// `docs/benchmarks.md`).
     pub settled_duration: f64,
     /// Interval of the object trajectory's samples \[s\]; default 0.02.
     pub sample_interval: f64,

@@ -31,33 +31,20 @@ pub fn validate_grasp(
 /// `frame_interval` of simulated time from the start of the close to the end of
 /// the hold (not during the disturbance test), for instance to render a video.
 ///
-/// The stages, all driven through the robot's position servos:
+/// Stages, all through the robot's position servos (details in `docs/method.md`):
+/// 0. the arm is *placed* at `grasp.arm`, hand open, only if the robot then
+///    overlaps nothing (else [`Failure::PreGraspCollision`]);
+/// 1. **close** to `grasp.hand_closed` along a minimum-jerk profile;
+/// 2. **squeeze**: the flexion joints' targets `squeeze` rad past the grasp;
+/// 3. **settle**; penetration above `max_penetration` rejects the start
+///    ([`Failure::Penetration`]);
+/// 4. **lift** `lift_height` along an IK-planned palm path, then **hold**: success
+///    when the object rose `min_object_rise` and moved less than `max_slip` and
+///    `max_slip_angle_deg` relative to the palm;
+/// 5. the **disturbance test** (when enabled) from the settled state: gravity off,
+///    a release, six pushes of m·a ([`super::DisturbanceReport`]).
 ///
-/// 0. **Pre-grasp.** The arm is *placed* (not driven) at `grasp.arm` with the
-///    hand open, at rest, servos holding there: the one teleport, allowed only when
-///    the robot then overlaps nothing (else [`Failure::PreGraspCollision`] and
-///    nothing is simulated). The arm stays there until the lift.
-/// 1. **Close** (`close_duration`): the hand's targets move from the open shape to
-///    `grasp.hand_closed` along the minimum-jerk profile.
-/// 2. **Squeeze** (`squeeze_duration`): the flexion joints' targets move on by
-///    `squeeze` rad past the grasp, so that the servos press on the object.
-/// 3. **Settle** (`settle_duration`): targets held. Then the hand–object
-///    penetration is measured from the contacts' `dist`; above `max_penetration`
-///    the start is rejected ([`Failure::Penetration`]). The state is saved for the
-///    disturbance test.
-/// 4. **Lift** (`lift_duration`) along the IK-planned straight path of the palm,
-///    `lift_height` up, then **hold** (`hold_duration`). Success: the object rose
-///    at least `min_object_rise` above its start, and moved less than `max_slip`
-///    and turned less than `max_slip_angle_deg` relative to the palm during the hold.
-/// 5. **Disturbance test** (when enabled), from the saved state, with gravity off
-///    and the table out of the way: a release (`disturbance_release_duration`)
-///    in which the grip finds its own equilibrium, then six pushes of m·a along
-///    ±x, ±y, ±z (`disturbance_duration` each); see [`super::DisturbanceReport`].
-///
-/// The hold, the release and each push end early once the object has settled
-/// so that going on could not change their verdicts
-/// ([`ValidationSettings::settled_speed`]; 0 runs every stage in full).
-///
+/// Stages end early once the verdict cannot change ([`ValidationSettings::settled_speed`]).
 /// A failed grasp is an `Ok` report with `success = false`; errors are for bad
 /// input and for an unstable simulation.
 pub fn validate_grasp_recorded(
