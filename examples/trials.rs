@@ -14,7 +14,7 @@ fn main() -> anyhow::Result<()> {
         validation: Some(ValidationSettings::default()),
         ..GraspOptions::default()
     });
-    let report = run_trials("capsule", &object, 4, 0, &task)?;
+    let report = run_trials("capsule", &object, 4, 0, &task, None)?;
 
     for t in &report.trial_list {
         println!(
