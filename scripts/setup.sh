@@ -3,7 +3,9 @@
 #   1. Debian packages: libclang-dev (bindgen for the qhull crate) and Mesa's EGL
 #      (offscreen rendering without a GPU);
 #   2. MuJoCo 3.17.0's C library, taken from the PyPI wheel `mujoco==3.17.0`,
-#      extracted into .mujoco/lib (git-ignored) with the `libmujoco.so` link.
+#      extracted into .mujoco/lib (git-ignored) with the `libmujoco.so` link;
+#   3. stock MuJoCo's Python package, the same version, in .venv (git-ignored),
+#      which the interoperability tests run.
 # .cargo/config.toml points MUJOCO_DYNAMIC_LINK_DIR at .mujoco/lib; build.rs
 # adds an rpath, so binaries and tests run without LD_LIBRARY_PATH.
 # Set MUJOCO_DYNAMIC_LINK_DIR yourself to use a MuJoCo 3.17.0 of your own.
@@ -49,3 +51,14 @@ else
   ln -sf "libmujoco.so.$MUJOCO_VERSION" "$LIB_DIR/libmujoco.so"
 fi
 say "MUJOCO_DYNAMIC_LINK_DIR=$LIB_DIR (set by .cargo/config.toml)"
+
+# Stock MuJoCo's Python bindings, same version, in .venv (git-ignored): the
+# interoperability tests replay dexgrasp's exported scenes and states with them.
+VENV="$PWD/.venv"
+if [ -x "$VENV/bin/python" ] && "$VENV/bin/python" -c "import mujoco, sys; sys.exit(mujoco.__version__ != '$MUJOCO_VERSION')" 2>/dev/null; then
+  say "stock MuJoCo $MUJOCO_VERSION for Python present in .venv"
+else
+  say "installing stock MuJoCo $MUJOCO_VERSION for Python into .venv (pip, for the interoperability tests)"
+  python3 -m venv "$VENV"
+  "$VENV/bin/python" -m pip install --quiet --disable-pip-version-check "mujoco==$MUJOCO_VERSION"
+fi
