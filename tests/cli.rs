@@ -548,3 +548,36 @@ fn a_negative_pose_is_followed_by_more_flags() {
     let summary = json_of(&["scene", "--pose", "1.0,-0.25,0.95", "--json"]);
     assert_eq!(summary["object_position"][1].as_f64(), Some(-0.25));
 }
+
+#[test]
+fn bench_ik_solves_from_the_start_posture_with_the_solvers_defaults() {
+    let r = json_of(&["bench", "ik", "--n", "5", "--seed", "2", "--json"]);
+    let problems = r["start_posture_problems"].as_array().unwrap();
+    assert_eq!(problems.len(), 3);
+    for p in problems {
+        assert_eq!(p["start"], "start_posture");
+        assert_eq!(p["verification_failures"], 0);
+        assert_eq!(p["limit_violations"], 0);
+    }
+    assert_eq!(r["start_posture_restarts"], 50, "the solver's default");
+    let once = json_of(&["bench", "ik", "--n", "5", "--restarts", "0", "--json"]);
+    assert_eq!(once["start_posture_restarts"], 0);
+    for p in once["start_posture_problems"].as_array().unwrap() {
+        assert_eq!(p["mean_restarts"], 0.0);
+    }
+    let dir = temp_dir("ik-budget");
+    let file = dir.join("t.json");
+    std::fs::write(
+        &file,
+        r#"{"sites": [{"name": "palm", "position": [1.0, -0.2, 1.09]}]}"#,
+    )
+    .unwrap();
+    let path = file.to_str().unwrap();
+    assert_one_line_error(
+        &dexgrasp(&["ik", "--targets", path, "--budget-ms", "0"]),
+        "--budget-ms must be finite and positive",
+    );
+    let r = json_of(&["ik", "--targets", path, "--budget-ms", "50", "--json"]);
+    assert_eq!(r["converged"], true);
+    std::fs::remove_dir_all(&dir).ok();
+}

@@ -65,27 +65,25 @@ fn unreachable_target_ends_quickly_with_the_best_residual() {
         "{}",
         r.max_position_error()
     );
-    assert!(r.iterations <= 200);
+    assert!(r.iterations <= IkSettings::default().max_iterations);
 }
 
 fn ball_scene() -> Scene {
     Scene::build(&ObjectSpec::builtin("ball").unwrap()).unwrap()
 }
 
-/// Random arm configurations within limits; targets from forward kinematics.
+/// Random arm configurations within limits; targets from forward kinematics,
+/// solved from the scene's start posture with the defaults (which restart), and
+/// with one descent only ([`IkSettings::tracking`]), which stalls on some.
 #[test]
-fn reachable_palm_poses_are_solved_within_limits() {
+fn reachable_palm_poses_are_solved_from_the_start_posture_with_the_defaults() {
     let scene = ball_scene();
     let h = scene.handles();
     let mut kin = Kinematics::new(&scene);
     let mut rng = ChaCha8Rng::seed_from_u64(7);
-    let settings = IkSettings {
-        max_restarts: 20,
-        max_iterations: 2000,
-        ..IkSettings::default()
-    };
-    let mut solver = IkSolver::new(&scene, settings).unwrap();
-    let mut solved = 0;
+    let mut solver = IkSolver::new(&scene, IkSettings::default()).unwrap();
+    let mut one_descent = IkSolver::new(&scene, IkSettings::tracking()).unwrap();
+    let (mut solved, mut solved_without_restarts) = (0, 0);
     let n = 40;
     for _ in 0..n {
         let mut q = scene.start().qpos.clone();
@@ -96,12 +94,9 @@ fn reachable_palm_poses_are_solved_within_limits() {
         let rotation = UnitQuaternion::from_rotation_matrix(&kin.site_rotation(h.palm));
         let target = SiteTarget::position(h.palm, "palm", kin.site_position(h.palm))
             .with_orientation(rotation);
+        let targets = std::slice::from_ref(&target);
         let r = solver
-            .solve(
-                std::slice::from_ref(&target),
-                JointSelection::Arm,
-                &scene.start().qpos,
-            )
+            .solve(targets, JointSelection::Arm, &scene.start().qpos)
             .unwrap();
         for j in scene.handles().robot_joints() {
             let v = r.qpos[j.qpos_adr];
@@ -118,8 +113,17 @@ fn reachable_palm_poses_are_solved_within_limits() {
             assert!(err <= 1e-5, "claimed convergence with error {err}");
             solved += 1;
         }
+        let once = one_descent
+            .solve(targets, JointSelection::Arm, &scene.start().qpos)
+            .unwrap();
+        solved_without_restarts += usize::from(once.converged);
+        assert_eq!(once.restarts, 0);
     }
-    assert!(solved >= n - 1, "solved {solved} of {n}");
+    assert_eq!(solved, n, "solved {solved} of {n}");
+    assert!(
+        solved_without_restarts < n,
+        "one descent solved all {n}: the test no longer shows what restarts are for"
+    );
 }
 
 #[test]

@@ -4,6 +4,7 @@ use std::path::PathBuf;
 
 use clap::{Args, Parser, Subcommand};
 
+use dexgrasp::ik::IkSettings;
 use dexgrasp::synthesis::SynthesisSettings;
 
 /// Multi-fingered grasping in MuJoCo: an Allegro hand on a Sawyer arm.
@@ -58,12 +59,17 @@ pub enum Command {
         /// Which joints may move: arm, hand or all.
         #[arg(long, default_value = "all")]
         joints: String,
-        /// Iteration budget per target set.
-        #[arg(long, default_value_t = 200)]
+        /// Iteration budget per target set, over all restarts.
+        #[arg(long, default_value_t = IkSettings::default().max_iterations)]
         max_iterations: usize,
-        /// Random restarts after a stall.
-        #[arg(long, default_value_t = 0)]
+        /// Seeded restarts after a stall, within the budgets (0: one descent
+        /// from the initial values only).
+        #[arg(long, default_value_t = IkSettings::default().max_restarts)]
         restarts: usize,
+        /// Wall-clock budget per target set [ms], on top of the iteration budget
+        /// (then the answer depends on the machine's speed) [default: none].
+        #[arg(long)]
+        budget_ms: Option<f64>,
         /// Seed of the restarts.
         #[arg(long, default_value_t = 0)]
         seed: u64,
@@ -196,7 +202,9 @@ pub enum BenchCommand {
         #[arg(long)]
         json: bool,
     },
-    /// TRAC-IK's protocol: N random reachable targets per problem, 5 ms budget, 1e-5 tolerances.
+    /// TRAC-IK's protocol (N random reachable targets per problem, 5 ms budget,
+    /// 1e-5 tolerances), and the same targets from the start posture with the
+    /// solver's defaults.
     Ik {
         /// Samples per problem.
         #[arg(long, default_value_t = 1000)]
@@ -204,9 +212,15 @@ pub enum BenchCommand {
         /// Seed.
         #[arg(long, default_value_t = 0)]
         seed: u64,
-        /// Budget per solve [ms].
+        /// Budget per solve of TRAC-IK's protocol [ms].
         #[arg(long, default_value_t = 5.0)]
         budget_ms: f64,
+        /// Restarts of the solves from the start posture [default: the solver's].
+        #[arg(long)]
+        restarts: Option<usize>,
+        /// Iteration budget of the solves from the start posture [default: the solver's].
+        #[arg(long)]
+        max_iterations: Option<usize>,
         /// Print JSON.
         #[arg(long)]
         json: bool,

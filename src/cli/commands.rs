@@ -36,14 +36,19 @@ pub fn dispatch(command: Command) -> anyhow::Result<()> {
             joints,
             max_iterations,
             restarts,
+            budget_ms,
             seed,
             json,
             render,
             camera,
         } => {
+            if let Some(b) = budget_ms.filter(|b| !(b.is_finite() && *b > 0.0)) {
+                bail!("--budget-ms must be finite and positive, got {b}");
+            }
             let settings = IkSettings {
                 max_iterations,
                 max_restarts: restarts,
+                time_budget: budget_ms.map(|b| std::time::Duration::from_secs_f64(b / 1e3)),
                 seed,
                 ..IkSettings::default()
             };
@@ -81,8 +86,18 @@ pub fn dispatch(command: Command) -> anyhow::Result<()> {
                 n,
                 seed,
                 budget_ms,
+                restarts,
+                max_iterations,
                 json,
-            } => bench_ik_cmd(n, seed, budget_ms, json),
+            } => {
+                let base = IkSettings::default();
+                let defaults = IkSettings {
+                    max_restarts: restarts.unwrap_or(base.max_restarts),
+                    max_iterations: max_iterations.unwrap_or(base.max_iterations),
+                    ..base
+                };
+                bench_ik_cmd(n, seed, budget_ms, defaults, json)
+            }
             BenchCommand::Grasp {
                 object,
                 objects,
@@ -324,7 +339,13 @@ fn print_ik(r: &IkResult) {
     println!("joints: {}", joints.join(" "));
 }
 
-fn bench_ik_cmd(n: usize, seed: u64, budget_ms: f64, as_json: bool) -> anyhow::Result<()> {
+fn bench_ik_cmd(
+    n: usize,
+    seed: u64,
+    budget_ms: f64,
+    defaults: IkSettings,
+    as_json: bool,
+) -> anyhow::Result<()> {
     if n == 0 {
         bail!("--n must be at least 1");
     }
@@ -335,6 +356,7 @@ fn bench_ik_cmd(n: usize, seed: u64, budget_ms: f64, as_json: bool) -> anyhow::R
         n,
         seed,
         budget: std::time::Duration::from_secs_f64(budget_ms / 1e3),
+        defaults,
     };
     let report = run_ik_bench(&options)?;
     if as_json {
@@ -347,14 +369,28 @@ fn bench_ik_cmd(n: usize, seed: u64, budget_ms: f64, as_json: bool) -> anyhow::R
 
 fn ik_bench_table(r: &IkBenchReport) -> String {
     let mut out = format!(
-        "IK benchmark: {} samples per problem, seed {}, {:.1} ms budget, one thread; {}\n",
-        r.n, r.seed, r.budget_ms, r.machine
+        "IK benchmark: {} samples per problem, seed {}, one thread; {}\n\
+         TRAC-IK's protocol (mid_range and random starts): {:.1} ms budget, restarts until it ends; \
+         start_posture: the solver's defaults ({} restarts, {} iterations{})\n",
+        r.n,
+        r.seed,
+        r.machine,
+        r.budget_ms,
+        r.start_posture_restarts,
+        r.start_posture_max_iterations,
+        r.start_posture_budget_ms
+            .map_or(String::new(), |b| format!(", {b:.1} ms"))
     );
-    out += "| problem | start | success | mean ms | median ms | p95 ms | p99 ms | iterations | restarts | verified | in limits |\n";
+    out += "| problem | start | success | mean ms | median ms | p95 ms | p99 ms | iterations (mean / median / p95 / max) | restarts | verified | in limits |\n";
     out += "|---|---|---|---|---|---|---|---|---|---|---|\n";
-    for p in r.problems.iter().chain(&r.random_start_problems) {
+    for p in r
+        .problems
+        .iter()
+        .chain(&r.random_start_problems)
+        .chain(&r.start_posture_problems)
+    {
         out += &format!(
-            "| {} | {} | {:.1} % | {:.3} | {:.3} | {:.3} | {:.3} | {:.1} | {:.2} | {} | {} |\n",
+            "| {} | {} | {:.1} % | {:.3} | {:.3} | {:.3} | {:.3} | {:.1} / {:.0} / {:.0} / {} | {:.2} | {} | {} |\n",
             p.name,
             p.start,
             100.0 * p.success_rate,
@@ -363,6 +399,9 @@ fn ik_bench_table(r: &IkBenchReport) -> String {
             p.p95_ms,
             p.p99_ms,
             p.mean_iterations,
+            p.median_iterations,
+            p.p95_iterations,
+            p.max_iterations,
             p.mean_restarts,
             if p.verification_failures == 0 {
                 "all"

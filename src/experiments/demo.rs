@@ -436,10 +436,13 @@ fn place_section(r: &mut Report, placements: &[PlaceRun]) {
 
 fn ik_section(r: &mut Report, figures: &[IkFigure]) {
     r.section("Inverse kinematics: the seed's experiments");
-    r.paragraph(
+    let ik = crate::ik::IkSettings::default();
+    r.paragraph(&format!(
         "Levenberg–Marquardt over the stacked site errors, tolerance 1e-5 m and 1e-5 rad \
-         per site, up to 20 seeded restarts. Green spheres mark the targets.",
-    );
+         per site, the solver's defaults: up to {} seeded restarts within {} iterations. \
+         Green spheres mark the targets.",
+        ik.max_restarts, ik.max_iterations
+    ));
     let rows: Vec<Vec<String>> = figures
         .iter()
         .map(|f| {

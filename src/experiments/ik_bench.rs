@@ -1,9 +1,17 @@
-//! `dexgrasp bench ik`: TRAC-IK's protocol on three problems of our robot.
+//! `dexgrasp bench ik`: TRAC-IK's protocol on three problems of our robot, and
+//! the same targets from the scene's start posture with the solver's defaults.
 //!
 //! For each problem: draw N configurations uniformly within the joint limits,
 //! take the targets from forward kinematics (so every target is reachable), and
-//! solve from the mid-range configuration (and, separately, from random starts)
-//! with tolerance 1e-5 m and 1e-5 rad per site and a 5 ms budget, one thread.
+//! solve
+//!
+//! - TRAC-IK's protocol: from the mid-range configuration (and, separately,
+//!   from random starts) with tolerance 1e-5 m and 1e-5 rad per site, as many
+//!   restarts as fit in a wall-clock budget (5 ms), one thread;
+//! - as a user meets the solver: from the scene's start posture (the targets
+//!   are held out: none is the start's own pose) with [`IkSettings::default()`]
+//!   (or the overrides in [`IkBenchOptions::defaults`]).
+//!
 //! Every answer is checked again by an independent forward-kinematics pass and
 //! against the joint limits.
 
@@ -25,8 +33,11 @@ pub struct IkBenchOptions {
     pub n: usize,
     /// Seed of the sample (and restart) generators.
     pub seed: u64,
-    /// Wall-clock budget per solve.
+    /// Wall-clock budget per solve of TRAC-IK's protocol.
     pub budget: Duration,
+    /// The settings of the solves from the start posture; default
+    /// [`IkSettings::default()`] (its `seed` is replaced by [`IkBenchOptions::seed`]).
+    pub defaults: IkSettings,
 }
 
 impl Default for IkBenchOptions {
@@ -35,6 +46,7 @@ impl Default for IkBenchOptions {
             n: 1000,
             seed: 0,
             budget: Duration::from_millis(5),
+            defaults: IkSettings::default(),
         }
     }
 }
@@ -44,7 +56,7 @@ impl Default for IkBenchOptions {
 pub struct ProblemStats {
     /// `arm_palm_pose`, `full_five_sites` or `hand_fingertip_positions`.
     pub name: String,
-    /// `mid_range` or `random`.
+    /// `mid_range`, `random` or `start_posture`.
     pub start: String,
     /// Samples.
     pub n: usize,
@@ -60,6 +72,12 @@ pub struct ProblemStats {
     pub p99_ms: f64,
     /// Mean iterations.
     pub mean_iterations: f64,
+    /// Median iterations.
+    pub median_iterations: f64,
+    /// 95th percentile of the iterations.
+    pub p95_iterations: f64,
+    /// Most iterations of one solve.
+    pub max_iterations: usize,
     /// Mean random restarts.
     pub mean_restarts: f64,
     /// Answers claimed converged that the independent check found out of tolerance.
@@ -83,6 +101,35 @@ pub struct IkBenchReport {
     pub problems: Vec<ProblemStats>,
     /// Solves from random configurations.
     pub random_start_problems: Vec<ProblemStats>,
+    /// Solves from the scene's start posture with the settings below.
+    pub start_posture_problems: Vec<ProblemStats>,
+    /// Restarts allowed in the solves from the start posture.
+    pub start_posture_restarts: usize,
+    /// Iteration budget of the solves from the start posture.
+    pub start_posture_max_iterations: usize,
+    /// Wall-clock budget of the solves from the start posture \[ms\] (`None`: none).
+    pub start_posture_budget_ms: Option<f64>,
+}
+
+/// Where each solve starts.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Start {
+    /// Every selected joint at the middle of its range.
+    MidRange,
+    /// Every selected joint drawn within its limits.
+    Random,
+    /// The scene's start posture.
+    StartPosture,
+}
+
+impl Start {
+    fn name(self) -> &'static str {
+        match self {
+            Start::MidRange => "mid_range",
+            Start::Random => "random",
+            Start::StartPosture => "start_posture",
+        }
+    }
 }
 
 /// One benchmark problem: which joints move, which sites have targets, and
@@ -128,31 +175,37 @@ fn problems(scene: &Scene) -> Vec<Problem> {
 /// Runs the benchmark on the ball scene.
 pub fn run_ik_bench(options: &IkBenchOptions) -> Result<IkBenchReport, ExperimentError> {
     let scene = Scene::build(&ObjectSpec::builtin("ball")?)?;
-    let settings = IkSettings {
+    let protocol = IkSettings {
         time_budget: Some(options.budget),
         max_iterations: usize::MAX,
         max_restarts: usize::MAX,
         seed: options.seed,
         ..IkSettings::default()
     };
-    let mut solver = IkSolver::new(&scene, settings).map_err(ExperimentError::Ik)?;
+    let defaults = IkSettings {
+        seed: options.seed,
+        ..options.defaults.clone()
+    };
+    let mut protocol_solver = IkSolver::new(&scene, protocol).map_err(ExperimentError::Ik)?;
+    let mut default_solver =
+        IkSolver::new(&scene, defaults.clone()).map_err(ExperimentError::Ik)?;
     let problems = problems(&scene);
-    let bar = progress_bar((problems.len() * 2 * options.n) as u64, "bench ik");
-    let mut mid = Vec::new();
-    let mut random = Vec::new();
+    let bar = progress_bar((problems.len() * 3 * options.n) as u64, "bench ik");
+    let (mut mid, mut random, mut start) = (Vec::new(), Vec::new(), Vec::new());
     for problem in &problems {
-        for random_start in [false, true] {
-            bar.set_message(format!(
-                "{} from {}",
-                problem.name,
-                if random_start {
-                    "random starts"
-                } else {
-                    "mid-range"
-                }
-            ));
-            let stats = run_problem(&scene, &mut solver, problem, random_start, options, &bar)?;
-            if random_start { &mut random } else { &mut mid }.push(stats);
+        for mode in [Start::MidRange, Start::Random, Start::StartPosture] {
+            bar.set_message(format!("{} from {}", problem.name, mode.name()));
+            let solver = if mode == Start::StartPosture {
+                &mut default_solver
+            } else {
+                &mut protocol_solver
+            };
+            let stats = run_problem(&scene, solver, problem, mode, options, &bar)?;
+            match mode {
+                Start::MidRange => mid.push(stats),
+                Start::Random => random.push(stats),
+                Start::StartPosture => start.push(stats),
+            }
         }
     }
     bar.finish_and_clear();
@@ -163,6 +216,10 @@ pub fn run_ik_bench(options: &IkBenchOptions) -> Result<IkBenchReport, Experimen
         budget_ms: options.budget.as_secs_f64() * 1e3,
         problems: mid,
         random_start_problems: random,
+        start_posture_problems: start,
+        start_posture_restarts: defaults.max_restarts,
+        start_posture_max_iterations: defaults.max_iterations,
+        start_posture_budget_ms: defaults.time_budget.map(|b| b.as_secs_f64() * 1e3),
     })
 }
 
@@ -176,7 +233,7 @@ fn run_problem(
     scene: &Scene,
     solver: &mut IkSolver,
     problem: &Problem,
-    random_start: bool,
+    start: Start,
     options: &IkBenchOptions,
     bar: &indicatif::ProgressBar,
 ) -> Result<ProblemStats, ExperimentError> {
@@ -189,7 +246,7 @@ fn run_problem(
         solver.settings().position_tolerance,
         solver.settings().orientation_tolerance,
     );
-    let (mut times, mut solved, mut iterations, mut restarts) = (Vec::new(), 0, 0, 0);
+    let (mut times, mut solved, mut iterations, mut restarts) = (Vec::new(), 0, Vec::new(), 0);
     let (mut verification_failures, mut limit_violations) = (0, 0);
     for _ in 0..options.n {
         let mut truth = scene.start().qpos.clone();
@@ -210,18 +267,20 @@ fn run_problem(
             })
             .collect();
         let mut initial = scene.start().qpos.clone();
-        if random_start {
-            uniform(&mut starts, &joints, &mut initial);
-        } else {
-            for j in &joints {
-                initial[j.qpos_adr] = 0.5 * (j.range.0 + j.range.1);
+        match start {
+            Start::Random => uniform(&mut starts, &joints, &mut initial),
+            Start::MidRange => {
+                for j in &joints {
+                    initial[j.qpos_adr] = 0.5 * (j.range.0 + j.range.1);
+                }
             }
+            Start::StartPosture => {}
         }
         let result = solver
             .solve(&targets, problem.selection, &initial)
             .map_err(ExperimentError::Ik)?;
         times.push(result.solve_ms);
-        iterations += result.iterations;
+        iterations.push(result.iterations as f64);
         restarts += result.restarts;
         if scene
             .handles()
@@ -245,16 +304,20 @@ fn run_problem(
     }
     let n = options.n.max(1) as f64;
     times.sort_by(f64::total_cmp);
+    iterations.sort_by(f64::total_cmp);
     Ok(ProblemStats {
         name: problem.name.to_string(),
-        start: if random_start { "random" } else { "mid_range" }.to_string(),
+        start: start.name().to_string(),
         n: options.n,
         success_rate: solved as f64 / n,
         mean_ms: times.iter().sum::<f64>() / n,
         median_ms: percentile(&times, 0.5),
         p95_ms: percentile(&times, 0.95),
         p99_ms: percentile(&times, 0.99),
-        mean_iterations: iterations as f64 / n,
+        mean_iterations: iterations.iter().sum::<f64>() / n,
+        median_iterations: percentile(&iterations, 0.5),
+        p95_iterations: percentile(&iterations, 0.95),
+        max_iterations: iterations.last().map_or(0, |&i| i as usize),
         mean_restarts: restarts as f64 / n,
         verification_failures,
         limit_violations,
@@ -290,10 +353,17 @@ mod tests {
             n: 10,
             seed: 1,
             budget: Duration::from_millis(50),
+            ..IkBenchOptions::default()
         })
         .unwrap();
         assert_eq!(report.problems.len(), 3);
-        for p in report.problems.iter().chain(&report.random_start_problems) {
+        assert_eq!(report.start_posture_problems.len(), 3);
+        for p in report
+            .problems
+            .iter()
+            .chain(&report.random_start_problems)
+            .chain(&report.start_posture_problems)
+        {
             assert_eq!(p.limit_violations, 0, "{}", p.name);
             assert_eq!(p.verification_failures, 0, "{}", p.name);
             assert!(

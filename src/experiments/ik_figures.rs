@@ -136,12 +136,7 @@ fn runs(scene: &Scene) -> Vec<(&'static str, &'static str, JointSelection, Vec<S
 /// Solves the runs; with `out`, renders each answer (close-up camera, targets marked
 /// green) into `out/ik_<name>.png`.
 pub fn run_ik_figures(scene: &Scene, out: Option<&Path>) -> Result<Vec<IkFigure>, ExperimentError> {
-    let settings = IkSettings {
-        max_iterations: 2000,
-        max_restarts: 20,
-        ..IkSettings::default()
-    };
-    let mut solver = IkSolver::new(scene, settings).map_err(ExperimentError::Ik)?;
+    let mut solver = IkSolver::new(scene, IkSettings::default()).map_err(ExperimentError::Ik)?;
     let mut renderer = out.map(|_| Renderer::new(scene, 640, 480)).transpose()?;
     let mut figures = Vec::new();
     for (name, description, selection, targets) in runs(scene) {

@@ -11,7 +11,10 @@ pub struct IkSettings {
     pub position_tolerance: f64,
     /// Orientation tolerance per site \[rad\]; default 1e-5.
     pub orientation_tolerance: f64,
-    /// Iteration budget over all restarts; default 200.
+    /// Iteration budget over all restarts; default 2000 (the budget the default
+    /// restarts run within; an iteration budget, so that an answer does not
+    /// depend on the machine's speed). Why: `docs/benchmarks.md`, *Inverse
+    /// kinematics*.
     pub max_iterations: usize,
     /// Wall-clock budget; default none. With a budget the result depends on the
     /// machine's speed (how many restarts fit), so it is not deterministic.
@@ -21,13 +24,13 @@ pub struct IkSettings {
     /// allowed, begins). A descent in the basin of an answer converges
     /// quadratically, within one window, or at least keeps falling fast.
     pub descent_iterations: usize,
-    /// Restarts after a stall; default 0 (then the solver never leaves the
-    /// descent from the initial configuration). A restart draws every selected
-    /// joint uniformly within its limits from a generator seeded by `seed`; over
-    /// arm and hand together, retrying one stage of the staged start (the arm, or
-    /// one finger) also counts as a restart: it starts that stage's joints from
-    /// their stalled values with the hinges on a limit turned by ∓2π, or from
-    /// random values.
+    /// Restarts after a stall; default 50, within `max_iterations`. A restart
+    /// starts from the stalled point with the hinges on a limit turned by ∓2π,
+    /// or draws every selected joint uniformly within its limits from a
+    /// generator seeded by `seed`; over arm and hand together, retrying one
+    /// stage of the staged start (the arm, or one finger) also counts as a
+    /// restart. With 0 the solver never leaves the descent from the initial
+    /// configuration (see [`IkSettings::tracking`]).
     pub max_restarts: usize,
     /// Seed of the restart generator; default 0.
     pub seed: u64,
@@ -45,10 +48,10 @@ impl Default for IkSettings {
         Self {
             position_tolerance: 1e-5,
             orientation_tolerance: 1e-5,
-            max_iterations: 200,
+            max_iterations: 2000,
             time_budget: None,
             descent_iterations: 20,
-            max_restarts: 0,
+            max_restarts: 50,
             seed: 0,
             max_step: 0.5,
             posture_weight: 0.0,
@@ -58,6 +61,18 @@ impl Default for IkSettings {
 }
 
 impl IkSettings {
+    /// The defaults without restarts, for following a path by warm starts
+    /// (each waypoint solved from the previous one's answer, a short step
+    /// away): a restart would jump to another branch of the arm's IK, and the
+    /// arm would swing between two waypoints. A stalled waypoint keeps the
+    /// best configuration near its warm start instead.
+    pub fn tracking() -> Self {
+        Self {
+            max_restarts: 0,
+            ..Self::default()
+        }
+    }
+
     /// Checks every setting.
     pub fn validate(&self) -> Result<(), IkError> {
         crate::math::check_settings(
@@ -76,5 +91,27 @@ impl IkSettings {
             ));
         }
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn defaults_restart_within_an_iteration_budget_and_tracking_does_not() {
+        let d = IkSettings::default();
+        assert!(d.max_restarts > 0 && d.max_iterations >= 10 * d.descent_iterations);
+        assert_eq!(d.time_budget, None, "defaults must not depend on the clock");
+        assert!(d.validate().is_ok());
+        let t = IkSettings::tracking();
+        assert_eq!(t.max_restarts, 0);
+        assert_eq!(
+            IkSettings {
+                max_restarts: d.max_restarts,
+                ..t
+            },
+            d
+        );
     }
 }

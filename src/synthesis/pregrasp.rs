@@ -256,12 +256,7 @@ fn reach(
 ) -> Result<PreGrasp, SynthesisError> {
     let palm =
         SiteTarget::position(scene.handles().palm, PALM_SITE, target).with_orientation(orientation);
-    let ik = IkSettings {
-        max_iterations: 2000,
-        max_restarts: 20,
-        ..IkSettings::default()
-    };
-    let mut solver = IkSolver::new(scene, ik)?;
+    let mut solver = IkSolver::new(scene, IkSettings::default())?;
     let mut initial = scene.start().qpos.clone();
     preshape(scene, &mut initial);
     let result = solver.solve(std::slice::from_ref(&palm), JointSelection::Arm, &initial)?;

@@ -24,7 +24,7 @@ pub(super) fn plan_lift(
     let mut kinematics = Kinematics::new(scene);
     kinematics.set_qpos(qpos);
     let top = kinematics.site_position(scene.handles().palm) + Vec3::z() * settings.lift_height;
-    let mut solver = IkSolver::new(scene, IkSettings::default())?;
+    let mut solver = IkSolver::new(scene, IkSettings::tracking())?;
     Ok(PalmPath::straight(
         scene,
         &mut solver,

@@ -26,8 +26,11 @@ impl PalmPath {
     /// Plans from the configuration `start` (size nq): p_a and R are the palm
     /// site's pose there, and waypoint k is solved by IK over the arm's joints,
     /// warm-started from waypoint k − 1, so that consecutive waypoints stay close
-    /// in joint space. Waypoint 0 is `start`'s arm itself. The hand's joints and
-    /// the object keep their values from `start`.
+    /// in joint space (so `solver` should not restart: [`IkSettings::tracking`]).
+    /// Waypoint 0 is `start`'s arm itself. The hand's joints and the object keep
+    /// their values from `start`.
+    ///
+    /// [`IkSettings::tracking`]: crate::ik::IkSettings::tracking
     pub(super) fn straight(
         scene: &Scene,
         solver: &mut IkSolver,
@@ -149,7 +152,7 @@ mod tests {
                 .collect::<Vec<_>>(),
         );
         let delta = Vec3::new(-0.1, 0.15, 0.05);
-        let mut solver = IkSolver::new(&scene, IkSettings::default()).unwrap();
+        let mut solver = IkSolver::new(&scene, IkSettings::tracking()).unwrap();
         let path = PalmPath::straight(&scene, &mut solver, &start, p0 + delta, 0.01).unwrap();
         assert_eq!(path.steps(), 19);
         assert!((path.length() - delta.norm()).abs() < 1e-12);

@@ -219,7 +219,7 @@ impl Placement<'_> {
                 corners.push(corner);
             }
         }
-        let mut solver = IkSolver::new(scene, IkSettings::default())?;
+        let mut solver = IkSolver::new(scene, IkSettings::tracking())?;
         let spacing = s.grasp.waypoint_spacing;
         let mut legs: Vec<PalmPath> = Vec::with_capacity(corners.len() - 1);
         for corner in &corners[1..] {
