@@ -581,3 +581,20 @@ fn bench_ik_solves_from_the_start_posture_with_the_solvers_defaults() {
     assert_eq!(r["converged"], true);
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn grasp_at_a_fixed_height_does_not_search_nearer_palms() {
+    let args = [
+        "grasp",
+        "--object",
+        "ball",
+        "--height",
+        "0.16",
+        "--no-validate",
+    ];
+    let searched = json_of(&[&args[..], &["--json"]].concat());
+    let fixed = json_of(&[&args[..], &["--fixed-height", "--json"]].concat());
+    assert!(searched["synthesis"]["grasp_height"].as_f64().unwrap() < 0.16 - 1e-9);
+    assert_eq!(fixed["synthesis"]["grasp_height"], 0.16);
+    assert_eq!(fixed["synthesis"]["starting_height"], 0.16);
+}

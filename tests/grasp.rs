@@ -44,22 +44,27 @@ fn a_narrow_upright_cylinder_is_grasped_from_the_side_and_lifted() {
 }
 
 #[test]
-fn sweep_is_deterministic_and_covers_the_seed_heights() {
+fn sweep_is_deterministic_and_puts_the_seeds_method_beside_ours() {
     let scene = Scene::build(&ObjectSpec::builtin("ball").unwrap()).unwrap();
     let heights = [0.12, 0.18];
     let a = run_sweep(&scene, &heights, &validated()).unwrap();
     let b = run_sweep(&scene, &heights, &validated()).unwrap();
     assert_eq!(a.len(), 2);
     for (x, y) in a.iter().zip(&b) {
-        assert_eq!(
-            (x.height, x.success, x.q_minus, x.disturbance_passed),
-            (y.height, y.success, y.q_minus, y.disturbance_passed)
-        );
+        for (p, q) in [(&x.ours, &y.ours), (&x.fixed_height, &y.fixed_height)] {
+            assert_eq!(
+                (p.success, p.grasp_height, p.q_minus, p.disturbance_passed),
+                (q.success, q.grasp_height, q.q_minus, q.disturbance_passed)
+            );
+        }
         assert!(
-            x.success,
+            x.ours.success,
             "height {}: the seed failed here, we must not",
             x.height
         );
+        assert!(x.ours.grasp_height <= x.height + 1e-9);
+        assert_eq!(x.fixed_height.grasp_height, x.height, "no distance search");
+        assert_eq!(x.ours.lifted, Some(x.ours.success));
     }
 }
 

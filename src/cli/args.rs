@@ -117,7 +117,9 @@ pub enum Command {
         #[arg(long)]
         json: bool,
     },
-    /// The starting-height table: one grasp per height, in parallel.
+    /// The starting-height table: per height, a grasp by our synthesis (palm
+    /// distances searched from the height down) and by the seed's method (at
+    /// exactly that height), in parallel.
     Sweep {
         #[command(flatten)]
         scene: SceneArgs,
@@ -249,6 +251,10 @@ pub struct SynthesisArgs {
     /// reports the palm normal and fingers used.
     #[arg(long, default_value = "auto", allow_hyphen_values = true)]
     pub approach: String,
+    /// The seed's method: synthesise with the palm at exactly --height, without
+    /// the search over nearer palm distances.
+    #[arg(long)]
+    pub fixed_height: bool,
     /// Seed (synthesis is deterministic; the seed is recorded).
     #[arg(long, default_value_t = 0)]
     pub seed: u64,

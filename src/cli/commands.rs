@@ -420,6 +420,7 @@ fn synthesis_settings(args: &SynthesisArgs) -> anyhow::Result<SynthesisSettings>
         palm_offset: args.palm_offset,
         palm_shift: args.palm_shift,
         approaches: approaches(&args.approach)?,
+        distance_search: !args.fixed_height,
         ..SynthesisSettings::default()
     })
 }

@@ -20,7 +20,7 @@ pub use place_run::{PlaceOptions, PlaceRun, run_place};
 pub use plot::loss_curve;
 pub use progress::progress_bar;
 pub use report::Report;
-pub use sweep::{SweepRow, run_sweep, sweep_markdown, sweep_plot};
+pub use sweep::{SweepCell, SweepRow, run_sweep, sweep_markdown, sweep_plot};
 pub use trials::{Rate, Trial, TrialReport, TrialTask, run_trials, trials_markdown};
 
 /// What can go wrong while running an experiment.

@@ -26,7 +26,8 @@
 //!    approach from H down to 0.09 m in 1 cm steps; the nearest palm whose
 //!    open hand clears the object and the table and whose grasp closes wins
 //!    (nearer palms wrap the fingers further around the object and hold
-//!    heavier objects).
+//!    heavier objects). With [`SynthesisSettings::distance_search`] off, H
+//!    alone is tried: the seed's fixed-height method.
 //! 4. **Approach choice**: each distance is tried for every approach of
 //!    [`SynthesisSettings::approaches`] (default from the side, then from
 //!    above), the earlier first. An approach from above is also tried turned
@@ -119,6 +120,11 @@ pub struct SynthesisSettings {
     pub table_clearance: f64,
     /// Iteration budget of the hand optimisation; default 150.
     pub max_iterations: usize,
+    /// Search the palm distances from `height` down to 0.09 m, nearest first
+    /// (see [`synthesize`]); default true. False: the seed's method, one
+    /// distance, exactly `height`, as in its Table I. Why the search is the
+    /// default: `docs/benchmarks.md`, *The starting-height table*.
+    pub distance_search: bool,
 }
 
 impl Default for SynthesisSettings {
@@ -140,6 +146,7 @@ impl Default for SynthesisSettings {
             penetration_allowance: 0.0005,
             table_clearance: 0.005,
             max_iterations: 150,
+            distance_search: true,
         }
     }
 }

@@ -133,7 +133,8 @@ const DESCENT: f64 = 0.01;
 /// distance would choose, found without optimising the hand at the distances
 /// beyond it. When none closes, the most negative Q− wins (on a tie the earlier
 /// approach, then the farther palm). The result's `pregrasp` says which
-/// approach and `grasp_height` which distance.
+/// approach and `grasp_height` which distance. With
+/// `settings.distance_search` off only H itself is tried (the seed's method).
 pub fn synthesize(
     scene: &Scene,
     settings: &SynthesisSettings,
@@ -142,7 +143,12 @@ pub fn synthesize(
     let started = Instant::now();
     let approaches = candidates(scene, &settings.approaches);
     let mut best: Option<(Rank, SynthesisResult)> = None;
-    for (step, height) in distances(settings.height).into_iter().enumerate() {
+    let heights = if settings.distance_search {
+        distances(settings.height)
+    } else {
+        vec![settings.height]
+    };
+    for (step, height) in heights.into_iter().enumerate() {
         let attempt = SynthesisSettings {
             height,
             ..settings.clone()
@@ -496,6 +502,32 @@ mod tests {
         assert!((d[0] - MIN_HEIGHT).abs() < 1e-9 && d[5] == 0.14, "{d:?}");
         assert!(d.windows(2).all(|w| (w[1] - w[0] - DESCENT).abs() < 1e-9));
         assert_eq!(distances(0.05), vec![0.05]);
+    }
+
+    #[test]
+    fn without_the_distance_search_the_grasp_is_at_the_starting_height() {
+        let ball = || ObjectSpec::builtin("ball").unwrap();
+        let height = 0.13;
+        let searched = grasp(
+            ball(),
+            &SynthesisSettings {
+                height,
+                ..SynthesisSettings::default()
+            },
+        );
+        assert!(searched.success, "{:?}", searched.reason);
+        assert!((searched.grasp_height - MIN_HEIGHT).abs() < 1e-9);
+        let fixed = grasp(
+            ball(),
+            &SynthesisSettings {
+                height,
+                distance_search: false,
+                ..SynthesisSettings::default()
+            },
+        );
+        assert_eq!(fixed.grasp_height, height);
+        assert_eq!(fixed.starting_height, height);
+        assert!(fixed.pregrasp.converged);
     }
 
     #[test]
