@@ -113,7 +113,7 @@ pub struct IkBenchReport {
 
 /// Where each solve starts.
 #[derive(Debug, Clone, Copy, PartialEq)]
-enum Start {
+enum Initial {
     /// Every selected joint at the middle of its range.
     MidRange,
     /// Every selected joint drawn within its limits.
@@ -122,12 +122,12 @@ enum Start {
     StartPosture,
 }
 
-impl Start {
+impl Initial {
     fn name(self) -> &'static str {
         match self {
-            Start::MidRange => "mid_range",
-            Start::Random => "random",
-            Start::StartPosture => "start_posture",
+            Initial::MidRange => "mid_range",
+            Initial::Random => "random",
+            Initial::StartPosture => "start_posture",
         }
     }
 }
@@ -193,18 +193,18 @@ pub fn run_ik_bench(options: &IkBenchOptions) -> Result<IkBenchReport, Experimen
     let bar = progress_bar((problems.len() * 3 * options.n) as u64, "bench ik");
     let (mut mid, mut random, mut start) = (Vec::new(), Vec::new(), Vec::new());
     for problem in &problems {
-        for mode in [Start::MidRange, Start::Random, Start::StartPosture] {
+        for mode in [Initial::MidRange, Initial::Random, Initial::StartPosture] {
             bar.set_message(format!("{} from {}", problem.name, mode.name()));
-            let solver = if mode == Start::StartPosture {
+            let solver = if mode == Initial::StartPosture {
                 &mut default_solver
             } else {
                 &mut protocol_solver
             };
             let stats = run_problem(&scene, solver, problem, mode, options, &bar)?;
             match mode {
-                Start::MidRange => mid.push(stats),
-                Start::Random => random.push(stats),
-                Start::StartPosture => start.push(stats),
+                Initial::MidRange => mid.push(stats),
+                Initial::Random => random.push(stats),
+                Initial::StartPosture => start.push(stats),
             }
         }
     }
@@ -233,7 +233,7 @@ fn run_problem(
     scene: &Scene,
     solver: &mut IkSolver,
     problem: &Problem,
-    start: Start,
+    start: Initial,
     options: &IkBenchOptions,
     bar: &indicatif::ProgressBar,
 ) -> Result<ProblemStats, ExperimentError> {
@@ -268,13 +268,13 @@ fn run_problem(
             .collect();
         let mut initial = scene.start().qpos.clone();
         match start {
-            Start::Random => uniform(&mut starts, &joints, &mut initial),
-            Start::MidRange => {
+            Initial::Random => uniform(&mut starts, &joints, &mut initial),
+            Initial::MidRange => {
                 for j in &joints {
                     initial[j.qpos_adr] = 0.5 * (j.range.0 + j.range.1);
                 }
             }
-            Start::StartPosture => {}
+            Initial::StartPosture => {}
         }
         let result = solver
             .solve(&targets, problem.selection, &initial)
