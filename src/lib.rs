@@ -7,6 +7,7 @@
 //! | module | holds | uses |
 //! |---|---|---|
 //! | [`math`] | rotations, rotation vectors, small helpers | nalgebra |
+//! | [`random`] | the rule for deterministic randomness: [`random::seeded_rng`] | rand_chacha |
 //! | [`scene`] | the only MuJoCo user: robot and object models, composition, named handles, simulation state, export, rendering | math, mujoco-rs |
 //! | [`ik`] | Levenberg–Marquardt inverse kinematics for several sites at once | scene, math |
 //! | [`quality`] | contacts, friction cones, grasp matrix, Q+, Q−, Ferrari–Canny ε (pure mathematics) | nalgebra |
@@ -21,6 +22,7 @@ pub mod experiments;
 pub mod ik;
 pub mod math;
 pub mod quality;
+pub mod random;
 pub mod scene;
 pub mod synthesis;
 pub mod validate;

@@ -1,6 +1,7 @@
 //! `dexgrasp bench grasp`: randomised grasp trials with confidence intervals.
 //!
-//! Trial i draws, from its own generator seeded by (seed, i): the object's
+//! Trial i draws, from its own generator ([`crate::random::seeded_rng`] on
+//! the stream (trials, i)): the object's
 //! position on the table ±2 cm in x and y, its yaw in [−π, π), its mass in
 //! [0.05, 0.5] kg and its friction in [0.5, 1.5]; then synthesises and validates
 //! a grasp. Trials run in parallel (rayon) and, being seeded one by one, give the
@@ -9,7 +10,7 @@
 use std::time::Instant;
 
 use nalgebra::UnitQuaternion;
-use rand::{RngExt, SeedableRng};
+use rand::RngExt;
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 use serde::Serialize;
@@ -19,6 +20,7 @@ use super::{
     run_place,
 };
 use crate::math::{Vec3, wxyz};
+use crate::random::{self, seeded_rng};
 use crate::scene::{ObjectSpec, Scene};
 use crate::synthesis::SynthesisResult;
 
@@ -145,9 +147,37 @@ pub struct TrialReport {
     pub trial_list: Vec<Trial>,
 }
 
-/// One trial's generator: independent of the thread that runs it.
+/// Trial `index`'s generator for `seed`: [`seeded_rng`] on the stream
+/// ([`random::TRIALS`], index), independent of the thread that runs it.
 fn trial_rng(seed: u64, index: usize) -> ChaCha8Rng {
-    ChaCha8Rng::seed_from_u64(seed ^ (index as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15))
+    seeded_rng(seed, &[random::TRIALS, index as u64])
+}
+
+/// What one trial draws, in this order: the offsets \[m\] of the object's
+/// position in x and y, each in [−0.02, 0.02], its yaw \[rad\] in [−π, π), its
+/// mass \[kg\] in [0.05, 0.5] and its friction coefficient in [0.5, 1.5].
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct TrialDraw {
+    offset: [f64; 2],
+    yaw: f64,
+    mass: f64,
+    friction: f64,
+}
+
+impl TrialDraw {
+    /// Trial `index`'s draw for `seed`.
+    fn new(seed: u64, index: usize) -> Self {
+        let mut rng = trial_rng(seed, index);
+        Self {
+            offset: [
+                rng.random_range(-0.02..=0.02),
+                rng.random_range(-0.02..=0.02),
+            ],
+            yaw: rng.random_range(-std::f64::consts::PI..std::f64::consts::PI),
+            mass: rng.random_range(0.05..=0.5),
+            friction: rng.random_range(0.5..=1.5),
+        }
+    }
 }
 
 fn run_trial(
@@ -156,16 +186,14 @@ fn run_trial(
     seed: u64,
     index: usize,
 ) -> Result<Trial, ExperimentError> {
-    let mut rng = trial_rng(seed, index);
+    let TrialDraw {
+        offset,
+        yaw,
+        mass,
+        friction,
+    } = TrialDraw::new(seed, index);
     let p0 = base.world_position();
-    let position = [
-        p0[0] + rng.random_range(-0.02..=0.02),
-        p0[1] + rng.random_range(-0.02..=0.02),
-        p0[2],
-    ];
-    let yaw = rng.random_range(-std::f64::consts::PI..std::f64::consts::PI);
-    let mass = rng.random_range(0.05..=0.5);
-    let friction = rng.random_range(0.5..=1.5);
+    let position = [p0[0] + offset[0], p0[1] + offset[1], p0[2]];
     let turn = UnitQuaternion::from_scaled_axis(Vec3::z() * yaw);
     let object = base
         .clone()
@@ -374,6 +402,120 @@ mod tests {
         assert_eq!(all.high, 1.0);
         assert!(all.low > 0.69 && all.low < 0.73);
         assert_eq!(Rate::wilson(0, 0).high, 1.0);
+    }
+
+    /// Kolmogorov–Smirnov statistic D = sup |F_n(x) − F(x)| of `values`
+    /// against the uniform distribution on [lo, hi].
+    fn ks_uniform(values: &[f64], lo: f64, hi: f64) -> f64 {
+        let mut u: Vec<f64> = values.iter().map(|v| (v - lo) / (hi - lo)).collect();
+        u.sort_by(f64::total_cmp);
+        let n = u.len() as f64;
+        u.iter()
+            .enumerate()
+            .map(|(i, &x)| f64::max((i + 1) as f64 / n - x, x - i as f64 / n))
+            .fold(0.0, f64::max)
+    }
+
+    /// Pearson's χ² of pairs (a, b), each in [lo, hi], over an 8 × 8 grid
+    /// (63 degrees of freedom under independence and uniformity).
+    fn chi_square_pairs(pairs: &[(f64, f64)], lo: f64, hi: f64) -> f64 {
+        let bin = |v: f64| (((v - lo) / (hi - lo) * 8.0) as usize).min(7);
+        let mut counts = [[0usize; 8]; 8];
+        for &(a, b) in pairs {
+            counts[bin(a)][bin(b)] += 1;
+        }
+        let expected = pairs.len() as f64 / 64.0;
+        counts
+            .iter()
+            .flatten()
+            .map(|&c| (c as f64 - expected).powi(2) / expected)
+            .sum()
+    }
+
+    /// √n·D above which a sample is rejected as not uniform at p ≈ 0.001.
+    const KS_LIMIT: f64 = 1.95;
+    /// χ² with 63 degrees of freedom above which p < 0.001.
+    const CHI2_LIMIT: f64 = 103.4;
+
+    /// Each drawn quantity over many (seed, trial) pairs, seeds 0…999 and the
+    /// first ten trials of each (the draws a small table sees), is uniform on
+    /// its range (Kolmogorov–Smirnov); consecutive trials of one seed and the
+    /// same trial of consecutive seeds are independent (χ² over pairs of
+    /// yaws). The same statistics reject a generator with seed 5's defect
+    /// (every yaw with 1.79 ≤ |yaw| ≤ 2.97).
+    #[test]
+    fn trial_draws_are_uniform_and_independent() {
+        let (seeds, per_seed) = (1000u64, 10usize);
+        let draws: Vec<Vec<TrialDraw>> = (0..seeds)
+            .map(|s| (0..per_seed).map(|i| TrialDraw::new(s, i)).collect())
+            .collect();
+        let all = || draws.iter().flatten();
+        let pi = std::f64::consts::PI;
+        let quantities: [(&str, Vec<f64>, f64, f64); 5] = [
+            (
+                "x offset",
+                all().map(|d| d.offset[0]).collect(),
+                -0.02,
+                0.02,
+            ),
+            (
+                "y offset",
+                all().map(|d| d.offset[1]).collect(),
+                -0.02,
+                0.02,
+            ),
+            ("yaw", all().map(|d| d.yaw).collect(), -pi, pi),
+            ("mass", all().map(|d| d.mass).collect(), 0.05, 0.5),
+            ("friction", all().map(|d| d.friction).collect(), 0.5, 1.5),
+        ];
+        for (name, values, lo, hi) in &quantities {
+            let k = ks_uniform(values, *lo, *hi) * (values.len() as f64).sqrt();
+            println!("{name}: sqrt(n) D = {k:.3} over n = {}", values.len());
+            assert!(k < KS_LIMIT, "{name}: sqrt(n) D = {k}");
+        }
+        let along_trials: Vec<(f64, f64)> = draws
+            .iter()
+            .flat_map(|d| d.windows(2).map(|w| (w[0].yaw, w[1].yaw)))
+            .collect();
+        let across_seeds: Vec<(f64, f64)> = draws
+            .windows(2)
+            .flat_map(|w| w[0].iter().zip(&w[1]).map(|(a, b)| (a.yaw, b.yaw)))
+            .collect();
+        for (name, pairs) in [
+            ("trial i, i+1", along_trials),
+            ("seed s, s+1", across_seeds),
+        ] {
+            let chi2 = chi_square_pairs(&pairs, -pi, pi);
+            println!(
+                "yaw pairs ({name}): chi2 = {chi2:.1} over {} pairs",
+                pairs.len()
+            );
+            assert!(chi2 < CHI2_LIMIT, "yaw pairs ({name}): chi2 = {chi2}");
+        }
+        // Per seed, the first ten yaws' D (n = 10): the share of seeds beyond
+        // the 5 % critical value 0.409 stays near 5 % (binomial sd 0.7 %).
+        let beyond = draws
+            .iter()
+            .filter(|d| ks_uniform(&d.iter().map(|t| t.yaw).collect::<Vec<_>>(), -pi, pi) > 0.409)
+            .count();
+        println!("seeds whose first ten yaws fail KS at 5 %: {beyond} of {seeds}");
+        assert!(beyond < 75, "{beyond} of {seeds}");
+        let seed5: Vec<f64> = draws[5].iter().map(|t| t.yaw).collect();
+        println!(
+            "seed 5, first ten yaws: {seed5:.2?}; D = {:.3}",
+            ks_uniform(&seed5, -pi, pi)
+        );
+        // The test's power: yaws confined to seed 5's band fail it.
+        let defect: Vec<f64> = all()
+            .map(|d| {
+                let t = (d.yaw + pi) / (2.0 * pi);
+                let band = 1.79 + (2.97 - 1.79) * (2.0 * t % 1.0);
+                if t < 0.5 { -band } else { band }
+            })
+            .collect();
+        let k = ks_uniform(&defect, -pi, pi) * (defect.len() as f64).sqrt();
+        println!("a generator with seed 5's defect: sqrt(n) D = {k:.1}");
+        assert!(k > KS_LIMIT);
     }
 
     #[test]
