@@ -377,7 +377,13 @@ fn grasp_section(r: &mut Report, objects: &[ObjectDemo], heights: &[SweepRow]) {
         r.pictures(&pics);
     }
     r.section("Starting height (the seed's Table I, ball)");
-    r.paragraph("The seed succeeded at 0.13–0.16 m and failed at 0.12 and 0.18 m.");
+    r.paragraph(
+        "The seed synthesised at exactly the starting height and succeeded at 0.13–0.16 m, \
+         failing at 0.12 and 0.18 m. Per starting height, ours (palm distances searched from \
+         that height down to 0.09 m, the nearest that closes wins) beside the seed's method \
+         (synthesis at exactly that height, no search), both validated in physics; lift is \
+         how far the object rose. ○ ours, △ fixed height in the plot.",
+    );
     r.paragraph(&sweep_markdown(heights));
     r.pictures(&[("height table", "sweep.png")]);
 }
@@ -437,10 +443,13 @@ fn place_section(r: &mut Report, placements: &[PlaceRun]) {
 
 fn ik_section(r: &mut Report, figures: &[IkFigure]) {
     r.section("Inverse kinematics: the seed's experiments");
-    r.paragraph(
+    let ik = crate::ik::IkSettings::default();
+    r.paragraph(&format!(
         "Levenberg–Marquardt over the stacked site errors, tolerance 1e-5 m and 1e-5 rad \
-         per site, up to 20 seeded restarts. Green spheres mark the targets.",
-    );
+         per site, the solver's defaults: up to {} seeded restarts within {} iterations. \
+         Green spheres mark the targets.",
+        ik.max_restarts, ik.max_iterations
+    ));
     let rows: Vec<Vec<String>> = figures
         .iter()
         .map(|f| {
