@@ -6,6 +6,7 @@
 //!
 //! | module | holds | uses |
 //! |---|---|---|
+//! | [`files`] | size-capped reads of input files, atomic writes of output files | std |
 //! | [`math`] | rotations, rotation vectors, small helpers | nalgebra |
 //! | [`scene`] | the only MuJoCo user: robot and object models, composition, named handles, simulation state, export, rendering | math, mujoco-rs |
 //! | [`ik`] | Levenberg–Marquardt inverse kinematics for several sites at once | scene, math |
@@ -18,6 +19,7 @@
 #![warn(missing_docs)]
 
 pub mod experiments;
+pub mod files;
 pub mod ik;
 pub mod math;
 pub mod quality;

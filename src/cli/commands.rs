@@ -8,6 +8,7 @@ use dexgrasp::experiments::{
     GraspOptions, run_grasp, run_sweep, run_trials, sweep_markdown, sweep_plot, trials_markdown,
 };
 use dexgrasp::experiments::{PlaceOptions, PlaceRun, TrialTask, run_place};
+use dexgrasp::files::{MAX_JSON_BYTES, MAX_LIST_BYTES, read_text_capped, write_atomic};
 use dexgrasp::ik::{IkResult, IkSettings, IkSolver, JointSelection, TargetSet};
 use dexgrasp::scene::{JointValues, Marker, ObjectSpec, Renderer, Scene};
 use dexgrasp::validate::ValidationSettings;
@@ -249,8 +250,7 @@ fn ik_cmd(
     camera: &str,
 ) -> anyhow::Result<()> {
     let scene = scene(args)?;
-    let text = std::fs::read_to_string(targets)
-        .with_context(|| format!("reading {}", targets.display()))?;
+    let text = read_text_capped(targets, MAX_JSON_BYTES, "JSON file")?;
     let (sets, is_list) = TargetSet::parse_file(&text, &scene)
         .map_err(|e| anyhow::anyhow!("{}: {e}", targets.display()))?;
     let mut solver = IkSolver::new(&scene, settings)?;
@@ -553,8 +553,7 @@ fn print_place(run: &PlaceRun) -> anyhow::Result<()> {
 }
 
 fn quality_cmd(path: &std::path::Path, as_json: bool) -> anyhow::Result<()> {
-    let text =
-        std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
+    let text = read_text_capped(path, MAX_JSON_BYTES, "JSON file")?;
     let input: dexgrasp::quality::GraspInput =
         serde_json::from_str(&text).map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
     let report = dexgrasp::quality::evaluate(&input)?;
@@ -616,10 +615,9 @@ fn sweep_cmd(
     let table = sweep_markdown(&rows);
     if let Some(dir) = out {
         std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
-        std::fs::write(dir.join("sweep.md"), &table)
-            .with_context(|| format!("writing {}", dir.display()))?;
-        std::fs::write(dir.join("sweep.json"), serde_json::to_string_pretty(&rows)?)
-            .with_context(|| format!("writing {}", dir.display()))?;
+        let json = serde_json::to_string_pretty(&rows)?;
+        write_atomic(&dir.join("sweep.md"), |w| w.write_all(table.as_bytes()))?;
+        write_atomic(&dir.join("sweep.json"), |w| w.write_all(json.as_bytes()))?;
         sweep_plot(&rows, &dir.join("sweep.png"))?;
     }
     if as_json {
@@ -642,8 +640,7 @@ fn bench_grasp_cmd(
         bail!("--trials must be at least 1");
     }
     let specs: Vec<String> = match objects {
-        Some(path) => std::fs::read_to_string(path)
-            .with_context(|| format!("reading {}", path.display()))?
+        Some(path) => read_text_capped(path, MAX_LIST_BYTES, "list file")?
             .lines()
             .map(str::trim)
             .filter(|l| !l.is_empty() && !l.starts_with('#'))

@@ -15,7 +15,7 @@ use super::{
     GraspOptions, GraspRun, SweepRow, TrialReport, run_grasp, run_sweep, run_trials,
     sweep_markdown, sweep_plot, trials_markdown,
 };
-use crate::scene::{ObjectSpec, Renderer, Scene};
+use crate::scene::{Image, ObjectSpec, Renderer, Scene};
 use crate::validate::ValidationSettings;
 use crate::validate::{HoldReport, hold_start};
 
@@ -135,7 +135,7 @@ pub fn run_demo(options: &DemoOptions) -> Result<DemoSummary, ExperimentError> {
     let started = Instant::now();
     std::fs::create_dir_all(&options.out).map_err(|e| ExperimentError::io(&options.out, e))?;
     let pebble = options.out.join("pebble.obj");
-    std::fs::write(&pebble, pebble_obj()).map_err(|e| ExperimentError::io(&pebble, e))?;
+    crate::files::write_atomic(&pebble, |w| w.write_all(pebble_obj().as_bytes()))?;
     let specs = [
         "ball".to_string(),
         "cube".to_string(),
@@ -158,8 +158,8 @@ pub fn run_demo(options: &DemoOptions) -> Result<DemoSummary, ExperimentError> {
         let scene_file = format!("scene_{name}.xml");
         scene.export(&options.out.join(&scene_file))?;
         let hold = hold_start(&scene, options.hold_seconds)?;
-        let pictures = match render_start(&scene, name, options) {
-            Ok(files) => files,
+        let start_pictures = match render_start(&scene, name, options) {
+            Ok(pictures) => pictures,
             Err(e) => {
                 bar.println(format!("warning: pictures skipped: {e}"));
                 pictures_skipped = Some(e.to_string());
@@ -167,7 +167,14 @@ pub fn run_demo(options: &DemoOptions) -> Result<DemoSummary, ExperimentError> {
             }
         };
         let grasp_dir = pictures_skipped.is_none().then_some(options.out.as_path());
+        // The grasp run clears the label's files of an earlier run, so the start pictures
+        // are saved after it.
         let grasp = run_grasp(&scene, &grasp_options, grasp_dir)?;
+        let mut pictures = Vec::new();
+        for (file, image) in start_pictures {
+            image.save_png(&options.out.join(&file))?;
+            pictures.push(file);
+        }
         objects.push(ObjectDemo {
             object: name.to_string(),
             scene_file,
@@ -224,23 +231,20 @@ pub fn run_demo(options: &DemoOptions) -> Result<DemoSummary, ExperimentError> {
     Ok(summary)
 }
 
-/// Front and side pictures of the start state.
+/// Front and side pictures of the start state, with the file names to save them under.
 fn render_start(
     scene: &Scene,
     name: &str,
     options: &DemoOptions,
-) -> Result<Vec<String>, ExperimentError> {
+) -> Result<Vec<(String, Image)>, ExperimentError> {
     let mut renderer = Renderer::new(scene, options.width, options.height)?;
     let mut data = scene.start_data();
-    let mut files = Vec::new();
+    let mut pictures = Vec::new();
     for camera in ["front", "side"] {
-        let file = format!("{name}_{camera}.png");
-        renderer
-            .render(&mut data, camera)?
-            .save_png(&options.out.join(&file))?;
-        files.push(file);
+        let image = renderer.render(&mut data, camera)?;
+        pictures.push((format!("{name}_{camera}.png"), image));
     }
-    Ok(files)
+    Ok(pictures)
 }
 
 fn write_outputs(summary: &DemoSummary, out: &Path) -> Result<(), ExperimentError> {
@@ -248,8 +252,7 @@ fn write_outputs(summary: &DemoSummary, out: &Path) -> Result<(), ExperimentErro
         path: "demo.json".into(),
         source: e.into(),
     })?;
-    let json_path = out.join("demo.json");
-    std::fs::write(&json_path, json).map_err(|e| ExperimentError::io(&json_path, e))?;
+    crate::files::write_atomic(&out.join("demo.json"), |w| w.write_all(json.as_bytes()))?;
     report(summary).write(&out.join("report.md"))
 }
 

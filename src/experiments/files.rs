@@ -1,11 +1,15 @@
 //! The files a run writes into its output folder, named `{object}_{what}…`:
 //! the exported scene, the loss curve, a state as joint values, pictures and an
-//! animated GIF.
+//! animated GIF. Every file is written atomically ([`crate::files::write_atomic`]), and a
+//! label's files from an earlier run in the same folder are removed first.
 
 use std::path::Path;
 
 use super::{ExperimentError, loss_curve};
 use crate::scene::{JointValues, Renderer, Scene};
+
+/// The extensions of the files an [`OutputDir`] writes.
+const OUTPUT_EXTENSIONS: &[&str] = &["xml", "png", "json", "gif"];
 
 /// Picture size \[px\].
 const PICTURE: (u32, u32) = (640, 480);
@@ -23,13 +27,16 @@ pub(super) struct OutputDir<'a> {
 }
 
 impl<'a> OutputDir<'a> {
-    /// Creates `dir` if needed; `name` (the object's label) prefixes every file.
+    /// Creates `dir` if needed; `name` (the object's label) prefixes every file. The files
+    /// `{name}_*.{xml,png,json,gif}` an earlier run wrote there are removed, so the folder
+    /// never mixes two runs of one label.
     pub(super) fn create(
         dir: &'a Path,
         scene: &'a Scene,
         name: &'a str,
     ) -> Result<Self, ExperimentError> {
         std::fs::create_dir_all(dir).map_err(|e| ExperimentError::io(dir, e))?;
+        crate::files::remove_previous(dir, name, OUTPUT_EXTENSIONS)?;
         Ok(Self {
             dir,
             scene,
@@ -65,8 +72,7 @@ impl<'a> OutputDir<'a> {
         let values = JointValues::from_qpos(self.scene.model(), qpos);
         let text = serde_json::to_string_pretty(&values)
             .map_err(|e| ExperimentError::Plot(e.to_string()))?;
-        let path = self.dir.join(&file);
-        std::fs::write(&path, text).map_err(|e| ExperimentError::io(&path, e))?;
+        crate::files::write_atomic(&self.dir.join(&file), |w| w.write_all(text.as_bytes()))?;
         self.files.push(file);
         Ok(())
     }
@@ -108,20 +114,23 @@ impl<'a> OutputDir<'a> {
         let path = self.dir.join(&file);
         let (scene, (w, h)) = (self.scene, GIF_FRAME);
         let mut renderer = Renderer::new(scene, u32::from(w), u32::from(h))?;
-        let out = std::fs::File::create(&path).map_err(|e| ExperimentError::io(&path, e))?;
-        let gif_err =
-            |e: gif::EncodingError| ExperimentError::Plot(format!("{}: {e}", path.display()));
-        let mut encoder =
-            gif::Encoder::new(std::io::BufWriter::new(out), w, h, &[]).map_err(gif_err)?;
-        encoder.set_repeat(gif::Repeat::Infinite).map_err(gif_err)?;
         let mut data = scene.start_data();
-        for qpos in frames.iter().step_by(2) {
-            scene.reset(&mut data, qpos);
-            let image = renderer.render(&mut data, camera)?;
-            let mut frame = gif::Frame::from_rgb_speed(w, h, &image.rgb, 10);
-            frame.delay = 8;
-            encoder.write_frame(&frame).map_err(gif_err)?;
-        }
+        crate::files::write_atomic(&path, |out| {
+            let mut encoder = gif::Encoder::new(out, w, h, &[]).map_err(std::io::Error::other)?;
+            encoder
+                .set_repeat(gif::Repeat::Infinite)
+                .map_err(std::io::Error::other)?;
+            for qpos in frames.iter().step_by(2) {
+                scene.reset(&mut data, qpos);
+                let image = renderer
+                    .render(&mut data, camera)
+                    .map_err(std::io::Error::other)?;
+                let mut frame = gif::Frame::from_rgb_speed(w, h, &image.rgb, 10);
+                frame.delay = 8;
+                encoder.write_frame(&frame).map_err(std::io::Error::other)?;
+            }
+            Ok(())
+        })?;
         self.files.push(file);
         Ok(())
     }

@@ -41,6 +41,9 @@ pub enum ExperimentError {
     /// Validation in physics could not run.
     #[error(transparent)]
     Validation(#[from] crate::validate::ValidationError),
+    /// Reading an input file or writing an output file failed.
+    #[error(transparent)]
+    File(#[from] crate::files::FileError),
     /// Drawing a plot failed.
     #[error("plot {0}")]
     Plot(String),

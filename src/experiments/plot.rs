@@ -7,8 +7,18 @@ use plotters::prelude::*;
 use super::ExperimentError;
 
 /// A line plot of `series` (one value per iteration) against the iteration, log-scaled
-/// in y when every value is positive.
+/// in y when every value is positive; written atomically ([`crate::files::write_atomic`]).
 pub fn loss_curve(
+    path: &Path,
+    title: &str,
+    series: &[(&str, &[f64])],
+) -> Result<(), ExperimentError> {
+    Ok(crate::files::write_atomic_with_path(path, |tmp| {
+        draw_loss_curve(tmp, title, series).map_err(std::io::Error::other)
+    })?)
+}
+
+fn draw_loss_curve(
     path: &Path,
     title: &str,
     series: &[(&str, &[f64])],

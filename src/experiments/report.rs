@@ -53,9 +53,11 @@ impl Report {
         &self.text
     }
 
-    /// Writes the report to `path`.
+    /// Writes the report to `path`, atomically ([`crate::files::write_atomic`]).
     pub fn write(&self, path: &Path) -> Result<(), ExperimentError> {
-        std::fs::write(path, &self.text).map_err(|e| ExperimentError::io(path, e))
+        Ok(crate::files::write_atomic(path, |w| {
+            w.write_all(self.text.as_bytes())
+        })?)
     }
 }
 

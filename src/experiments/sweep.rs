@@ -95,8 +95,15 @@ pub fn sweep_markdown(rows: &[SweepRow]) -> String {
     out
 }
 
-/// A plot of −Q− against the starting height; successes green, failures red.
+/// A plot of −Q− against the starting height; successes green, failures red; written
+/// atomically ([`crate::files::write_atomic`]).
 pub fn sweep_plot(rows: &[SweepRow], path: &Path) -> Result<(), ExperimentError> {
+    Ok(crate::files::write_atomic_with_path(path, |tmp| {
+        draw_sweep_plot(rows, tmp).map_err(std::io::Error::other)
+    })?)
+}
+
+fn draw_sweep_plot(rows: &[SweepRow], path: &Path) -> Result<(), ExperimentError> {
     let err = |e: String| ExperimentError::Plot(format!("{}: {e}", path.display()));
     let root = BitMapBackend::new(path, (640, 400)).into_drawing_area();
     root.fill(&WHITE).map_err(|e| err(e.to_string()))?;

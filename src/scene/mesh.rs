@@ -17,9 +17,10 @@ pub struct TriangleMesh {
 const MAX_VERTICES: usize = 200_000;
 
 impl TriangleMesh {
-    /// Reads an `.obj` or `.stl` file (by extension).
+    /// Reads an `.obj` or `.stl` file (by extension), of at most
+    /// [`MAX_MESH_BYTES`](crate::files::MAX_MESH_BYTES) (64 MiB) and 200 000 vertices.
     pub fn read(path: &Path) -> Result<Self, SceneError> {
-        let bytes = std::fs::read(path).map_err(|e| SceneError::io(path, e))?;
+        let bytes = crate::files::read_capped(path, crate::files::MAX_MESH_BYTES, "mesh file")?;
         let bad = |why: String| SceneError::BadObject(format!("mesh {}: {why}", path.display()));
         let ext = path
             .extension()

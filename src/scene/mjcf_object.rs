@@ -34,15 +34,9 @@ pub(crate) struct MjcfObject {
 
 /// Reads the object of the MJCF file at `path`.
 pub(crate) fn read(path: &Path) -> Result<MjcfObject, SceneError> {
-    if std::fs::metadata(path)
-        .map_err(|e| SceneError::io(path, e))?
-        .is_dir()
-    {
-        return Err(SceneError::BadObject(format!(
-            "mjcf {}: is a folder, not an MJCF file",
-            path.display()
-        )));
-    }
+    // MuJoCo reads the file itself, without a limit: only a regular file of at most
+    // MAX_MODEL_BYTES goes to it.
+    crate::files::check_regular(path, crate::files::MAX_MODEL_BYTES, "model file")?;
     logging::route_mujoco_messages();
     let model_error = |e: &dyn std::fmt::Display| {
         SceneError::Model(format!("{}: {}", path.display(), one_line(&e.to_string())))

@@ -99,19 +99,31 @@ pub enum SceneError {
         /// The cause.
         source: std::io::Error,
     },
+    /// An input file that is too large, a folder, or unreadable.
+    #[error(transparent)]
+    File(#[from] crate::files::FileError),
+    /// A loaded model's timestep outside the range dexgrasp simulates.
+    #[error("{path}: timestep = {value} s is outside [{min}, {max}] s")]
+    BadTimestep {
+        /// The model file.
+        path: String,
+        /// `opt.timestep` as compiled.
+        value: f64,
+        /// [`MIN_TIMESTEP`].
+        min: f64,
+        /// [`MAX_TIMESTEP`].
+        max: f64,
+    },
     /// A broken internal invariant (a bug, reported rather than panicking).
     #[error("internal error: {0}")]
     Internal(&'static str),
 }
 
-impl SceneError {
-    pub(crate) fn io(path: &Path, source: std::io::Error) -> Self {
-        Self::Io {
-            path: path.display().to_string(),
-            source,
-        }
-    }
-}
+/// Smallest timestep of a loaded model \[s\] (smaller ones would take too many steps to
+/// simulate a grasp; ours is 0.004 s).
+pub const MIN_TIMESTEP: f64 = 1e-4;
+/// Largest timestep of a loaded model \[s\].
+pub const MAX_TIMESTEP: f64 = 0.05;
 
 /// The state a scene starts in: joint positions and the servo targets that hold them.
 #[derive(Debug, Clone, PartialEq)]
@@ -206,13 +218,29 @@ impl Scene {
     /// `ff_tip`, `mf_tip`, `rf_tip` and `th_tip`; the start state is its keyframe
     /// `start` if it has one, else `qpos0`. A `container` body as dexgrasp
     /// exports it becomes the scene's [`Scene::container`].
+    ///
+    /// # Errors
+    /// [`SceneError::File`] for a file over [`MAX_MODEL_BYTES`](crate::files::MAX_MODEL_BYTES)
+    /// (64 MiB) or a folder, [`SceneError::Model`] when MuJoCo rejects it,
+    /// [`SceneError::BadTimestep`] for a timestep outside [[`MIN_TIMESTEP`],
+    /// [`MAX_TIMESTEP`]], [`SceneError::MissingSites`] without the five sites.
     pub fn load(path: &Path) -> Result<Self, SceneError> {
         logging::route_mujoco_messages();
-        let text = std::fs::read_to_string(path).map_err(|e| SceneError::io(path, e))?;
+        let text =
+            crate::files::read_text_capped(path, crate::files::MAX_MODEL_BYTES, "model file")?;
         let mut spec = MjSpec::from_xml_string(&text).map_err(|e| {
             SceneError::Model(format!("{}: {}", path.display(), one_line(&e.to_string())))
         })?;
         let model = compose::compile(&mut spec)?;
+        let timestep = model.opt().timestep;
+        if !(MIN_TIMESTEP..=MAX_TIMESTEP).contains(&timestep) {
+            return Err(SceneError::BadTimestep {
+                path: path.display().to_string(),
+                value: timestep,
+                min: MIN_TIMESTEP,
+                max: MAX_TIMESTEP,
+            });
+        }
         let handles = Handles::resolve(&model)?;
         let start = Start::of_model(&model, &handles);
         let mjcf = compose::save_mjcf(&spec)?;
@@ -258,9 +286,11 @@ impl Scene {
         &self.mjcf
     }
 
-    /// Writes [`Scene::mjcf`] to `path`.
+    /// Writes [`Scene::mjcf`] to `path`, atomically ([`crate::files::write_atomic`]).
     pub fn export(&self, path: &Path) -> Result<(), SceneError> {
-        std::fs::write(path, &self.mjcf).map_err(|e| SceneError::io(path, e))
+        Ok(crate::files::write_atomic(path, |w| {
+            w.write_all(self.mjcf.as_bytes())
+        })?)
     }
 
     /// New simulation data in the start state (`qpos`, `ctrl`), with positions,

@@ -25,17 +25,18 @@ pub struct Image {
 }
 
 impl Image {
-    /// Writes the picture as a PNG file.
+    /// Writes the picture as a PNG file, atomically ([`crate::files::write_atomic`]).
     pub fn save_png(&self, path: &Path) -> Result<(), SceneError> {
-        let file = std::fs::File::create(path).map_err(|e| SceneError::io(path, e))?;
-        let mut encoder = png::Encoder::new(std::io::BufWriter::new(file), self.width, self.height);
-        encoder.set_color(png::ColorType::Rgb);
-        encoder.set_depth(png::BitDepth::Eight);
-        let to_render =
-            |e: png::EncodingError| SceneError::Render(format!("{}: {e}", path.display()));
-        let mut writer = encoder.write_header().map_err(to_render)?;
-        writer.write_image_data(&self.rgb).map_err(to_render)?;
-        writer.finish().map_err(to_render)
+        Ok(crate::files::write_atomic(path, |w| {
+            let mut encoder = png::Encoder::new(w, self.width, self.height);
+            encoder.set_color(png::ColorType::Rgb);
+            encoder.set_depth(png::BitDepth::Eight);
+            let mut writer = encoder.write_header().map_err(std::io::Error::other)?;
+            writer
+                .write_image_data(&self.rgb)
+                .map_err(std::io::Error::other)?;
+            writer.finish().map_err(std::io::Error::other)
+        })?)
     }
 }
 
@@ -50,6 +51,9 @@ pub struct Marker {
     pub rgba: [f32; 4],
 }
 
+/// Largest picture of any model \[px\], whatever its `offwidth × offheight`.
+pub const MAX_PICTURE: (u32, u32) = (4096, 4096);
+
 /// Most markers one picture can hold.
 const MAX_MARKERS: usize = 64;
 
@@ -63,10 +67,14 @@ pub struct Renderer {
 
 impl Renderer {
     /// Opens an EGL context and a `width × height` offscreen buffer (at most the
-    /// model's `offwidth × offheight`, 1280 × 960 for composed scenes).
+    /// model's `offwidth × offheight`, 1280 × 960 for composed scenes, and at most
+    /// [`MAX_PICTURE`]).
     pub fn new(scene: &Scene, width: u32, height: u32) -> Result<Self, SceneError> {
         let global = &scene.model().vis().global;
-        let (max_w, max_h) = (global.offwidth as u32, global.offheight as u32);
+        let (max_w, max_h) = (
+            (global.offwidth.max(0) as u32).min(MAX_PICTURE.0),
+            (global.offheight.max(0) as u32).min(MAX_PICTURE.1),
+        );
         if width == 0 || height == 0 || width > max_w || height > max_h {
             return Err(SceneError::Render(format!(
                 "picture size {width}×{height} must be between 1×1 and {max_w}×{max_h}"

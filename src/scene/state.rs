@@ -49,7 +49,7 @@ fn qpos_width(kind: MjtJoint) -> usize {
 impl JointValues {
     /// Reads a JSON file of joint values.
     pub fn read(path: &Path) -> Result<Self, SceneError> {
-        let text = std::fs::read_to_string(path).map_err(|e| SceneError::io(path, e))?;
+        let text = crate::files::read_text_capped(path, crate::files::MAX_JSON_BYTES, "JSON file")?;
         serde_json::from_str(&text).map_err(|e| {
             SceneError::JointValues(format!(
                 "{}: expected a JSON object from joint name to number or list: {e}",
