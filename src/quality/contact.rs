@@ -10,6 +10,10 @@ use super::error::{ContactError, QualityError};
 /// (dimensionless; normals and tangents are directions, their length is discarded).
 pub const MIN_VECTOR_NORM: f64 = 1e-9;
 
+/// Largest accepted friction coefficient μ (dimensionless). Real contacts have μ ≲ 2; a
+/// cone much wider than that makes every edge nearly tangent and the metrics meaningless.
+pub const MAX_MU: f64 = 10.0;
+
 /// Largest accepted number of cone edges m (each contact adds m wrenches to the 6-D hull).
 pub const MAX_CONE_EDGES: usize = 64;
 
@@ -61,14 +65,20 @@ impl Contact {
         if let Some(t) = &tangent {
             check_finite("tangent", t)?;
         }
-        let norm = normal.norm();
+        // ‖normal‖ overflows for coordinates near 1e308; the scaled norm does not.
+        let largest = normal.amax();
+        let norm = if largest > 0.0 {
+            largest * (normal / largest).norm()
+        } else {
+            0.0
+        };
         if norm < MIN_VECTOR_NORM {
             return Err(ContactError::BadNormal {
                 norm,
                 min: MIN_VECTOR_NORM,
             });
         }
-        let normal = Unit::new_unchecked(normal / norm);
+        let normal = Unit::new_unchecked(unit(&normal));
         let tangent = orthogonal_unit(
             &tangent.unwrap_or_else(|| least_aligned_axis(&normal)),
             &normal,
@@ -146,6 +156,7 @@ impl FrictionCone {
     ///
     /// # Errors
     /// [`QualityError::NonFinite`] for NaN/∞ μ, [`QualityError::NegativeFriction`] for μ < 0,
+    /// [`QualityError::FrictionTooLarge`] for μ > [`MAX_MU`],
     /// [`QualityError::TooFewEdges`] for m < 3 with μ > 0 (m is ignored when μ = 0),
     /// [`QualityError::TooManyEdges`] for m > [`MAX_CONE_EDGES`].
     pub fn new(mu: f64, edges: usize) -> Result<Self, QualityError> {
@@ -157,6 +168,9 @@ impl FrictionCone {
         }
         if mu < 0.0 {
             return Err(QualityError::NegativeFriction { mu });
+        }
+        if mu > MAX_MU {
+            return Err(QualityError::FrictionTooLarge { mu, max: MAX_MU });
         }
         if mu > 0.0 && edges < 3 {
             return Err(QualityError::TooFewEdges { m: edges, mu });
@@ -216,12 +230,22 @@ fn orthogonal_unit(
     t: &Vector3<f64>,
     n: &Unit<Vector3<f64>>,
 ) -> Result<Unit<Vector3<f64>>, ContactError> {
+    // Scaled first, so a tangent of length 1e308 neither overflows nor loses its direction.
+    let scale = t.amax();
+    let t = if scale > 0.0 { t / scale } else { *t };
     let orthogonal = t - t.dot(n) * n.as_ref();
-    let orthogonal_norm = orthogonal.norm();
+    let orthogonal_norm = scale.max(f64::MIN_POSITIVE) * orthogonal.norm();
     if orthogonal_norm < MIN_VECTOR_NORM {
         return Err(ContactError::BadTangent { orthogonal_norm });
     }
-    Ok(Unit::new_unchecked(orthogonal / orthogonal_norm))
+    Ok(Unit::new_unchecked(unit(&orthogonal)))
+}
+
+/// v/‖v‖ for a finite non-zero v, without overflow or underflow: v is first divided by its
+/// largest |vₐ|, so the squares summed lie in [1, 3].
+fn unit(v: &Vector3<f64>) -> Vector3<f64> {
+    let scaled = v / v.amax();
+    scaled / scaled.norm()
 }
 
 #[cfg(test)]
@@ -265,6 +289,24 @@ mod tests {
         ));
         let parallel = Contact::new(v(0.0, 0.0, 0.0), v(1.0, 0.0, 0.0), Some(v(-3.0, 0.0, 0.0)));
         assert!(matches!(parallel, Err(ContactError::BadTangent { .. })));
+    }
+
+    #[test]
+    fn huge_and_tiny_vectors_keep_their_direction() {
+        for s in [1e308, 1e-3, 1.0] {
+            let c = Contact::new(v(0.0, 0.0, 0.0), v(s, s, 0.0), Some(v(0.0, 0.0, s))).unwrap();
+            let h = std::f64::consts::FRAC_1_SQRT_2;
+            assert!(
+                (c.normal().into_inner() - v(h, h, 0.0)).norm() < 1e-15,
+                "{s}"
+            );
+            assert!(
+                (c.tangent().into_inner() - v(0.0, 0.0, 1.0)).norm() < 1e-15,
+                "{s}"
+            );
+        }
+        let c = Contact::new(v(0.0, 0.0, 0.0), v(-1e308, 1e308, 1e308), None).unwrap();
+        assert!((c.normal().norm() - 1.0).abs() < 1e-15);
     }
 
     #[test]
@@ -313,6 +355,11 @@ mod tests {
             FrictionCone::new(0.3, 65),
             Err(QualityError::TooManyEdges { m: 65, max: 64 })
         );
+        assert_eq!(
+            FrictionCone::new(1e9, 8),
+            Err(QualityError::FrictionTooLarge { mu: 1e9, max: 10.0 })
+        );
+        assert!(FrictionCone::new(10.0, 8).is_ok());
         assert!(matches!(
             FrictionCone::new(f64::NAN, 8),
             Err(QualityError::NonFinite { field: "mu", .. })

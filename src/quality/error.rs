@@ -49,6 +49,59 @@ pub enum QualityError {
         /// μ as given.
         mu: f64,
     },
+    /// The friction coefficient is above [`MAX_MU`](super::MAX_MU).
+    #[error("friction coefficient mu = {mu} is too large; it must be at most {max}")]
+    FrictionTooLarge {
+        /// μ as given.
+        mu: f64,
+        /// The maximum.
+        max: f64,
+    },
+    /// More contacts than [`MAX_CONTACTS`](super::MAX_CONTACTS).
+    #[error("{n} contacts are too many; at most {max} are allowed")]
+    TooManyContacts {
+        /// Number of contacts given.
+        n: usize,
+        /// The maximum.
+        max: usize,
+    },
+    /// More wrench columns (contacts × cone edges) than [`MAX_WRENCHES`](super::MAX_WRENCHES):
+    /// ε's hull would take too long.
+    #[error("{n} wrenches (contacts x cone_edges) are too many; at most {max} are allowed")]
+    TooManyWrenches {
+        /// N = contacts × edges.
+        n: usize,
+        /// The maximum.
+        max: usize,
+    },
+    /// A coordinate beyond [`MAX_COORDINATE`](super::MAX_COORDINATE) or a torque scale beyond
+    /// [`MAX_TORQUE_SCALE`](super::MAX_TORQUE_SCALE).
+    #[error("{field} = {value:e} is outside [{min:e}, {max:e}]")]
+    OutOfRange {
+        /// Where, e.g. `"contacts[3].position"`.
+        field: String,
+        /// The offending value.
+        value: f64,
+        /// The smallest allowed value.
+        min: f64,
+        /// The largest allowed value.
+        max: f64,
+    },
+    /// The wrench hull has more facets than [`MAX_HULL_RAYS`](super::MAX_HULL_RAYS) at some
+    /// stage of its construction, so ε would take too long.
+    #[error("the wrench hull has more than {max} facets; epsilon is not computed")]
+    HullTooLarge {
+        /// The limit.
+        max: usize,
+    },
+    /// A contacts file that is not valid JSON or has a field of the wrong kind.
+    #[error("{field}: {message}")]
+    Parse {
+        /// Where, e.g. `"contacts[3].normal"`, or `"JSON"` for a syntax error.
+        field: String,
+        /// What is wrong.
+        message: String,
+    },
     /// A friction cone with μ > 0 needs at least three edges to be a cone.
     #[error("cone_edges = {m} is too few for mu = {mu} > 0; use at least 3")]
     TooFewEdges {

@@ -24,10 +24,24 @@ pub fn wrench(
     Wrench::new(force.x, force.y, force.z, torque.x, torque.y, torque.z)
 }
 
+/// Most sweeps of the SVD in [`numerical_rank`]; well-scaled 6 × N matrices need a few dozen.
+const SVD_MAX_ITERATIONS: usize = 10_000;
+
 /// Number of singular values of a 6 × N matrix above [`RANK_RTOL`] · σ_max (0 for a zero
-/// matrix): the dimension of the space its columns span.
+/// matrix): the dimension of the space its columns span. A matrix with a NaN or infinite
+/// entry, or one whose SVD does not converge within a bounded number of iterations, has
+/// rank 0 (the constructors of [`GraspMatrix`] never produce one).
 pub fn numerical_rank(columns: &Matrix6xX<f64>) -> usize {
-    let sigma = columns.singular_values();
+    if columns.iter().any(|v| !v.is_finite()) {
+        return 0;
+    }
+    let Some(svd) = columns
+        .clone()
+        .try_svd(false, false, f64::EPSILON, SVD_MAX_ITERATIONS)
+    else {
+        return 0;
+    };
+    let sigma = svd.singular_values;
     let sigma_max = sigma.max();
     sigma.iter().filter(|&&s| s > RANK_RTOL * sigma_max).count()
 }
@@ -84,6 +98,13 @@ impl GraspMatrix {
                     .map(|f| wrench(c.position(), &f, center, torque_scale))
             })
             .collect();
+        // Finite inputs can still overflow in λ (p − c) × f; no metric runs on ∞ or NaN.
+        if let Some(&value) = wrenches.iter().flatten().find(|v| !v.is_finite()) {
+            return Err(QualityError::NonFinite {
+                field: "wrenches",
+                value,
+            });
+        }
         Ok(Self {
             columns: Matrix6xX::from_columns(&wrenches),
             torque_scale,
@@ -200,6 +221,34 @@ mod tests {
         bad[(3, 1)] = f64::INFINITY;
         assert!(matches!(
             GraspMatrix::from_wrenches(bad),
+            Err(QualityError::NonFinite {
+                field: "wrenches",
+                ..
+            })
+        ));
+    }
+
+    #[test]
+    fn rank_of_a_non_finite_matrix_is_zero_and_quick() {
+        let mut m = Matrix6xX::<f64>::identity(8);
+        m[(2, 3)] = f64::NAN;
+        assert_eq!(numerical_rank(&m), 0);
+        m[(2, 3)] = f64::INFINITY;
+        assert_eq!(numerical_rank(&m), 0);
+    }
+
+    #[test]
+    fn overflowing_wrenches_are_rejected() {
+        let c = Contact::new(
+            Vector3::new(1e300, 0.0, 0.0),
+            Vector3::new(0.0, 1.0, 0.0),
+            None,
+        )
+        .unwrap();
+        let cone = FrictionCone::new(0.5, 4).unwrap();
+        let g = GraspMatrix::new(&[c], &cone, &Vector3::new(-1e300, 0.0, 0.0), 1e10);
+        assert!(matches!(
+            g,
             Err(QualityError::NonFinite {
                 field: "wrenches",
                 ..

@@ -26,6 +26,11 @@ const ZERO_TOL: f64 = 1e-9;
 /// A pivot of the start simplex must keep a residual norm above this (rows have norm ≥ 1).
 const INDEPENDENCE_TOL: f64 = 1e-12;
 
+/// Most extreme rays the cone may have at any stage; beyond it the facet enumeration stops
+/// with [`QualityError::HullTooLarge`], which bounds ε's time and memory on any input
+/// (4 contacts × 8 edges have ≈540 facets, 32 × 8 about 2 500).
+pub const MAX_HULL_RAYS: usize = 400_000;
+
 /// A ray x = (u, t) of the cone, scaled coordinates.
 type Ray = SVector<f64, DIM>;
 
@@ -59,8 +64,8 @@ pub(super) fn facets(g: &GraspMatrix) -> Result<Vec<Facet>, QualityError> {
     let mut cone = Cone::simplicial(&rows, &start)
         .ok_or_else(|| hull_error("the start simplex is singular"))?;
     for (i, a) in rows.iter().enumerate() {
-        if !start.contains(&i) {
-            cone.add(i, a);
+        if !start.contains(&i) && !cone.add(i, a) {
+            return Err(QualityError::HullTooLarge { max: MAX_HULL_RAYS });
         }
     }
     cone.rays.iter().map(|x| facet(x, scale)).collect()
@@ -149,15 +154,18 @@ impl Cone {
 
     /// Intersects the cone with {x : a·x ≤ 0}, constraint `index`: rays with a·x > 0 are
     /// dropped, rays with a·x = 0 (within [`ZERO_TOL`]) become tight on it, and every
-    /// adjacent pair (p, q) with a·p > 0 > a·q adds the crossing of its 2-face.
-    fn add(&mut self, index: usize, a: &Ray) {
+    /// adjacent pair (p, q) with a·p > 0 > a·q adds the crossing of its 2-face. Returns
+    /// `false`, leaving the cone unusable, when it would have more than [`MAX_HULL_RAYS`].
+    fn add(&mut self, index: usize, a: &Ray) -> bool {
         let values: Vec<f64> = self.rays.iter().map(|x| a.dot(x)).collect();
         let mut next = Self {
             words: self.words,
             rays: Vec::with_capacity(self.rays.len()),
             incidence: Vec::with_capacity(self.incidence.len()),
         };
-        self.push_crossings(index, &values, &mut next);
+        if !self.push_crossings(index, &values, &mut next) {
+            return false;
+        }
         let mut bits = vec![0u64; self.words];
         for (k, &value) in values.iter().enumerate() {
             if value <= ZERO_TOL {
@@ -169,18 +177,21 @@ impl Cone {
             }
         }
         *self = next;
+        self.rays.len() <= MAX_HULL_RAYS
     }
 
     /// Pushes onto `next` the ray x = (a·p) q − (a·q) p, where a·x = 0, for every adjacent
     /// pair with a·p > [`ZERO_TOL`] and a·q < −[`ZERO_TOL`] (`values` holds a·x per ray); it
-    /// is tight on the constraints p and q share and on `index`.
-    fn push_crossings(&self, index: usize, values: &[f64], next: &mut Self) {
+    /// is tight on the constraints p and q share and on `index`. Returns `false` as soon as
+    /// the new rays and the kept ones would exceed [`MAX_HULL_RAYS`].
+    fn push_crossings(&self, index: usize, values: &[f64], next: &mut Self) -> bool {
         let plus: Vec<usize> = (0..values.len())
             .filter(|&k| values[k] > ZERO_TOL)
             .collect();
         if plus.is_empty() {
-            return;
+            return true;
         }
+        let kept = values.len() - plus.len();
         let tight = TightRays::new(self);
         let mut minus = vec![0u64; tight.words];
         (0..values.len())
@@ -197,9 +208,13 @@ impl Cone {
                     let ray = values[p] * self.rays[q] - values[q] * self.rays[p];
                     set_bit(&mut bits, index);
                     next.push(ray.normalize(), &bits);
+                    if kept + next.rays.len() > MAX_HULL_RAYS {
+                        return false;
+                    }
                 }
             }
         }
+        true
     }
 
     /// Whether rays p and q, which share at least DIM − 2 tight constraints, span a 2-face:

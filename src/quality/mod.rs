@@ -31,6 +31,13 @@
 //! of them for a [`GraspInput`] and decides force closure as rank G = 6 and
 //! ε > [`FORCE_CLOSURE_TOL`].
 //!
+//! # Limits
+//! μ ≤ [`MAX_MU`] (10), at most [`MAX_CONTACTS`] (64) contacts and [`MAX_WRENCHES`] (256)
+//! wrench columns, coordinates within ±[`MAX_COORDINATE`] (1e6 m), λ ≤ [`MAX_TORQUE_SCALE`]
+//! (1e6 /m), and a hull of at most [`MAX_HULL_RAYS`] (40 000) facets at any stage, so every
+//! metric ends in bounded time on any input; normals and tangents of any finite non-zero
+//! length are normalised without overflow.
+//!
 //! # Example
 //! ```
 //! # use dexgrasp::quality::{evaluate, GraspInput};
@@ -59,17 +66,19 @@ mod properties;
 #[cfg(test)]
 mod reference;
 
-pub use contact::{Contact, FrictionCone, MAX_CONE_EDGES, MIN_VECTOR_NORM, ObjectSide};
+pub use contact::{Contact, FrictionCone, MAX_CONE_EDGES, MAX_MU, MIN_VECTOR_NORM, ObjectSide};
 pub use directions::{
     DEFAULT_DIRECTIONS, DirectionSet, MAX_DIRECTIONS, MIN_DIRECTIONS, sphere_directions,
 };
 pub use epsilon::{Epsilon, epsilon};
 pub use error::{ContactError, QualityError};
 pub use grasp_matrix::{GraspMatrix, RANK_RTOL, Wrench, numerical_rank, wrench};
+pub use hull::MAX_HULL_RAYS;
 pub use q_minus::{QMinus, REACH_TOL, Reach, q_minus, reaches};
 pub use q_plus::{MinNormPoint, OPTIMALITY_RTOL, min_norm_point, q_plus};
 pub use report::{
     ContactInput, DEFAULT_CONE_EDGES, DEFAULT_MU, DEFAULT_TORQUE_SCALE, FORCE_CLOSURE_TOL,
-    GraspInput, QualityReport, evaluate, evaluate_matrix,
+    GraspInput, MAX_CONTACTS, MAX_COORDINATE, MAX_TORQUE_SCALE, MAX_WRENCHES, QualityReport,
+    evaluate, evaluate_matrix,
 };
 pub use support::{epsilon_upper_bound, support};

@@ -23,6 +23,20 @@ pub const DEFAULT_CONE_EDGES: usize = 8;
 /// Default torque scale λ \[1/m\] of [`GraspInput`]: 1, torques in N·m.
 pub const DEFAULT_TORQUE_SCALE: f64 = 1.0;
 
+/// Most contacts a [`GraspInput`] may hold.
+pub const MAX_CONTACTS: usize = 64;
+
+/// Most wrench columns N = contacts × cone edges of a [`GraspInput`]: ε's hull grows quickly
+/// with N (N = 256: 0.6–9 s on one core, by the geometry; see [`MAX_HULL_RAYS`](super::MAX_HULL_RAYS)).
+pub const MAX_WRENCHES: usize = 256;
+
+/// Largest |coordinate| of a contact position or the centre \[m\]: far beyond any grasp, and
+/// small enough that λ (p − c) × f cannot overflow.
+pub const MAX_COORDINATE: f64 = 1e6;
+
+/// Largest torque scale λ \[1/m\].
+pub const MAX_TORQUE_SCALE: f64 = 1e6;
+
 /// One contact as given in JSON: position p \[m\], inward normal n (any length), optional
 /// first tangent t₁ (see [`Contact::new`]).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -85,11 +99,22 @@ impl GraspInput {
     /// The validated contacts, in input order.
     ///
     /// # Errors
-    /// [`QualityError::NoContacts`], or [`QualityError::Contact`] with the index of the first
-    /// bad contact.
+    /// [`QualityError::NoContacts`], [`QualityError::TooManyContacts`] beyond
+    /// [`MAX_CONTACTS`], [`QualityError::OutOfRange`] for a position coordinate beyond
+    /// ±[`MAX_COORDINATE`], or [`QualityError::Contact`] with the index of the first bad
+    /// contact.
     pub fn contacts(&self) -> Result<Vec<Contact>, QualityError> {
         if self.contacts.is_empty() {
             return Err(QualityError::NoContacts);
+        }
+        if self.contacts.len() > MAX_CONTACTS {
+            return Err(QualityError::TooManyContacts {
+                n: self.contacts.len(),
+                max: MAX_CONTACTS,
+            });
+        }
+        for (i, c) in self.contacts.iter().enumerate() {
+            check_coordinates(&format!("contacts[{i}].position"), &c.position)?;
         }
         let build = |(index, c): (usize, &ContactInput)| {
             Contact::new(
@@ -106,12 +131,175 @@ impl GraspInput {
     ///
     /// # Errors
     /// Any validation error of [`GraspInput::contacts`], [`FrictionCone::new`] or
-    /// [`GraspMatrix::new`].
+    /// [`GraspMatrix::new`]; [`QualityError::TooManyWrenches`] beyond [`MAX_WRENCHES`];
+    /// [`QualityError::OutOfRange`] for a centre beyond ±[`MAX_COORDINATE`] or λ above
+    /// [`MAX_TORQUE_SCALE`].
     pub fn grasp_matrix(&self) -> Result<GraspMatrix, QualityError> {
         let contacts = self.contacts()?;
         let cone = FrictionCone::new(self.mu, self.cone_edges)?;
+        let n = contacts.len() * cone.edge_count();
+        if n > MAX_WRENCHES {
+            return Err(QualityError::TooManyWrenches {
+                n,
+                max: MAX_WRENCHES,
+            });
+        }
+        check_coordinates("center", &self.center)?;
+        if self.torque_scale.is_finite() && self.torque_scale > MAX_TORQUE_SCALE {
+            return Err(QualityError::OutOfRange {
+                field: "torque_scale".into(),
+                value: self.torque_scale,
+                min: 0.0,
+                max: MAX_TORQUE_SCALE,
+            });
+        }
         GraspMatrix::new(&contacts, &cone, &self.center.into(), self.torque_scale)
     }
+}
+
+fn check_coordinates(field: &str, v: &[f64; 3]) -> Result<(), QualityError> {
+    match v.iter().find(|x| x.is_finite() && x.abs() > MAX_COORDINATE) {
+        Some(&value) => Err(QualityError::OutOfRange {
+            field: field.to_string(),
+            value,
+            min: -MAX_COORDINATE,
+            max: MAX_COORDINATE,
+        }),
+        None => Ok(()),
+    }
+}
+
+impl GraspInput {
+    /// Parses the JSON of `dexgrasp quality --contacts`, naming the field of any error
+    /// (`contacts[3].normal: expected 3 numbers, found 2`); the ranges are checked later, by
+    /// [`evaluate`].
+    ///
+    /// # Errors
+    /// [`QualityError::Parse`] with the field (or `JSON` for a syntax error).
+    pub fn from_json(text: &str) -> Result<Self, QualityError> {
+        let value: serde_json::Value =
+            serde_json::from_str(text).map_err(|e| parse_error("JSON", e))?;
+        let serde_json::Value::Object(map) = value else {
+            return Err(parse_error(
+                "the file",
+                "expected a JSON object {\"contacts\": [...], ...}",
+            ));
+        };
+        let mut input = Self {
+            mu: DEFAULT_MU,
+            cone_edges: DEFAULT_CONE_EDGES,
+            center: [0.0; 3],
+            torque_scale: DEFAULT_TORQUE_SCALE,
+            q_minus_directions: DEFAULT_DIRECTIONS,
+            contacts: Vec::new(),
+        };
+        let mut has_contacts = false;
+        for (key, v) in &map {
+            match key.as_str() {
+                "mu" => input.mu = json_number(key, v)?,
+                "cone_edges" => input.cone_edges = json_count(key, v)?,
+                "center" => input.center = json_vector(key, v)?,
+                "torque_scale" => input.torque_scale = json_number(key, v)?,
+                "q_minus_directions" => input.q_minus_directions = json_count(key, v)?,
+                "contacts" => {
+                    has_contacts = true;
+                    let list = v.as_array().ok_or_else(|| {
+                        parse_error(key, format!("expected a list, found {}", kind(v)))
+                    })?;
+                    input.contacts = list
+                        .iter()
+                        .enumerate()
+                        .map(|(i, c)| json_contact(&format!("contacts[{i}]"), c))
+                        .collect::<Result<_, _>>()?;
+                }
+                other => {
+                    return Err(parse_error(
+                        other,
+                        "unknown field (valid: mu, cone_edges, center, torque_scale, q_minus_directions, contacts)",
+                    ));
+                }
+            }
+        }
+        if !has_contacts {
+            return Err(parse_error("contacts", "missing"));
+        }
+        Ok(input)
+    }
+}
+
+fn parse_error(field: &str, message: impl std::fmt::Display) -> QualityError {
+    QualityError::Parse {
+        field: field.to_string(),
+        message: message.to_string(),
+    }
+}
+
+/// What a JSON value is, for error messages.
+fn kind(v: &serde_json::Value) -> &'static str {
+    match v {
+        serde_json::Value::Null => "null",
+        serde_json::Value::Bool(_) => "a boolean",
+        serde_json::Value::Number(_) => "a number",
+        serde_json::Value::String(_) => "a string",
+        serde_json::Value::Array(_) => "a list",
+        serde_json::Value::Object(_) => "an object",
+    }
+}
+
+fn json_number(field: &str, v: &serde_json::Value) -> Result<f64, QualityError> {
+    v.as_f64()
+        .filter(|x| x.is_finite())
+        .ok_or_else(|| parse_error(field, format!("expected a number, found {}", kind(v))))
+}
+
+fn json_count(field: &str, v: &serde_json::Value) -> Result<usize, QualityError> {
+    v.as_u64()
+        .and_then(|n| usize::try_from(n).ok())
+        .ok_or_else(|| parse_error(field, format!("expected a whole number >= 0, found {v}")))
+}
+
+fn json_vector(field: &str, v: &serde_json::Value) -> Result<[f64; 3], QualityError> {
+    let list = v
+        .as_array()
+        .ok_or_else(|| parse_error(field, format!("expected 3 numbers, found {}", kind(v))))?;
+    if list.len() != 3 {
+        return Err(parse_error(
+            field,
+            format!("expected 3 numbers, found {}", list.len()),
+        ));
+    }
+    let mut out = [0.0; 3];
+    for (k, (slot, x)) in out.iter_mut().zip(list).enumerate() {
+        *slot = json_number(&format!("{field}[{k}]"), x)?;
+    }
+    Ok(out)
+}
+
+fn json_contact(field: &str, v: &serde_json::Value) -> Result<ContactInput, QualityError> {
+    let map = v
+        .as_object()
+        .ok_or_else(|| parse_error(field, format!("expected an object, found {}", kind(v))))?;
+    let (mut position, mut normal, mut tangent) = (None, None, None);
+    for (key, x) in map {
+        let at = format!("{field}.{key}");
+        match key.as_str() {
+            "position" => position = Some(json_vector(&at, x)?),
+            "normal" => normal = Some(json_vector(&at, x)?),
+            "tangent" if x.is_null() => {}
+            "tangent" => tangent = Some(json_vector(&at, x)?),
+            _ => {
+                return Err(parse_error(
+                    &at,
+                    "unknown field (valid: position, normal, tangent)",
+                ));
+            }
+        }
+    }
+    Ok(ContactInput {
+        position: position.ok_or_else(|| parse_error(&format!("{field}.position"), "missing"))?,
+        normal: normal.ok_or_else(|| parse_error(&format!("{field}.normal"), "missing"))?,
+        tangent,
+    })
 }
 
 /// All metrics of one grasp; serialises to the JSON that `dexgrasp quality` prints.
@@ -155,7 +343,8 @@ pub fn evaluate(input: &GraspInput) -> Result<QualityReport, QualityError> {
 /// ε ≈ 0.3 ms (its ≈540 hull facets dominate).
 ///
 /// # Errors
-/// [`QualityError::Hull`] when the facet computation fails (precision trouble).
+/// [`QualityError::Hull`] when the facet computation fails (precision trouble),
+/// [`QualityError::HullTooLarge`] when the hull has more than [`MAX_HULL_RAYS`](super::MAX_HULL_RAYS) facets.
 pub fn evaluate_matrix(
     g: &GraspMatrix,
     directions: &DirectionSet,
