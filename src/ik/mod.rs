@@ -29,9 +29,9 @@ mod target;
 
 pub use joints::JointSelection;
 pub use result::{IkResult, SiteResidual, StopReason};
-pub use settings::IkSettings;
+pub use settings::{IkSettings, MAX_ITERATIONS, MAX_RESTARTS};
 pub use solver::IkSolver;
-pub use target::{SiteTarget, TargetSet};
+pub use target::{MAX_TARGET_SETS, SiteTarget, TargetSet};
 
 /// What is wrong with an IK problem.
 #[derive(Debug, thiserror::Error)]

@@ -1,7 +1,7 @@
 //! Targets: where a site should be and, optionally, how it should be turned.
 
 use nalgebra::UnitQuaternion;
-use serde::Deserialize;
+use serde_json::Value;
 
 use super::IkError;
 use crate::math::Vec3;
@@ -98,49 +98,175 @@ pub struct TargetSet {
 }
 
 /// One site's target as written in a targets file.
-#[derive(Debug, Clone, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[derive(Debug, Clone)]
 struct SiteTargetFile {
     name: String,
     position: [f64; 3],
-    #[serde(default)]
     quaternion: Option<[f64; 4]>,
-    #[serde(default)]
     position_weight: Option<f64>,
-    #[serde(default)]
     orientation_weight: Option<f64>,
 }
 
 /// A target set as written in a targets file.
-#[derive(Debug, Clone, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[derive(Debug, Clone)]
 struct TargetSetFile {
     sites: Vec<SiteTargetFile>,
-    #[serde(default)]
     initial: JointValues,
 }
 
-/// A targets file holds one set or a list of sets.
-#[derive(Debug, Clone, Deserialize)]
-#[serde(untagged)]
-enum TargetsFile {
-    One(TargetSetFile),
-    Many(Vec<TargetSetFile>),
-}
+/// Most target sets one targets file may hold.
+pub const MAX_TARGET_SETS: usize = 10_000;
 
 /// How far from 1 a quaternion's norm may be; it is then normalised.
 const UNIT_TOLERANCE: f64 = 1e-3;
 
+/// What a JSON value is, for error messages.
+fn kind(v: &Value) -> &'static str {
+    match v {
+        Value::Null => "null",
+        Value::Bool(_) => "a boolean",
+        Value::Number(_) => "a number",
+        Value::String(_) => "a string",
+        Value::Array(_) => "a list",
+        Value::Object(_) => "an object",
+    }
+}
+
+fn numbers<const N: usize>(field: &str, v: &Value) -> Result<[f64; N], String> {
+    let list = v
+        .as_array()
+        .ok_or_else(|| format!("{field}: expected {N} numbers, found {}", kind(v)))?;
+    if list.len() != N {
+        return Err(format!(
+            "{field}: expected {N} numbers, found {}",
+            list.len()
+        ));
+    }
+    let mut out = [0.0; N];
+    for (k, (slot, x)) in out.iter_mut().zip(list).enumerate() {
+        *slot = x
+            .as_f64()
+            .ok_or_else(|| format!("{field}[{k}]: expected a number, found {}", kind(x)))?;
+    }
+    Ok(out)
+}
+
+fn number(field: &str, v: &Value) -> Result<f64, String> {
+    v.as_f64()
+        .ok_or_else(|| format!("{field}: expected a number, found {}", kind(v)))
+}
+
+fn site_file(field: &str, v: &Value) -> Result<SiteTargetFile, String> {
+    let map = v
+        .as_object()
+        .ok_or_else(|| format!("{field}: expected an object, found {}", kind(v)))?;
+    let mut site = SiteTargetFile {
+        name: String::new(),
+        position: [0.0; 3],
+        quaternion: None,
+        position_weight: None,
+        orientation_weight: None,
+    };
+    let (mut has_name, mut has_position) = (false, false);
+    for (key, x) in map {
+        let at = format!("{field}.{key}");
+        match key.as_str() {
+            "name" => {
+                site.name = x
+                    .as_str()
+                    .ok_or_else(|| format!("{at}: expected a string, found {}", kind(x)))?
+                    .to_string();
+                has_name = true;
+            }
+            "position" => {
+                site.position = numbers(&at, x)?;
+                has_position = true;
+            }
+            "quaternion" if x.is_null() => {}
+            "quaternion" => site.quaternion = Some(numbers(&at, x)?),
+            "position_weight" => site.position_weight = Some(number(&at, x)?),
+            "orientation_weight" => site.orientation_weight = Some(number(&at, x)?),
+            _ => {
+                return Err(format!(
+                    "{at}: unknown field (valid: name, position, quaternion, position_weight, orientation_weight)"
+                ));
+            }
+        }
+    }
+    if !has_name {
+        return Err(format!("{field}.name: missing"));
+    }
+    if !has_position {
+        return Err(format!("{field}.position: missing"));
+    }
+    Ok(site)
+}
+
+fn set_file(prefix: &str, v: &Value) -> Result<TargetSetFile, String> {
+    let at = |key: &str| format!("{prefix}{key}");
+    let map = v.as_object().ok_or_else(|| {
+        let here = prefix.trim_end_matches('.');
+        format!(
+            "{here}: expected an object {{\"sites\": [...]}}, found {}",
+            kind(v)
+        )
+    })?;
+    let mut set = TargetSetFile {
+        sites: Vec::new(),
+        initial: JointValues::default(),
+    };
+    let mut has_sites = false;
+    for (key, x) in map {
+        match key.as_str() {
+            "sites" => {
+                let list = x
+                    .as_array()
+                    .ok_or_else(|| format!("{}: expected a list, found {}", at(key), kind(x)))?;
+                set.sites = list
+                    .iter()
+                    .enumerate()
+                    .map(|(i, s)| site_file(&format!("{prefix}sites[{i}]"), s))
+                    .collect::<Result<_, _>>()?;
+                has_sites = true;
+            }
+            "initial" => set.initial = JointValues::from_json(x, &format!("{prefix}initial."))?,
+            _ => {
+                return Err(format!(
+                    "{}: unknown field (valid: sites, initial)",
+                    at(key)
+                ));
+            }
+        }
+    }
+    if !has_sites {
+        return Err(format!("{}: missing", at("sites")));
+    }
+    Ok(set)
+}
+
 impl TargetSet {
-    /// Parses a targets file (JSON; one set or a list) against `scene`. The second
-    /// value says whether the file held a list.
+    /// Parses a targets file (JSON; one set `{"sites": [...], "initial": {...}}` or a list of
+    /// at most [`MAX_TARGET_SETS`]) against `scene`. The second value says whether the file
+    /// held a list. Errors name the field, e.g. `sites[0].quaternion: expected 4 numbers,
+    /// found 3` (`[2].sites[0]…` in a list).
     pub fn parse_file(text: &str, scene: &Scene) -> Result<(Vec<Self>, bool), String> {
-        let file: TargetsFile = serde_json::from_str(text).map_err(|e| {
-            format!("expected {{\"sites\": [{{\"name\", \"position\", \"quaternion\"?}}], \"initial\"?}} or a list of those: {e}")
-        })?;
-        let (sets, is_list) = match file {
-            TargetsFile::One(set) => (vec![set], false),
-            TargetsFile::Many(sets) => (sets, true),
+        let value: Value = serde_json::from_str(text).map_err(|e| e.to_string())?;
+        let (sets, is_list) = match &value {
+            Value::Array(list) => {
+                if list.len() > MAX_TARGET_SETS {
+                    return Err(format!(
+                        "{} target sets are too many; at most {MAX_TARGET_SETS} are allowed",
+                        list.len()
+                    ));
+                }
+                let sets = list
+                    .iter()
+                    .enumerate()
+                    .map(|(i, v)| set_file(&format!("[{i}]."), v))
+                    .collect::<Result<Vec<_>, _>>()?;
+                (sets, true)
+            }
+            other => (vec![set_file("", other)?], false),
         };
         let resolved = sets
             .into_iter()

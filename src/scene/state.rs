@@ -14,7 +14,7 @@ use serde::{Deserialize, Serialize};
 use super::{Scene, SceneError};
 
 /// One joint's coordinates: a scalar for 1-dof joints, a list otherwise.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize)]
 #[serde(untagged)]
 pub enum JointValue {
     /// A hinge angle \[rad\] or slide position \[m\].
@@ -23,7 +23,35 @@ pub enum JointValue {
     List(Vec<f64>),
 }
 
+impl<'de> Deserialize<'de> for JointValue {
+    fn deserialize<D: serde::Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        let value = serde_json::Value::deserialize(deserializer)?;
+        Self::from_json(&value).map_err(serde::de::Error::custom)
+    }
+}
+
 impl JointValue {
+    /// A number, or a list of numbers; otherwise says what was found.
+    fn from_json(value: &serde_json::Value) -> Result<Self, String> {
+        let expected = "expected a number or a list of numbers";
+        match value {
+            serde_json::Value::Number(n) => n
+                .as_f64()
+                .map(JointValue::Scalar)
+                .ok_or_else(|| expected.to_string()),
+            serde_json::Value::Array(items) => items
+                .iter()
+                .enumerate()
+                .map(|(k, v)| {
+                    v.as_f64()
+                        .ok_or_else(|| format!("{expected}, found {v} at position {k}"))
+                })
+                .collect::<Result<Vec<f64>, _>>()
+                .map(JointValue::List),
+            other => Err(format!("{expected}, found {other}")),
+        }
+    }
+
     fn as_slice(&self) -> &[f64] {
         match self {
             JointValue::Scalar(v) => std::slice::from_ref(v),
@@ -47,15 +75,32 @@ fn qpos_width(kind: MjtJoint) -> usize {
 }
 
 impl JointValues {
-    /// Reads a JSON file of joint values.
+    /// Reads a JSON file of joint values, of at most
+    /// [`MAX_JSON_BYTES`](crate::files::MAX_JSON_BYTES) (16 MiB).
     pub fn read(path: &Path) -> Result<Self, SceneError> {
         let text = crate::files::read_text_capped(path, crate::files::MAX_JSON_BYTES, "JSON file")?;
-        serde_json::from_str(&text).map_err(|e| {
-            SceneError::JointValues(format!(
-                "{}: expected a JSON object from joint name to number or list: {e}",
-                path.display()
-            ))
-        })
+        let value: serde_json::Value = serde_json::from_str(&text)
+            .map_err(|e| SceneError::JointValues(format!("{}: {e}", path.display())))?;
+        Self::from_json(&value, "")
+            .map_err(|e| SceneError::JointValues(format!("{}: {e}", path.display())))
+    }
+
+    /// Joint values from a parsed JSON object; errors name the field, `{prefix}{joint}`
+    /// (e.g. `initial.ff_j1: expected a number or a list of numbers, found "a"`).
+    pub fn from_json(value: &serde_json::Value, prefix: &str) -> Result<Self, String> {
+        let map = value.as_object().ok_or_else(|| {
+            let at = prefix.trim_end_matches('.');
+            let at = if at.is_empty() { "the file" } else { at };
+            format!("{at}: expected a JSON object from joint name to number or list, found {value}")
+        })?;
+        map.iter()
+            .map(|(name, v)| {
+                JointValue::from_json(v)
+                    .map(|j| (name.clone(), j))
+                    .map_err(|e| format!("{prefix}{name}: {e}"))
+            })
+            .collect::<Result<BTreeMap<_, _>, _>>()
+            .map(Self)
     }
 
     /// Every named joint of the model, read from `qpos`.
@@ -148,6 +193,24 @@ mod tests {
             .apply(&scene, &vec![0.0; scene.start().qpos.len()])
             .unwrap();
         assert_eq!(qpos, scene.start().qpos);
+    }
+
+    #[test]
+    fn parse_errors_name_the_joint() {
+        let v: serde_json::Value = serde_json::from_str(r#"{"ff_j1": "a"}"#).unwrap();
+        let e = JointValues::from_json(&v, "initial.").unwrap_err();
+        assert!(
+            e.starts_with("initial.ff_j1: expected a number or a list"),
+            "{e}"
+        );
+        let v: serde_json::Value = serde_json::from_str(r#"{"object": [1, null]}"#).unwrap();
+        assert!(
+            JointValues::from_json(&v, "")
+                .unwrap_err()
+                .starts_with("object: ")
+        );
+        let e = serde_json::from_str::<JointValues>(r#"{"ff_j1": true}"#).unwrap_err();
+        assert!(!e.to_string().contains("untagged"), "{e}");
     }
 
     #[test]
