@@ -51,6 +51,16 @@ pub fn check_settings(
     Ok(())
 }
 
+/// `Err("{name} = {value} is outside [{lo}, {hi}]{unit}")` unless lo ≤ value ≤ hi (NaN is
+/// outside every range); `unit` is appended as is, e.g. `" m"`.
+pub fn check_range(name: &str, value: f64, (lo, hi): (f64, f64), unit: &str) -> Result<(), String> {
+    if (lo..=hi).contains(&value) {
+        Ok(())
+    } else {
+        Err(format!("{name} = {value} is outside [{lo}, {hi}]{unit}"))
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -548,3 +548,297 @@ fn a_negative_pose_is_followed_by_more_flags() {
     let summary = json_of(&["scene", "--pose", "1.0,-0.25,0.95", "--json"]);
     assert_eq!(summary["object_position"][1].as_f64(), Some(-0.25));
 }
+
+/// Runs `dexgrasp args…`, which must fail within `seconds` with one `error:` line holding
+/// `needle`.
+fn assert_quick_error(args: &[&str], needle: &str, seconds: u64) {
+    let start = std::time::Instant::now();
+    let out = dexgrasp(args);
+    assert!(
+        start.elapsed().as_secs() < seconds,
+        "{args:?} took {:?}",
+        start.elapsed()
+    );
+    assert_one_line_error(&out, needle);
+}
+
+#[test]
+#[cfg(unix)]
+fn endless_inputs_are_capped() {
+    let zero = "/dev/zero";
+    let cases: [(&[&str], &str); 6] = [
+        (
+            &["ik", "--targets", zero],
+            "/dev/zero: larger than the 16 MiB allowed for a JSON file",
+        ),
+        (
+            &["render", "--out", "/tmp/never.png", "--qpos", zero],
+            "larger than the 16 MiB allowed for a JSON file",
+        ),
+        (
+            &["scene", "--model", zero],
+            "larger than the 64 MiB allowed for a model file",
+        ),
+        (
+            &["scene", "--object", "mesh:/dev/zero"],
+            "larger than the 64 MiB allowed for a mesh file",
+        ),
+        (
+            &["quality", "--contacts", zero],
+            "larger than the 16 MiB allowed for a JSON file",
+        ),
+        (
+            &["scene", "--object", "mjcf:/dev/zero"],
+            "/dev/zero: is not a regular file",
+        ),
+    ];
+    for (args, needle) in cases {
+        assert_quick_error(args, needle, 20);
+    }
+    assert_quick_error(&["quality", "--contacts", "/tmp"], "is a folder", 20);
+}
+
+#[test]
+fn numeric_flags_are_bounded() {
+    let cases: [(&[&str], &str); 10] = [
+        (
+            &["grasp", "--height", "1e9"],
+            "--height = 1000000000 is outside [0, 1]",
+        ),
+        (&["grasp", "--height", "nan"], "height must be finite"),
+        (
+            &["place", "--palm-shift", "inf"],
+            "--palm-shift = inf is outside",
+        ),
+        (
+            &["scene", "--pose", "nan,0,1"],
+            "object position x = NaN is outside",
+        ),
+        (
+            &["scene", "--pose", "1,0,1,inf,0,0,0"],
+            "object quaternion must be finite",
+        ),
+        (
+            &["scene", "--mass", "1e9"],
+            "mass = 1000000000 kg is outside (0, 100] kg",
+        ),
+        (
+            &["scene", "--friction", "nan"],
+            "friction = NaN is outside [0, 10]",
+        ),
+        (
+            &["sweep", "--heights", "0.12,inf"],
+            "--heights: inf is outside (0, 1] m",
+        ),
+        (
+            &["bench", "ik", "--n", "100000000"],
+            "--n = 100000000 is outside [1, 100000]",
+        ),
+        (
+            &["bench", "grasp", "--trials", "10000000"],
+            "--trials = 10000000 is outside [1, 10000]",
+        ),
+    ];
+    for (args, needle) in cases {
+        assert_quick_error(args, needle, 20);
+    }
+}
+
+#[test]
+fn a_model_with_a_bad_timestep_is_rejected_at_load() {
+    let dir = temp_dir("timestep");
+    let scene = dir.join("scene.xml");
+    json_of(&["scene", "--export", scene.to_str().unwrap(), "--json"]);
+    let text = std::fs::read_to_string(&scene).unwrap();
+    // (A NaN is refused too, after a MuJoCo warning line about the NaN in the XML.)
+    for bad in ["0", "-0.002", "1e-9", "1e9"] {
+        let file = dir.join(format!("ts_{bad}.xml"));
+        let changed = regex_free_timestep(&text, bad);
+        assert_ne!(changed, text);
+        std::fs::write(&file, changed).unwrap();
+        let path = file.to_str().unwrap();
+        assert_quick_error(
+            &["grasp", "--model", path, "--no-validate"],
+            "s is outside [0.0001, 0.05] s",
+            20,
+        );
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+/// `text` with its `<option timestep="…"` set to `value`.
+fn regex_free_timestep(text: &str, value: &str) -> String {
+    let key = "timestep=\"";
+    let start = text.find(key).expect("the export names its timestep") + key.len();
+    let end = start + text[start..].find('"').unwrap();
+    format!("{}{value}{}", &text[..start], &text[end..])
+}
+
+#[test]
+fn hostile_contacts_end_quickly_with_the_right_answer_or_an_error() {
+    let dir = temp_dir("hostile-quality");
+    let run = |name: &str, json: &str| {
+        let file = dir.join(name);
+        std::fs::write(&file, json).unwrap();
+        dexgrasp(&["quality", "--contacts", file.to_str().unwrap(), "--json"])
+    };
+    // Normals of length 1e308 are directions like any other: four opposing contacts.
+    let square = |s: &str| {
+        format!(
+            r#"{{"mu": 0.5, "contacts": [
+            {{"position": [0.05, 0, 0], "normal": [-{s}, 0, 0]}},
+            {{"position": [-0.05, 0, 0], "normal": [{s}, 0, 0]}},
+            {{"position": [0, 0.05, 0], "normal": [0, -{s}, 0]}},
+            {{"position": [0, -0.05, 0], "normal": [0, {s}, 0]}}]}}"#
+        )
+    };
+    for s in ["1", "1e308"] {
+        let out = run("square.json", &square(s));
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let r: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+        assert_eq!(r["rank"], 6, "normals of length {s}");
+        assert_eq!(r["force_closure"], true, "normals of length {s}");
+    }
+    let error = |name: &str, json: &str, needle: &str| {
+        let start = std::time::Instant::now();
+        let out = run(name, json);
+        assert!(start.elapsed().as_secs() < 20, "{name}");
+        assert_one_line_error(&out, needle);
+    };
+    error(
+        "mu.json",
+        r#"{"mu": 1e9, "contacts": [{"position": [0.05, 0, 0], "normal": [-1, 0, 0]}]}"#,
+        "mu = 1000000000 is too large; it must be at most 10",
+    );
+    error(
+        "overflow.json",
+        r#"{"contacts": [{"position": [1e308, 0, 0], "normal": [-1, 0, 0]},
+            {"position": [-1e308, 0, 0], "normal": [1, 0, 0]}]}"#,
+        "contacts[0].position = 1e308 is outside [-1e6, 1e6]",
+    );
+    error(
+        "short.json",
+        r#"{"contacts": [{"position": [0, 0], "normal": [-1, 0, 0]}]}"#,
+        "contacts[0].position: expected 3 numbers, found 2",
+    );
+    error(
+        "string.json",
+        r#"{"contacts": [{"position": [0, 0, 0], "normal": [-1, 0, 0]},
+            {"position": [0, 0, 0], "normal": [-1, 0, "x"]}]}"#,
+        "contacts[1].normal[2]: expected a number, found a string",
+    );
+    error(
+        "inf.json",
+        r#"{"contacts": [{"position": [0, 0, 0], "normal": [1e999, 0, 0]}]}"#,
+        "number out of range",
+    );
+    // 200 contacts ran for minutes in ε; now the count is capped.
+    let many: Vec<String> = (0..200)
+        .map(|i| {
+            let a = i as f64 * 0.1;
+            format!(
+                r#"{{"position": [{}, {}, 0], "normal": [{}, {}, 0]}}"#,
+                0.05 * a.cos(),
+                0.05 * a.sin(),
+                -a.cos(),
+                -a.sin()
+            )
+        })
+        .collect();
+    error(
+        "many.json",
+        &format!(r#"{{"contacts": [{}]}}"#, many.join(",")),
+        "200 contacts are too many; at most 64 are allowed",
+    );
+    error(
+        "wrenches.json",
+        &format!(r#"{{"contacts": [{}]}}"#, many[..40].join(",")),
+        "320 wrenches (contacts x cone_edges) are too many; at most 256 are allowed",
+    );
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn ik_target_errors_name_the_field() {
+    let dir = temp_dir("ik-fields");
+    let cases = [
+        (
+            r#"{"sites": [{"name": "palm", "position": [1, 0, 1], "quaternion": [1, 0, 0]}]}"#,
+            "sites[0].quaternion: expected 4 numbers, found 3",
+        ),
+        (
+            r#"[{"sites": [{"name": "palm", "position": [1, 0, 1]}]},
+                {"sites": [{"name": "palm", "position": [1, "a", 1]}]}]"#,
+            "[1].sites[0].position[1]: expected a number, found a string",
+        ),
+        (
+            r#"{"sites": [{"name": "palm", "position": [1, 0, 1]}], "initial": {"ff_j1": "a"}}"#,
+            "initial.ff_j1: expected a number or a list of numbers",
+        ),
+        (
+            r#"{"sites": [{"position": [1, 0, 1]}]}"#,
+            "sites[0].name: missing",
+        ),
+        (
+            r#"{"sites": [{"name": "palm", "position": [1, 0, 1], "turn": 1}]}"#,
+            "sites[0].turn: unknown field",
+        ),
+    ];
+    for (i, (json, needle)) in cases.iter().enumerate() {
+        let file = dir.join(format!("t{i}.json"));
+        std::fs::write(&file, json).unwrap();
+        let out = dexgrasp(&["ik", "--targets", file.to_str().unwrap()]);
+        assert_one_line_error(&out, needle);
+        assert!(!String::from_utf8_lossy(&out.stderr).contains("untagged"));
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn a_rerun_into_the_same_folder_clears_the_labels_old_files() {
+    let dir = temp_dir("rerun");
+    let out = dir.to_str().unwrap();
+    // Files a previous run of the ball left, one of them cut off; another label's file stays.
+    for stale in ["ball_lift.gif", "ball_grasp_closeup.png", "ball_old.json"] {
+        std::fs::write(dir.join(stale), "cut off").unwrap();
+    }
+    std::fs::write(dir.join("cube_scene.xml"), "<mujoco/>").unwrap();
+    let r = json_of(&[
+        "grasp",
+        "--object",
+        "ball",
+        "--no-validate",
+        "--out",
+        out,
+        "--json",
+    ]);
+    let written: Vec<String> = r["files"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|f| f.as_str().unwrap().to_string())
+        .collect();
+    let mut present: Vec<String> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|n| n.starts_with("ball_"))
+        .collect();
+    present.sort();
+    let mut expected = written.clone();
+    expected.sort();
+    assert_eq!(present, expected, "only this run's ball files");
+    assert!(dir.join("cube_scene.xml").exists());
+    assert!(
+        !std::fs::read_dir(&dir).unwrap().any(|e| e
+            .unwrap()
+            .file_name()
+            .to_string_lossy()
+            .contains(".tmp")),
+        "no temporary file is left"
+    );
+    std::fs::remove_dir_all(&dir).ok();
+}

@@ -48,6 +48,7 @@ pub fn dispatch(command: Command) -> anyhow::Result<()> {
                 seed,
                 ..IkSettings::default()
             };
+            settings.validate().map_err(flag_names)?;
             let selection: JointSelection = joints.parse().map_err(anyhow::Error::msg)?;
             ik_cmd(
                 &scene,
@@ -324,12 +325,23 @@ fn print_ik(r: &IkResult) {
     println!("joints: {}", joints.join(" "));
 }
 
+/// Most samples per problem of `bench ik`.
+const MAX_BENCH_N: usize = 100_000;
+/// Largest budget per solve of `bench ik` \[ms\].
+const MAX_BUDGET_MS: f64 = 1_000.0;
+/// Most trials per object of `bench grasp`.
+const MAX_TRIALS: usize = 10_000;
+/// Most object specs in a `bench grasp --objects` file.
+const MAX_OBJECTS: usize = 100;
+/// Most heights of one `sweep`.
+const MAX_SWEEP_HEIGHTS: usize = 64;
+
 fn bench_ik_cmd(n: usize, seed: u64, budget_ms: f64, as_json: bool) -> anyhow::Result<()> {
-    if n == 0 {
-        bail!("--n must be at least 1");
+    if !(1..=MAX_BENCH_N).contains(&n) {
+        bail!("--n = {n} is outside [1, {MAX_BENCH_N}]");
     }
-    if !(budget_ms.is_finite() && budget_ms > 0.0) {
-        bail!("--budget-ms must be finite and positive, got {budget_ms}");
+    if !(budget_ms.is_finite() && budget_ms > 0.0 && budget_ms <= MAX_BUDGET_MS) {
+        bail!("--budget-ms = {budget_ms} is outside (0, {MAX_BUDGET_MS}] ms");
     }
     let options = IkBenchOptions {
         n,
@@ -375,14 +387,33 @@ fn ik_bench_table(r: &IkBenchReport) -> String {
     out
 }
 
+/// The synthesis settings of the flags, checked (so a bad flag fails before the scene is built).
 fn synthesis_settings(args: &SynthesisArgs) -> anyhow::Result<SynthesisSettings> {
-    Ok(SynthesisSettings {
+    let settings = SynthesisSettings {
         height: args.height,
         palm_offset: args.palm_offset,
         palm_shift: args.palm_shift,
         approaches: approaches(&args.approach)?,
         ..SynthesisSettings::default()
-    })
+    };
+    settings.validate().map_err(flag_names)?;
+    Ok(settings)
+}
+
+/// A settings error with the setting named as its flag (`height` → `--height`).
+fn flag_names(e: impl std::fmt::Display) -> anyhow::Error {
+    let mut text = e.to_string();
+    for name in [
+        "height",
+        "palm_offset",
+        "palm_shift",
+        "max_iterations",
+        "restarts",
+    ] {
+        let flag = format!("--{}", name.replace('_', "-"));
+        text = text.replace(&format!(": {name} ="), &format!(": {flag} ="));
+    }
+    anyhow::anyhow!(text)
 }
 
 /// The approaches `--approach` names: `auto` the default order, else the one given.
@@ -406,9 +437,10 @@ fn grasp_cmd(
         run_args.out.as_deref(),
         run_args.json,
     );
+    let settings = synthesis_settings(synthesis)?;
     let scene = scene(args)?;
     let options = GraspOptions {
-        synthesis: synthesis_settings(synthesis)?,
+        synthesis: settings,
         validation: validate.then(ValidationSettings::default),
     };
     let run = run_grasp(&scene, &options, out)?;
@@ -487,9 +519,10 @@ fn place_cmd(
     out: Option<&std::path::Path>,
     as_json: bool,
 ) -> anyhow::Result<()> {
+    let settings = synthesis_settings(synthesis)?;
     let scene = scene(args)?;
     let options = PlaceOptions {
-        synthesis: synthesis_settings(synthesis)?,
+        synthesis: settings,
         ..PlaceOptions::default()
     };
     let run = run_place(&scene, &options, out)?;
@@ -554,9 +587,10 @@ fn print_place(run: &PlaceRun) -> anyhow::Result<()> {
 
 fn quality_cmd(path: &std::path::Path, as_json: bool) -> anyhow::Result<()> {
     let text = read_text_capped(path, MAX_JSON_BYTES, "JSON file")?;
-    let input: dexgrasp::quality::GraspInput =
-        serde_json::from_str(&text).map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
-    let report = dexgrasp::quality::evaluate(&input)?;
+    let input = dexgrasp::quality::GraspInput::from_json(&text)
+        .map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
+    let report = dexgrasp::quality::evaluate(&input)
+        .map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
     if as_json {
         println!("{}", serde_json::to_string_pretty(&report)?);
         return Ok(());
@@ -597,11 +631,18 @@ fn sweep_cmd(
     if heights.is_empty() {
         bail!("--heights needs at least one height");
     }
+    if heights.len() > MAX_SWEEP_HEIGHTS {
+        bail!(
+            "--heights lists {} heights; at most {MAX_SWEEP_HEIGHTS} are allowed",
+            heights.len()
+        );
+    }
+    let max = dexgrasp::synthesis::MAX_HEIGHT;
     if let Some(h) = heights
         .iter()
-        .find(|h| !(h.is_finite() && **h > 0.0 && **h <= 1.0))
+        .find(|h| !(h.is_finite() && **h > 0.0 && **h <= max))
     {
-        bail!("heights must be in (0, 1] m, got {h}");
+        bail!("--heights: {h} is outside (0, {max}] m");
     }
     let scene = scene(args)?;
     let options = GraspOptions {
@@ -636,8 +677,8 @@ fn bench_grasp_cmd(
     seed: u64,
     as_json: bool,
 ) -> anyhow::Result<()> {
-    if trials == 0 {
-        bail!("--trials must be at least 1");
+    if !(1..=MAX_TRIALS).contains(&trials) {
+        bail!("--trials = {trials} is outside [1, {MAX_TRIALS}]");
     }
     let specs: Vec<String> = match objects {
         Some(path) => read_text_capped(path, MAX_LIST_BYTES, "list file")?
@@ -650,6 +691,12 @@ fn bench_grasp_cmd(
     };
     if specs.is_empty() {
         bail!("the objects file names no object");
+    }
+    if specs.len() > MAX_OBJECTS {
+        bail!(
+            "the objects file names {} objects; at most {MAX_OBJECTS} are allowed",
+            specs.len()
+        );
     }
     let parsed = specs
         .iter()

@@ -36,7 +36,10 @@ pub use handles::{
 };
 pub use kinematics::{GeomDistance, Kinematics};
 pub use mesh::TriangleMesh;
-pub use object::{BUILTIN_OBJECTS, ObjectSpec, SHAPE_SPECS, Shape, TABLE_SPOT_XY, TABLE_TOP_Z};
+pub use object::{
+    BUILTIN_OBJECTS, MAX_MASS, MAX_POSITION, ObjectSpec, SHAPE_SPECS, Shape, TABLE_SPOT_XY,
+    TABLE_TOP_Z,
+};
 pub use render::{CAMERAS, Image, Marker, Renderer};
 pub use state::JointValues;
 pub use weightless::weightless;

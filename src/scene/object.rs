@@ -164,6 +164,12 @@ pub struct ObjectSpec {
 /// Largest size (radius, half-extent) accepted \[m\]: the scene is a tabletop.
 const MAX_SIZE: f64 = 1.0;
 
+/// Largest object mass \[kg\].
+pub const MAX_MASS: f64 = 100.0;
+
+/// Largest |coordinate| of an object position \[m\] (the table is at about 1 m).
+pub const MAX_POSITION: f64 = 10.0;
+
 fn norm3(v: &[f64; 3]) -> f64 {
     (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt()
 }
@@ -309,37 +315,44 @@ impl ObjectSpec {
         .with_friction(object.friction)
     }
 
-    /// Overrides the mass \[kg\]; it must be finite and positive.
+    /// Overrides the mass \[kg\]; it must be in (0, [`MAX_MASS`]].
     pub fn with_mass(mut self, mass: f64) -> Result<Self, SceneError> {
-        if !(mass.is_finite() && mass > 0.0) {
+        if !(mass.is_finite() && mass > 0.0 && mass <= MAX_MASS) {
             return Err(SceneError::BadObject(format!(
-                "mass must be finite and positive, got {mass}"
+                "mass = {mass} kg is outside (0, {MAX_MASS}] kg"
             )));
         }
         self.mass = mass;
         Ok(self)
     }
 
-    /// Overrides the friction coefficient; it must be finite and ≥ 0.
+    /// Overrides the friction coefficient; it must be in [0, [`MAX_MU`](crate::quality::MAX_MU)].
     pub fn with_friction(mut self, friction: f64) -> Result<Self, SceneError> {
-        if !(friction.is_finite() && friction >= 0.0) {
-            return Err(SceneError::BadObject(format!(
-                "friction must be finite and non-negative, got {friction}"
-            )));
-        }
+        crate::math::check_range("friction", friction, (0.0, crate::quality::MAX_MU), "")
+            .map_err(SceneError::BadObject)?;
         self.friction = friction;
         Ok(self)
     }
 
-    /// Overrides the pose: position \[m\] and, optionally, orientation `(w, x, y, z)`.
+    /// Overrides the pose: position \[m\], each coordinate within ±[`MAX_POSITION`], and,
+    /// optionally, a finite non-zero orientation `(w, x, y, z)`.
     pub fn with_pose(
         mut self,
         position: [f64; 3],
         quaternion: Option<[f64; 4]>,
     ) -> Result<Self, SceneError> {
-        if position.iter().any(|v| !v.is_finite()) {
+        for (axis, v) in ["x", "y", "z"].iter().zip(position) {
+            crate::math::check_range(
+                &format!("object position {axis}"),
+                v,
+                (-MAX_POSITION, MAX_POSITION),
+                " m",
+            )
+            .map_err(SceneError::BadObject)?;
+        }
+        if quaternion.is_some_and(|q| q.iter().any(|v| !v.is_finite())) {
             return Err(SceneError::BadObject(format!(
-                "object position must be finite, got {position:?}"
+                "object quaternion must be finite, got {quaternion:?}"
             )));
         }
         self.position = Some(position);

@@ -144,8 +144,17 @@ impl Default for SynthesisSettings {
     }
 }
 
+/// Largest starting height H \[m\] (the arm reaches about 1 m).
+pub const MAX_HEIGHT: f64 = 1.0;
+/// Largest |palm_offset| and |palm_shift| \[m\].
+pub const MAX_PALM_SHIFT: f64 = 0.5;
+/// Largest `max_iterations` of the hand's optimiser.
+pub const MAX_ITERATIONS: usize = 10_000;
+
 impl SynthesisSettings {
-    /// Checks every setting.
+    /// Checks every setting: height in (0, [`MAX_HEIGHT`]] m, palm offset and shift within
+    /// ±[`MAX_PALM_SHIFT`] m, μ ≤ [`MAX_MU`](crate::quality::MAX_MU), at most
+    /// [`MAX_ITERATIONS`] iterations; the errors name the setting, its value and the range.
     pub fn validate(&self) -> Result<(), SynthesisError> {
         let positive = [
             ("height", self.height),
@@ -163,15 +172,29 @@ impl SynthesisSettings {
         ];
         crate::math::check_settings(&positive, &non_negative)
             .map_err(SynthesisError::BadSettings)?;
-        for (name, value) in [
-            ("palm_offset", self.palm_offset),
-            ("palm_shift", self.palm_shift),
-        ] {
-            if !value.is_finite() {
-                return Err(SynthesisError::BadSettings(format!(
-                    "{name} must be finite"
-                )));
-            }
+        let ranges = [
+            ("height", self.height, (0.0, MAX_HEIGHT)),
+            (
+                "palm_offset",
+                self.palm_offset,
+                (-MAX_PALM_SHIFT, MAX_PALM_SHIFT),
+            ),
+            (
+                "palm_shift",
+                self.palm_shift,
+                (-MAX_PALM_SHIFT, MAX_PALM_SHIFT),
+            ),
+            ("mu", self.mu, (0.0, crate::quality::MAX_MU)),
+        ];
+        for (name, value, range) in ranges {
+            crate::math::check_range(name, value, range, "")
+                .map_err(SynthesisError::BadSettings)?;
+        }
+        if self.max_iterations > MAX_ITERATIONS {
+            return Err(SynthesisError::BadSettings(format!(
+                "max_iterations = {} is outside [1, {MAX_ITERATIONS}]",
+                self.max_iterations
+            )));
         }
         if self.approaches.is_empty() {
             return Err(SynthesisError::BadSettings(
