@@ -27,8 +27,10 @@ const ZERO_TOL: f64 = 1e-9;
 const INDEPENDENCE_TOL: f64 = 1e-12;
 
 /// Most extreme rays the cone may have at any stage; beyond it the facet enumeration stops
-/// with [`QualityError::HullTooLarge`], which bounds ε's time and memory on any input
-/// (4 contacts × 8 edges have ≈540 facets, 32 × 8 about 2 500).
+/// with [`QualityError::HullTooLarge`], which bounds ε's memory and time on any input. The
+/// intermediate cones run far larger than the final hull (32 contacts × 8 edges on a sphere
+/// pass 40 000 rays on the way to their facets); every 256-wrench sphere grasp measured
+/// (4 × 64 … 32 × 8 contacts × edges, 0.6–6.5 s) stays below this limit.
 pub const MAX_HULL_RAYS: usize = 400_000;
 
 /// A ray x = (u, t) of the cone, scaled coordinates.
