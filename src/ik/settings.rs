@@ -57,14 +57,14 @@ impl Default for IkSettings {
     }
 }
 
-/// Largest iteration budget per solve.
+/// Largest iteration budget per solve without a time budget.
 pub const MAX_ITERATIONS: usize = 100_000;
-/// Largest number of random restarts per solve.
+/// Largest number of random restarts per solve without a time budget.
 pub const MAX_RESTARTS: usize = 1_000;
 
 impl IkSettings {
-    /// Checks every setting (at most [`MAX_ITERATIONS`] iterations and [`MAX_RESTARTS`]
-    /// restarts).
+    /// Checks every setting; without a `time_budget`, at most [`MAX_ITERATIONS`] iterations
+    /// and [`MAX_RESTARTS`] restarts (with one, the budget bounds them).
     pub fn validate(&self) -> Result<(), IkError> {
         crate::math::check_settings(
             &[
@@ -81,13 +81,13 @@ impl IkSettings {
                 "max_iterations must be at least 1".into(),
             ));
         }
-        if self.max_iterations > MAX_ITERATIONS {
+        if self.time_budget.is_none() && self.max_iterations > MAX_ITERATIONS {
             return Err(IkError::BadSettings(format!(
                 "max_iterations = {} is outside [1, {MAX_ITERATIONS}]",
                 self.max_iterations
             )));
         }
-        if self.max_restarts > MAX_RESTARTS {
+        if self.time_budget.is_none() && self.max_restarts > MAX_RESTARTS {
             return Err(IkError::BadSettings(format!(
                 "restarts = {} is outside [0, {MAX_RESTARTS}]",
                 self.max_restarts
