@@ -81,7 +81,7 @@ fn bad_input_gives_one_line_errors() {
     );
     assert_one_line_error(
         &dexgrasp(&["scene", "--mass", "-1"]),
-        "mass must be finite and positive",
+        "kg is outside (0, 100] kg",
     );
     assert_one_line_error(&dexgrasp(&["scene", "--friction", "NaN"]), "friction");
     assert_one_line_error(
@@ -246,7 +246,7 @@ fn ik_solves_lists_and_rejects_bad_targets() {
         ),
         (
             r#"{"sites": [{"name": "palm", "position": [1, 0, 1e999]}]}"#,
-            "expected",
+            "number out of range",
         ),
         (
             r#"{"sites": [{"name": "palm", "position": [1, 0]}]}"#,
@@ -515,7 +515,7 @@ fn bad_mjcf_objects_give_one_line_errors() {
     let ok = write("ok.xml", r#"<body><geom size="0.04"/></body>"#);
     assert_one_line_error(
         &dexgrasp(&["scene", "--object", &ok, "--mass", "0"]),
-        "mass must be finite and positive",
+        "kg is outside (0, 100] kg",
     );
     std::fs::remove_dir_all(&dir).ok();
 }
