@@ -6,6 +6,7 @@
 //!
 //! | module | holds | uses |
 //! |---|---|---|
+//! | [`files`] | size-capped reads of input files, atomic writes of output files | std |
 //! | [`math`] | rotations, rotation vectors, small helpers | nalgebra |
 //! | [`random`] | the rule for deterministic randomness: [`random::seeded_rng`] | rand_chacha |
 //! | [`scene`] | the only MuJoCo user: robot and object models, composition, named handles, simulation state, export, rendering | math, mujoco-rs |

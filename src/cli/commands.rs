@@ -8,6 +8,7 @@ use dexgrasp::experiments::{
     GraspOptions, run_grasp, run_sweep, run_trials, sweep_markdown, sweep_plot, trials_markdown,
 };
 use dexgrasp::experiments::{PlaceOptions, PlaceRun, TrialTask, run_place};
+use dexgrasp::files::{MAX_JSON_BYTES, MAX_LIST_BYTES, read_text_capped, write_atomic};
 use dexgrasp::ik::{IkResult, IkSettings, IkSolver, JointSelection, TargetSet};
 use dexgrasp::record::{GraspRecord, Verdict, replay};
 use dexgrasp::scene::{JointValues, Marker, ObjectSpec, Renderer, Scene};
@@ -53,6 +54,7 @@ pub fn dispatch(command: Command) -> anyhow::Result<()> {
                 seed,
                 ..IkSettings::default()
             };
+            settings.validate().map_err(flag_names)?;
             let selection: JointSelection = joints.parse().map_err(anyhow::Error::msg)?;
             ik_cmd(
                 &scene,
@@ -269,8 +271,7 @@ fn ik_cmd(
     camera: &str,
 ) -> anyhow::Result<()> {
     let scene = scene(args)?;
-    let text = std::fs::read_to_string(targets)
-        .with_context(|| format!("reading {}", targets.display()))?;
+    let text = read_text_capped(targets, MAX_JSON_BYTES, "JSON file")?;
     let (sets, is_list) = TargetSet::parse_file(&text, &scene)
         .map_err(|e| anyhow::anyhow!("{}: {e}", targets.display()))?;
     let mut solver = IkSolver::new(&scene, settings)?;
@@ -344,6 +345,17 @@ fn print_ik(r: &IkResult) {
     println!("joints: {}", joints.join(" "));
 }
 
+/// Most samples per problem of `bench ik`.
+const MAX_BENCH_N: usize = 100_000;
+/// Largest budget per solve of `bench ik` \[ms\].
+const MAX_BUDGET_MS: f64 = 1_000.0;
+/// Most trials per object of `bench grasp`.
+const MAX_TRIALS: usize = 10_000;
+/// Most object specs in a `bench grasp --objects` file.
+const MAX_OBJECTS: usize = 100;
+/// Most heights of one `sweep`.
+const MAX_SWEEP_HEIGHTS: usize = 64;
+
 fn bench_ik_cmd(
     n: usize,
     seed: u64,
@@ -351,11 +363,11 @@ fn bench_ik_cmd(
     defaults: IkSettings,
     as_json: bool,
 ) -> anyhow::Result<()> {
-    if n == 0 {
-        bail!("--n must be at least 1");
+    if !(1..=MAX_BENCH_N).contains(&n) {
+        bail!("--n = {n} is outside [1, {MAX_BENCH_N}]");
     }
-    if !(budget_ms.is_finite() && budget_ms > 0.0) {
-        bail!("--budget-ms must be finite and positive, got {budget_ms}");
+    if !(budget_ms.is_finite() && budget_ms > 0.0 && budget_ms <= MAX_BUDGET_MS) {
+        bail!("--budget-ms = {budget_ms} is outside (0, {MAX_BUDGET_MS}] ms");
     }
     let options = IkBenchOptions {
         n,
@@ -419,15 +431,34 @@ fn ik_bench_table(r: &IkBenchReport) -> String {
     out
 }
 
+/// The synthesis settings of the flags, checked (so a bad flag fails before the scene is built).
 fn synthesis_settings(args: &SynthesisArgs) -> anyhow::Result<SynthesisSettings> {
-    Ok(SynthesisSettings {
+    let settings = SynthesisSettings {
         height: args.height,
         palm_offset: args.palm_offset,
         palm_shift: args.palm_shift,
         approaches: approaches(&args.approach)?,
         distance_search: !args.fixed_height,
         ..SynthesisSettings::default()
-    })
+    };
+    settings.validate().map_err(flag_names)?;
+    Ok(settings)
+}
+
+/// A settings error with the setting named as its flag (`height` → `--height`).
+fn flag_names(e: impl std::fmt::Display) -> anyhow::Error {
+    let mut text = e.to_string();
+    for name in [
+        "height",
+        "palm_offset",
+        "palm_shift",
+        "max_iterations",
+        "restarts",
+    ] {
+        let flag = format!("--{}", name.replace('_', "-"));
+        text = text.replace(&format!(": {name} ="), &format!(": {flag} ="));
+    }
+    anyhow::anyhow!(text)
 }
 
 /// The approaches `--approach` names: `auto` the default order, else the one given.
@@ -451,9 +482,10 @@ fn grasp_cmd(
         run_args.out.as_deref(),
         run_args.json,
     );
+    let settings = synthesis_settings(synthesis)?;
     let scene = scene(args)?;
     let options = GraspOptions {
-        synthesis: synthesis_settings(synthesis)?,
+        synthesis: settings,
         validation: validate.then(ValidationSettings::default),
     };
     let run = run_grasp(&scene, &options, out)?;
@@ -532,9 +564,10 @@ fn place_cmd(
     out: Option<&std::path::Path>,
     as_json: bool,
 ) -> anyhow::Result<()> {
+    let settings = synthesis_settings(synthesis)?;
     let scene = scene(args)?;
     let options = PlaceOptions {
-        synthesis: synthesis_settings(synthesis)?,
+        synthesis: settings,
         ..PlaceOptions::default()
     };
     let run = run_place(&scene, &options, out)?;
@@ -598,11 +631,11 @@ fn print_place(run: &PlaceRun) -> anyhow::Result<()> {
 }
 
 fn quality_cmd(path: &std::path::Path, as_json: bool) -> anyhow::Result<()> {
-    let text =
-        std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
-    let input: dexgrasp::quality::GraspInput =
-        serde_json::from_str(&text).map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
-    let report = dexgrasp::quality::evaluate(&input)?;
+    let text = read_text_capped(path, MAX_JSON_BYTES, "JSON file")?;
+    let input = dexgrasp::quality::GraspInput::from_json(&text)
+        .map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
+    let report = dexgrasp::quality::evaluate(&input)
+        .map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
     if as_json {
         println!("{}", serde_json::to_string_pretty(&report)?);
         return Ok(());
@@ -643,11 +676,18 @@ fn sweep_cmd(
     if heights.is_empty() {
         bail!("--heights needs at least one height");
     }
+    if heights.len() > MAX_SWEEP_HEIGHTS {
+        bail!(
+            "--heights lists {} heights; at most {MAX_SWEEP_HEIGHTS} are allowed",
+            heights.len()
+        );
+    }
+    let max = dexgrasp::synthesis::MAX_HEIGHT;
     if let Some(h) = heights
         .iter()
-        .find(|h| !(h.is_finite() && **h > 0.0 && **h <= 1.0))
+        .find(|h| !(h.is_finite() && **h > 0.0 && **h <= max))
     {
-        bail!("heights must be in (0, 1] m, got {h}");
+        bail!("--heights: {h} is outside (0, {max}] m");
     }
     let scene = scene(args)?;
     let options = GraspOptions {
@@ -661,10 +701,9 @@ fn sweep_cmd(
     let table = sweep_markdown(&rows);
     if let Some(dir) = out {
         std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
-        std::fs::write(dir.join("sweep.md"), &table)
-            .with_context(|| format!("writing {}", dir.display()))?;
-        std::fs::write(dir.join("sweep.json"), serde_json::to_string_pretty(&rows)?)
-            .with_context(|| format!("writing {}", dir.display()))?;
+        let json = serde_json::to_string_pretty(&rows)?;
+        write_atomic(&dir.join("sweep.md"), |w| w.write_all(table.as_bytes()))?;
+        write_atomic(&dir.join("sweep.json"), |w| w.write_all(json.as_bytes()))?;
         sweep_plot(&rows, &dir.join("sweep.png"))?;
     }
     if as_json {
@@ -684,12 +723,11 @@ fn bench_grasp_cmd(
     records: Option<&std::path::Path>,
     as_json: bool,
 ) -> anyhow::Result<()> {
-    if trials == 0 {
-        bail!("--trials must be at least 1");
+    if !(1..=MAX_TRIALS).contains(&trials) {
+        bail!("--trials = {trials} is outside [1, {MAX_TRIALS}]");
     }
     let specs: Vec<String> = match objects {
-        Some(path) => std::fs::read_to_string(path)
-            .with_context(|| format!("reading {}", path.display()))?
+        Some(path) => read_text_capped(path, MAX_LIST_BYTES, "list file")?
             .lines()
             .map(str::trim)
             .filter(|l| !l.is_empty() && !l.starts_with('#'))
@@ -699,6 +737,12 @@ fn bench_grasp_cmd(
     };
     if specs.is_empty() {
         bail!("the objects file names no object");
+    }
+    if specs.len() > MAX_OBJECTS {
+        bail!(
+            "the objects file names {} objects; at most {MAX_OBJECTS} are allowed",
+            specs.len()
+        );
     }
     let parsed = specs
         .iter()

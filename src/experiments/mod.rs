@@ -44,6 +44,9 @@ pub enum ExperimentError {
     /// A grasp record could not be made, written or read.
     #[error(transparent)]
     Record(#[from] crate::record::RecordError),
+    /// Reading an input file or writing an output file failed.
+    #[error(transparent)]
+    File(#[from] crate::files::FileError),
     /// Drawing a plot failed.
     #[error("plot {0}")]
     Plot(String),

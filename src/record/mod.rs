@@ -10,7 +10,6 @@
 
 mod replay;
 
-use std::io::Read;
 use std::path::Path;
 
 use serde::{Deserialize, Serialize};
@@ -34,14 +33,9 @@ pub const MAX_RECORD_BYTES: u64 = 16 << 20;
 /// What can go wrong with a record.
 #[derive(Debug, thiserror::Error)]
 pub enum RecordError {
-    /// Reading or writing the file failed.
-    #[error("{path}: {source}")]
-    Io {
-        /// The file.
-        path: String,
-        /// The cause.
-        source: std::io::Error,
-    },
+    /// Reading or writing the file failed (or it is too large).
+    #[error(transparent)]
+    File(#[from] crate::files::FileError),
     /// The file is not a record this build reads.
     #[error("{path}: {reason}")]
     Malformed {
@@ -287,35 +281,19 @@ impl GraspRecord {
             path: path.display().to_string(),
             reason: e.to_string(),
         })?;
-        crate::files::write_atomic(path, text.as_bytes()).map_err(|source| RecordError::Io {
-            path: path.display().to_string(),
-            source,
-        })
+        Ok(crate::files::write_atomic(path, |w| {
+            w.write_all(text.as_bytes())
+        })?)
     }
 
     /// Reads a record (at most [`MAX_RECORD_BYTES`]); a wrong format or
     /// version, or a field that does not parse, is an error naming it.
     pub fn read(path: &Path) -> Result<Self, RecordError> {
-        let io = |source| RecordError::Io {
-            path: path.display().to_string(),
-            source,
-        };
         let malformed = |reason: String| RecordError::Malformed {
             path: path.display().to_string(),
             reason,
         };
-        let mut text = String::new();
-        std::fs::File::open(path)
-            .map_err(io)?
-            .take(MAX_RECORD_BYTES + 1)
-            .read_to_string(&mut text)
-            .map_err(io)?;
-        if text.len() as u64 > MAX_RECORD_BYTES {
-            return Err(malformed(format!(
-                "larger than {} MiB, not a grasp record",
-                MAX_RECORD_BYTES >> 20
-            )));
-        }
+        let text = crate::files::read_text_capped(path, MAX_RECORD_BYTES, "grasp record")?;
         let value: serde_json::Value =
             serde_json::from_str(&text).map_err(|e| malformed(e.to_string()))?;
         let format = value.get("format").and_then(|f| f.as_str());
