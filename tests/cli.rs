@@ -355,7 +355,14 @@ fn grasp_synthesises_validates_and_writes_its_files() {
     let state: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.join("ball_final_state.json")).unwrap())
             .unwrap();
-    let z = state["object"][2].as_f64().unwrap();
+    assert_eq!(state["format"], "dexgrasp-state");
+    let z = state["qpos"]["object"][2].as_f64().unwrap();
+    let object_speed = state["qvel"]["object"].as_array().unwrap();
+    assert_eq!(object_speed.len(), 6, "a free joint's 6 velocities");
+    assert_eq!(
+        state["arrays"]["ctrl"].as_array().unwrap().len(),
+        state["ctrl"].as_object().unwrap().len()
+    );
     assert!(z > 0.95 + 0.15, "the object ends lifted, z = {z}");
     // The final state loads back into the exported scene.
     let png = dir.join("end.png");
@@ -874,7 +881,7 @@ fn a_rerun_into_the_same_folder_clears_the_labels_old_files() {
     let mut present: Vec<String> = std::fs::read_dir(&dir)
         .unwrap()
         .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-        .filter(|n| n.starts_with("ball_"))
+        .filter(|n| n.starts_with("ball_") || n.starts_with("ball."))
         .collect();
     present.sort();
     let mut expected = written.clone();
