@@ -15,6 +15,7 @@
 //! | [`synthesis`] | pre-grasp by IK, then the hand's joint-space objective: exact distances, then force closure | scene, ik, quality |
 //! | [`validate`] | staged grasp execution through the servos, IK-planned lift and hold, the disturbance test | scene, ik |
 //! | [`record`] | grasp records: write, read, replay | scene, synthesis, validate |
+//! | [`dataset`] | grasp datasets: draws, Parquet rows, shards, resume, merge, summary | experiments, record |
 //! | [`experiments`] | the demo and its report | everything above |
 //!
 //! The command-line program `dexgrasp` is a thin layer over this library.
@@ -24,6 +25,7 @@
 //! `examples/` holds runnable programs that use this API.
 #![warn(missing_docs)]
 
+pub mod dataset;
 pub mod experiments;
 pub mod files;
 pub mod ik;

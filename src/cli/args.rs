@@ -152,6 +152,11 @@ pub enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// Grasp datasets: many grasps per object, synthesised, validated, in Parquet.
+    Dataset {
+        #[command(subcommand)]
+        what: DatasetCommand,
+    },
     /// Run the demo: every built-in object, hold in physics, pictures, report.md.
     Demo {
         /// Output folder.
@@ -187,6 +192,48 @@ pub struct SceneArgs {
     /// palm, ff_tip, mf_tip, rf_tip, th_tip).
     #[arg(long, value_name = "FILE.xml", conflicts_with_all = ["object", "mass", "friction", "pose"])]
     pub model: Option<PathBuf>,
+}
+
+#[derive(Debug, Subcommand)]
+pub enum DatasetCommand {
+    /// Generate (one shard of) a dataset into a folder; a rerun resumes it.
+    Run {
+        /// An object spec (see `grasp --help`); repeat for several.
+        #[arg(long, required_unless_present = "objects")]
+        object: Vec<String>,
+        /// A file of object specs, one per line (# comments), or a folder of
+        /// .obj/.stl meshes.
+        #[arg(long, value_name = "FILE|DIR", conflicts_with = "object")]
+        objects: Option<PathBuf>,
+        /// Grasps per object.
+        #[arg(long)]
+        grasps: usize,
+        /// Seed: the same seed gives the same rows on any machine, thread and shard count.
+        #[arg(long, default_value_t = 0)]
+        seed: u64,
+        /// The dataset's folder.
+        #[arg(long, value_name = "DIR")]
+        out: PathBuf,
+        /// Which shard to run, I/N (0-based): units u with u mod N = I.
+        #[arg(long, default_value = "0/1", value_name = "I/N")]
+        shard: String,
+        /// Grasps per chunk file (the unit of resumption).
+        #[arg(long, default_value_t = dexgrasp::dataset::DEFAULT_CHUNK)]
+        chunk: usize,
+        /// Print the shard's report as JSON.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Check that every shard is complete and join them into dataset.parquet,
+    /// with summary.md and summary.json.
+    Merge {
+        /// The dataset's folder.
+        #[arg(value_name = "DIR")]
+        dir: PathBuf,
+        /// Print the summary as JSON.
+        #[arg(long)]
+        json: bool,
+    },
 }
 
 #[derive(Debug, Subcommand)]

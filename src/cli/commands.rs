@@ -3,18 +3,19 @@
 use anyhow::{Context, bail};
 use serde_json::json;
 
+use dexgrasp::dataset::{DatasetSpec, Shard, merge, read_object_list, run_shard};
 use dexgrasp::experiments::{DemoOptions, IkBenchOptions, IkBenchReport, run_demo, run_ik_bench};
 use dexgrasp::experiments::{
     GraspOptions, run_grasp, run_sweep, run_trials, sweep_markdown, sweep_plot, trials_markdown,
 };
-use dexgrasp::experiments::{PlaceOptions, PlaceRun, TrialTask, run_place};
+use dexgrasp::experiments::{PlaceOptions, PlaceRun, TrialTask, progress_bar, run_place};
 use dexgrasp::files::{MAX_JSON_BYTES, MAX_LIST_BYTES, read_text_capped, write_atomic};
 use dexgrasp::ik::{IkResult, IkSettings, IkSolver, JointSelection, TargetSet};
 use dexgrasp::record::{GraspRecord, Verdict, replay};
 use dexgrasp::scene::{JointValues, Marker, ObjectSpec, Renderer, Scene};
 use dexgrasp::validate::ValidationSettings;
 
-use super::args::{BenchCommand, Command, RunArgs, SceneArgs, SynthesisArgs};
+use super::args::{BenchCommand, Command, DatasetCommand, RunArgs, SceneArgs, SynthesisArgs};
 use dexgrasp::synthesis::{Approach, SynthesisSettings};
 
 pub fn dispatch(command: Command) -> anyhow::Result<()> {
@@ -132,6 +133,25 @@ pub fn dispatch(command: Command) -> anyhow::Result<()> {
             }
         },
         Command::Replay { record, json } => replay_cmd(&record, json),
+        Command::Dataset { what } => match what {
+            DatasetCommand::Run {
+                object,
+                objects,
+                grasps,
+                seed,
+                out,
+                shard,
+                chunk,
+                json,
+            } => {
+                let specs = match objects {
+                    Some(path) => read_object_list(&path)?,
+                    None => object,
+                };
+                dataset_run_cmd(&specs, grasps, seed, &out, &shard, chunk, json)
+            }
+            DatasetCommand::Merge { dir, json } => dataset_merge_cmd(&dir, json),
+        },
         Command::Demo { out } => demo_cmd(out),
     }
 }
@@ -802,6 +822,66 @@ fn replay_cmd(path: &std::path::Path, as_json: bool) -> anyhow::Result<()> {
             "{}: the replay's verdict differs from the record's",
             path.display()
         );
+    }
+    Ok(())
+}
+
+/// `dexgrasp dataset run`: one shard, with a progress bar; the report at the end.
+fn dataset_run_cmd(
+    specs: &[String],
+    grasps: usize,
+    seed: u64,
+    out: &std::path::Path,
+    shard: &str,
+    chunk: usize,
+    as_json: bool,
+) -> anyhow::Result<()> {
+    let shard: Shard = shard.parse()?;
+    let objects = specs
+        .iter()
+        .enumerate()
+        .map(|(i, s)| {
+            ObjectSpec::parse(s)
+                .map(|o| o.spec)
+                .with_context(|| format!("object {} of the list (`{s}`)", i + 1))
+        })
+        .collect::<anyhow::Result<Vec<_>>>()?;
+    let spec = DatasetSpec {
+        shards: shard.count,
+        chunk,
+        ..DatasetSpec::new(objects, grasps, seed)
+    };
+    let bar = progress_bar(spec.shard_units(shard).count() as u64, "grasps");
+    bar.set_message(format!("shard {}/{}", shard.index, shard.count));
+    let report = run_shard(&spec, out, shard, &|done| bar.set_position(done))?;
+    bar.finish_and_clear();
+    if as_json {
+        println!("{}", serde_json::to_string_pretty(&report)?);
+    } else {
+        println!(
+            "shard {}/{}: {} grasps in {} chunks ({} resumed); ran {} ({} valid) in {:.1} s, {:.2} grasps/s",
+            shard.index,
+            shard.count,
+            report.units,
+            report.chunks,
+            report.chunks_resumed,
+            report.grasps_run,
+            report.grasps_valid,
+            report.seconds,
+            report.grasps_per_second
+        );
+    }
+    Ok(())
+}
+
+/// `dexgrasp dataset merge`: the joined dataset and its summary.
+fn dataset_merge_cmd(dir: &std::path::Path, as_json: bool) -> anyhow::Result<()> {
+    let report = merge(dir)?;
+    if as_json {
+        println!("{}", serde_json::to_string_pretty(&report)?);
+    } else {
+        println!("wrote {} ({} rows)", report.path.display(), report.rows);
+        print!("{}", report.summary.markdown());
     }
     Ok(())
 }

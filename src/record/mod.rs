@@ -64,7 +64,7 @@ pub struct ObjectRecord {
     pub label: String,
     /// The mesh or MJCF file, when the shape comes from one (absolute path).
     pub file: Option<String>,
-    /// Scale applied to the file's coordinates (1: metres as written).
+    /// Scale applied to the spec's shape, or the file's coordinates (1: as written).
     pub scale: f64,
     /// Initial pose, world frame: `(x, y, z, qw, qx, qy, qz)` \[m\].
     pub pose: [f64; 7],
@@ -85,7 +85,7 @@ impl ObjectRecord {
             spec: object.spec.clone(),
             label: object.label.clone(),
             file,
-            scale: 1.0,
+            scale: object.scale,
             pose: object.free_joint_qpos(),
             mass: object.mass,
             friction: object.friction,
@@ -97,7 +97,11 @@ impl ObjectRecord {
     pub fn object(&self) -> Result<ObjectSpec, SceneError> {
         let p = [self.pose[0], self.pose[1], self.pose[2]];
         let q = [self.pose[3], self.pose[4], self.pose[5], self.pose[6]];
-        let mut object = ObjectSpec::parse(&self.spec)?
+        let mut object = ObjectSpec::parse(&self.spec)?;
+        if self.scale != 1.0 {
+            object = object.with_scale(self.scale)?;
+        }
+        let mut object = object
             .with_mass(self.mass)?
             .with_friction(self.friction)?
             .with_pose(p, Some(q))?;

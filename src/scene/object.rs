@@ -125,6 +125,39 @@ impl Shape {
         }
     }
 
+    /// The shape scaled by `s` about its centre: every dimension (and every
+    /// mesh vertex) times `s`.
+    pub fn scaled(&self, s: f64) -> Self {
+        let times = |v: &[f64; 3]| v.map(|x| x * s);
+        match self {
+            Shape::Sphere { radius } => Shape::Sphere { radius: radius * s },
+            Shape::Box { half_extents } => Shape::Box {
+                half_extents: times(half_extents),
+            },
+            Shape::Cylinder {
+                radius,
+                half_height,
+            } => Shape::Cylinder {
+                radius: radius * s,
+                half_height: half_height * s,
+            },
+            Shape::Capsule {
+                radius,
+                half_length,
+            } => Shape::Capsule {
+                radius: radius * s,
+                half_length: half_length * s,
+            },
+            Shape::Ellipsoid { radii } => Shape::Ellipsoid {
+                radii: times(radii),
+            },
+            Shape::Mesh { vertices, faces } => Shape::Mesh {
+                vertices: vertices.iter().map(times).collect(),
+                faces: faces.clone(),
+            },
+        }
+    }
+
     /// Dimensions, checked: every size must be finite and positive, and at most 1 m.
     fn validate(&self) -> Result<(), SceneError> {
         let sizes = self.sizes();
@@ -150,8 +183,10 @@ pub struct ObjectSpec {
     pub label: String,
     /// The spec string that [`ObjectSpec::parse`] rebuilds the shape from,
     /// file paths made absolute (`ball`, `cylinder:r=0.03,h=0.12`,
-    /// `mesh:/abs/part.obj`); mass, friction and pose are apart.
+    /// `mesh:/abs/part.obj`); mass, friction, scale and pose are apart.
     pub spec: String,
+    /// Scale applied to the spec's shape (1: as the spec says).
+    pub scale: f64,
     /// The shape.
     pub shape: Shape,
     /// Mass \[kg\].
@@ -189,6 +224,11 @@ fn mesh_extents(vertices: &[[f64; 3]]) -> [f64; 3] {
     e
 }
 
+/// Smallest scale [`ObjectSpec::with_scale`] accepts.
+pub const MIN_SCALE: f64 = 1e-3;
+/// Largest scale [`ObjectSpec::with_scale`] accepts.
+pub const MAX_SCALE: f64 = 1e3;
+
 /// Names accepted by [`ObjectSpec::builtin`].
 pub const BUILTIN_OBJECTS: [&str; 2] = ["ball", "cube"];
 
@@ -216,6 +256,7 @@ impl ObjectSpec {
         Ok(Self {
             label: name.to_string(),
             spec: name.to_string(),
+            scale: 1.0,
             shape,
             mass: Self::DEFAULT_MASS,
             friction: Self::DEFAULT_FRICTION,
@@ -288,6 +329,7 @@ impl ObjectSpec {
         Ok(Self {
             label: kind.to_string(),
             spec,
+            scale: 1.0,
             shape,
             mass: Self::DEFAULT_MASS,
             friction: Self::DEFAULT_FRICTION,
@@ -314,6 +356,7 @@ impl ObjectSpec {
         Self {
             label,
             spec: format!("mjcf:{}", absolute(path)?),
+            scale: 1.0,
             shape: object.shape,
             mass: Self::DEFAULT_MASS,
             friction: Self::DEFAULT_FRICTION,
@@ -332,6 +375,22 @@ impl ObjectSpec {
             )));
         }
         self.mass = mass;
+        Ok(self)
+    }
+
+    /// Scales the shape by `scale` (on top of any earlier scale), in
+    /// [`MIN_SCALE`, `MAX_SCALE`]; the scaled sizes must stay within the size
+    /// limits. Mass and friction are kept.
+    pub fn with_scale(mut self, scale: f64) -> Result<Self, SceneError> {
+        if !(scale.is_finite() && (MIN_SCALE..=MAX_SCALE).contains(&scale)) {
+            return Err(SceneError::BadObject(format!(
+                "scale = {scale} is outside [{MIN_SCALE}, {MAX_SCALE}]"
+            )));
+        }
+        let shape = self.shape.scaled(scale);
+        shape.validate()?;
+        self.shape = shape;
+        self.scale *= scale;
         Ok(self)
     }
 

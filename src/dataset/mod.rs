@@ -1,0 +1,490 @@
+//! Grasp datasets: many diverse grasps per object, each synthesised and
+//! validated, kept with its verdicts whether it passed or not, stored as
+//! Apache Parquet, split into shards that resume after a kill.
+//!
+//! The work is a list of units u = o·G + g (object o of the list, grasp g of
+//! G per object). Unit u belongs to shard u mod N; a shard runs its units in
+//! order, in chunks of K, and writes each chunk as one Parquet file with a
+//! temporary name and a rename, so a killed shard started again skips the
+//! chunks it has and finishes with no duplicate and no missing row. Every
+//! grasp's draw ([`Draw`]) is a function of (seed, object spec, g) alone, so
+//! the rows are the same on any machine, thread count and shard count.
+//! [`merge`] checks that every unit is there exactly once and writes
+//! `dataset.parquet` ordered by unit, with `summary.md` and `summary.json`.
+
+mod draw;
+mod rows;
+mod store;
+mod summary;
+
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+pub use draw::{DATASET, Draw, DrawSettings, object_key};
+pub use rows::{GraspRow, TIMING_COLUMNS, relative_pose, schema, to_batch};
+pub use store::{DATASET_FORMAT, DATASET_VERSION, Manifest, chunk_path, read_parquet, units};
+pub use summary::{DISTINCT_ANGLE_DEG, DISTINCT_JOINTS, DISTINCT_POSITION, ObjectSummary, Summary};
+
+use crate::experiments::{ExperimentError, GraspOptions, run_grasp};
+use crate::record::JointNames;
+use crate::scene::{ObjectSpec, Scene};
+use crate::synthesis::SynthesisSettings;
+use crate::validate::ValidationSettings;
+
+/// Most objects in one dataset.
+pub const MAX_OBJECTS: usize = 100_000;
+/// Most grasps per object.
+pub const MAX_GRASPS: usize = 1_000_000;
+/// Most shards.
+pub const MAX_SHARDS: usize = 100_000;
+/// Default units per chunk file.
+pub const DEFAULT_CHUNK: usize = 32;
+
+/// What goes wrong with a dataset.
+#[derive(Debug, thiserror::Error)]
+pub enum DatasetError {
+    /// A bad request: an unknown object, a bad shard, a bad setting.
+    #[error("{0}")]
+    Bad(String),
+    /// The output folder does not fit the request, or is damaged.
+    #[error("{0}")]
+    Folder(String),
+    /// Shards are incomplete (merge).
+    #[error("{0}")]
+    Incomplete(String),
+    /// A file could not be read or written.
+    #[error(transparent)]
+    File(#[from] crate::files::FileError),
+    /// An object could not be built.
+    #[error(transparent)]
+    Scene(#[from] crate::scene::SceneError),
+    /// A grasp could not run at all.
+    #[error(transparent)]
+    Experiment(#[from] ExperimentError),
+    /// Reading or writing failed.
+    #[error("{path}: {source}")]
+    Io {
+        /// The file or folder.
+        path: String,
+        /// The cause.
+        source: std::io::Error,
+    },
+}
+
+impl DatasetError {
+    pub(crate) fn io(path: &Path, source: std::io::Error) -> Self {
+        Self::Io {
+            path: path.display().to_string(),
+            source,
+        }
+    }
+
+    pub(crate) fn json(e: serde_json::Error) -> Self {
+        Self::Folder(e.to_string())
+    }
+}
+
+/// Shard `index` of `count` (0-based), written `I/N`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Shard {
+    /// Which shard, 0 ≤ index < count.
+    pub index: usize,
+    /// How many shards.
+    pub count: usize,
+}
+
+impl std::str::FromStr for Shard {
+    type Err = DatasetError;
+    /// `I/N` with 0 ≤ I < N ≤ [`MAX_SHARDS`].
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        let bad = |why: &str| DatasetError::Bad(format!("shard `{s}`: {why}"));
+        let (i, n) = s
+            .split_once('/')
+            .ok_or_else(|| bad("expected I/N, as in 0/4"))?;
+        let (index, count) = (i.trim().parse::<usize>(), n.trim().parse::<usize>());
+        let (Ok(index), Ok(count)) = (index, count) else {
+            return Err(bad("expected two whole numbers I/N, as in 0/4"));
+        };
+        if count == 0 || count > MAX_SHARDS {
+            return Err(bad(&format!("N must be in [1, {MAX_SHARDS}]")));
+        }
+        if index >= count {
+            return Err(bad(&format!("I must be in [0, {}] (0-based)", count - 1)));
+        }
+        Ok(Self { index, count })
+    }
+}
+
+/// Everything that defines a dataset's rows.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct DatasetSpec {
+    /// Object specs, in order (paths absolute).
+    pub objects: Vec<String>,
+    /// Grasps per object, G.
+    pub grasps_per_object: usize,
+    /// The seed.
+    pub seed: u64,
+    /// How many shards the folder is split into, N.
+    pub shards: usize,
+    /// Units per chunk file, K; default [`DEFAULT_CHUNK`].
+    pub chunk: usize,
+    /// The draws.
+    pub draw: DrawSettings,
+    /// Synthesis settings (their `approaches` are replaced by each grasp's draw).
+    pub synthesis: SynthesisSettings,
+    /// Validation settings.
+    pub validation: ValidationSettings,
+}
+
+impl DatasetSpec {
+    /// A dataset of `grasps` grasps per object of `objects` (specs), default
+    /// draws and settings, one shard.
+    pub fn new(objects: Vec<String>, grasps: usize, seed: u64) -> Self {
+        Self {
+            objects,
+            grasps_per_object: grasps,
+            seed,
+            shards: 1,
+            chunk: DEFAULT_CHUNK,
+            draw: DrawSettings::default(),
+            synthesis: SynthesisSettings::default(),
+            validation: ValidationSettings::default(),
+        }
+    }
+
+    /// Checks the sizes and settings, and parses every object (an unknown or
+    /// bad object is an error naming it and its line); returns the objects.
+    pub fn check(&self) -> Result<Vec<ObjectSpec>, DatasetError> {
+        let bad = |s: String| Err(DatasetError::Bad(s));
+        if self.objects.is_empty() || self.objects.len() > MAX_OBJECTS {
+            return bad(format!(
+                "a dataset takes 1 to {MAX_OBJECTS} objects, got {}",
+                self.objects.len()
+            ));
+        }
+        if !(1..=MAX_GRASPS).contains(&self.grasps_per_object) {
+            return bad(format!(
+                "--grasps = {} is outside [1, {MAX_GRASPS}]",
+                self.grasps_per_object
+            ));
+        }
+        if !(1..=MAX_SHARDS).contains(&self.shards) || !(1..=100_000).contains(&self.chunk) {
+            return bad(format!(
+                "shards ({}) and chunk ({}) must be at least 1",
+                self.shards, self.chunk
+            ));
+        }
+        self.draw.validate().map_err(DatasetError::Bad)?;
+        self.synthesis
+            .validate()
+            .map_err(|e| DatasetError::Bad(e.to_string()))?;
+        self.validation
+            .validate()
+            .map_err(|e| DatasetError::Bad(e.to_string()))?;
+        self.objects
+            .iter()
+            .enumerate()
+            .map(|(i, s)| {
+                ObjectSpec::parse(s).map_err(|e| {
+                    DatasetError::Bad(format!("object {} of the list (`{s}`): {e}", i + 1))
+                })
+            })
+            .collect()
+    }
+
+    /// Total units, objects × grasps per object.
+    pub fn units(&self) -> u64 {
+        self.objects.len() as u64 * self.grasps_per_object as u64
+    }
+
+    /// The units of `shard`, in order: u ≡ index (mod count).
+    pub fn shard_units(&self, shard: Shard) -> impl Iterator<Item = u64> {
+        (shard.index as u64..self.units()).step_by(shard.count)
+    }
+}
+
+/// The object specs of a list: a folder (every `.obj` and `.stl` file in
+/// it, sorted by name, as `mesh:PATH`) or a file of specs, one a line (blank
+/// lines and `#` comments skipped), at most [`MAX_OBJECTS`].
+pub fn read_object_list(path: &Path) -> Result<Vec<String>, DatasetError> {
+    let specs: Vec<String> = if path.is_dir() {
+        let mut meshes: Vec<PathBuf> = std::fs::read_dir(path)
+            .map_err(|e| DatasetError::io(path, e))?
+            .filter_map(|e| e.ok().map(|e| e.path()))
+            .filter(|p| {
+                p.extension()
+                    .and_then(|e| e.to_str())
+                    .is_some_and(|e| e.eq_ignore_ascii_case("obj") || e.eq_ignore_ascii_case("stl"))
+            })
+            .collect();
+        meshes.sort();
+        meshes
+            .iter()
+            .map(|p| format!("mesh:{}", p.display()))
+            .collect()
+    } else {
+        crate::files::read_text_capped(path, crate::files::MAX_LIST_BYTES, "list file")?
+            .lines()
+            .map(str::trim)
+            .filter(|l| !l.is_empty() && !l.starts_with('#'))
+            .map(str::to_string)
+            .collect()
+    };
+    if specs.is_empty() || specs.len() > MAX_OBJECTS {
+        return Err(DatasetError::Bad(format!(
+            "{}: names {} objects; a list takes 1 to {MAX_OBJECTS}",
+            path.display(),
+            specs.len()
+        )));
+    }
+    Ok(specs)
+}
+
+/// What a shard run did.
+#[derive(Debug, Clone, Serialize)]
+pub struct ShardReport {
+    /// The shard.
+    pub shard: Shard,
+    /// Its units.
+    pub units: u64,
+    /// Chunks it has now.
+    pub chunks: usize,
+    /// Chunks found already written (a resumed run).
+    pub chunks_resumed: usize,
+    /// Grasps run now.
+    pub grasps_run: usize,
+    /// Of those, valid (synthesised and held).
+    pub grasps_valid: usize,
+    /// Wall-clock time \[s\].
+    pub seconds: f64,
+    /// Grasps run per wall-clock second, all threads.
+    pub grasps_per_second: f64,
+    /// Mean simulated time per grasp run now \[s\].
+    pub mean_simulated_seconds: f64,
+}
+
+/// Runs shard `shard` of `spec` into `dir`: writes or checks the manifest,
+/// skips the chunks already there, runs the rest (each chunk's grasps in
+/// parallel) and writes each chunk atomically. `progress` is called with the
+/// number of grasps done after each grasp.
+pub fn run_shard(
+    spec: &DatasetSpec,
+    dir: &Path,
+    shard: Shard,
+    progress: &(dyn Fn(u64) + Sync),
+) -> Result<ShardReport, DatasetError> {
+    let started = Instant::now();
+    if shard.count != spec.shards {
+        return Err(DatasetError::Bad(format!(
+            "shard {}/{} of a dataset split into {} shards",
+            shard.index, shard.count, spec.shards
+        )));
+    }
+    let objects = spec.check()?;
+    let first = Scene::build(&objects[0])?;
+    let h = first.handles();
+    let names = |j: &[crate::scene::RobotJoint]| j.iter().map(|j| j.name.clone()).collect();
+    let manifest = Manifest {
+        format: DATASET_FORMAT.into(),
+        version: DATASET_VERSION,
+        created_by: format!("dexgrasp {}", env!("CARGO_PKG_VERSION")),
+        spec: spec.clone(),
+        joints: JointNames {
+            arm: names(&h.arm_joints),
+            hand: names(&h.hand_joints),
+        },
+    };
+    manifest.create_or_check(dir)?;
+    let units: Vec<u64> = spec.shard_units(shard).collect();
+    let meta = metadata(&manifest)?;
+    let (mut resumed, mut run, mut valid, mut simulated) = (0, 0, 0, 0.0);
+    let chunks: Vec<&[u64]> = units.chunks(spec.chunk).collect();
+    let done = std::sync::atomic::AtomicU64::new(0);
+    for (c, chunk) in chunks.iter().enumerate() {
+        let path = chunk_path(dir, shard, c);
+        if path.exists() {
+            resumed += 1;
+            progress(
+                done.fetch_add(chunk.len() as u64, std::sync::atomic::Ordering::Relaxed)
+                    + chunk.len() as u64,
+            );
+            continue;
+        }
+        let rows = chunk
+            .par_iter()
+            .map(|&u| {
+                let row = grasp_unit(spec, &objects, u);
+                progress(done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1);
+                row
+            })
+            .collect::<Result<Vec<_>, _>>()?;
+        run += rows.len();
+        valid += rows.iter().filter(|r| r.success).count();
+        simulated += rows.iter().map(|r| r.simulated_seconds).sum::<f64>();
+        let batch = to_batch(&rows).map_err(|e| DatasetError::Folder(e.to_string()))?;
+        store::write_parquet(&path, &batch, &meta)?;
+    }
+    let seconds = started.elapsed().as_secs_f64();
+    Ok(ShardReport {
+        shard,
+        units: units.len() as u64,
+        chunks: chunks.len(),
+        chunks_resumed: resumed,
+        grasps_run: run,
+        grasps_valid: valid,
+        seconds,
+        grasps_per_second: if seconds > 0.0 {
+            run as f64 / seconds
+        } else {
+            0.0
+        },
+        mean_simulated_seconds: simulated / run.max(1) as f64,
+    })
+}
+
+/// Unit `u`: its object and draw, the grasp synthesised and validated. A
+/// simulation that fails (diverges) is a row with that failure, not an error.
+fn grasp_unit(
+    spec: &DatasetSpec,
+    objects: &[ObjectSpec],
+    u: u64,
+) -> Result<GraspRow, DatasetError> {
+    let g = spec.grasps_per_object as u64;
+    let (o, i) = ((u / g) as usize, (u % g) as usize);
+    let base = &objects[o];
+    let draw = Draw::new(spec.seed, object_key(&base.spec), i, &spec.draw);
+    let scaled = base.clone().with_scale(draw.scale)?;
+    let p0 = scaled.world_position();
+    let half = draw.yaw / 2.0;
+    let object = scaled.with_pose(
+        [p0[0] + draw.offset[0], p0[1] + draw.offset[1], p0[2]],
+        Some([half.cos(), 0.0, 0.0, half.sin()]),
+    )?;
+    let scene = Scene::build(&object)?;
+    let options = GraspOptions {
+        synthesis: SynthesisSettings {
+            approaches: vec![draw.approach.clone()],
+            ..spec.synthesis.clone()
+        },
+        validation: Some(spec.validation.clone()),
+    };
+    let started = Instant::now();
+    let run = run_grasp(&scene, &options, None)?;
+    let total_ms = started.elapsed().as_secs_f64() * 1e3;
+    Ok(GraspRow::of(
+        u,
+        o as u32,
+        i as u32,
+        spec.seed,
+        &run.record,
+        total_ms,
+    ))
+}
+
+/// The Parquet key–value metadata: the manifest (with the joint names).
+fn metadata(manifest: &Manifest) -> Result<Vec<(String, String)>, DatasetError> {
+    Ok(vec![
+        (
+            "dexgrasp.dataset".into(),
+            serde_json::to_string(manifest).map_err(DatasetError::json)?,
+        ),
+        ("dexgrasp.joints.arm".into(), manifest.joints.arm.join(",")),
+        (
+            "dexgrasp.joints.hand".into(),
+            manifest.joints.hand.join(","),
+        ),
+    ])
+}
+
+/// What [`merge`] found and wrote.
+#[derive(Debug, Clone, Serialize)]
+pub struct MergeReport {
+    /// `DIR/dataset.parquet`.
+    pub path: PathBuf,
+    /// Rows written.
+    pub rows: u64,
+    /// The per-object summary.
+    pub summary: Summary,
+}
+
+/// Checks that every shard of the folder is complete (every chunk file there,
+/// every unit exactly once) and writes `dataset.parquet` ordered by unit,
+/// `summary.json` and `summary.md`. Missing chunks are an error listing them.
+pub fn merge(dir: &Path) -> Result<MergeReport, DatasetError> {
+    let manifest = Manifest::read(dir)?;
+    let spec = &manifest.spec;
+    let schema = schema();
+    let mut missing = Vec::new();
+    let mut batches = Vec::new();
+    for index in 0..spec.shards {
+        let shard = Shard {
+            index,
+            count: spec.shards,
+        };
+        let units: Vec<u64> = spec.shard_units(shard).collect();
+        for (c, chunk) in units.chunks(spec.chunk).enumerate() {
+            let path = chunk_path(dir, shard, c);
+            if !path.exists() {
+                missing.push(format!("shard {index}/{} chunk {c}", spec.shards));
+                continue;
+            }
+            let batch = read_parquet(&path, &schema)?;
+            if store::units(&batch)? != chunk {
+                return Err(DatasetError::Folder(format!(
+                    "{}: its rows are not the units of that chunk",
+                    path.display()
+                )));
+            }
+            batches.push(batch);
+        }
+    }
+    if !missing.is_empty() {
+        let shown: Vec<&str> = missing.iter().take(10).map(String::as_str).collect();
+        return Err(DatasetError::Incomplete(format!(
+            "{} of the dataset's chunks are missing ({}{}): run those shards again",
+            missing.len(),
+            shown.join(", "),
+            if missing.len() > 10 { ", …" } else { "" }
+        )));
+    }
+    let merged = store::sorted_by_unit(&schema, &batches)?;
+    let got = store::units(&merged)?;
+    if got.len() as u64 != spec.units() || got.iter().enumerate().any(|(i, &u)| u != i as u64) {
+        return Err(DatasetError::Folder(
+            "the shards' rows do not cover every unit exactly once".into(),
+        ));
+    }
+    let path = dir.join("dataset.parquet");
+    store::write_parquet(&path, &merged, &metadata(&manifest)?)?;
+    let summary = Summary::of(&merged, spec)?;
+    let json = serde_json::to_string_pretty(&summary).map_err(DatasetError::json)?;
+    crate::files::write_atomic(&dir.join("summary.json"), |w| w.write_all(json.as_bytes()))?;
+    let markdown = summary.markdown();
+    crate::files::write_atomic(&dir.join("summary.md"), |w| {
+        w.write_all(markdown.as_bytes())
+    })?;
+    Ok(MergeReport {
+        path,
+        rows: got.len() as u64,
+        summary,
+    })
+}
+
+/// Whether two row batches are equal, column by column, leaving out the
+/// wall-clock [`TIMING_COLUMNS`].
+pub fn same_rows(a: &arrow_array::RecordBatch, b: &arrow_array::RecordBatch) -> bool {
+    let keep = |batch: &arrow_array::RecordBatch| -> Vec<arrow_array::ArrayRef> {
+        batch
+            .schema()
+            .fields()
+            .iter()
+            .zip(batch.columns())
+            .filter(|(f, _)| !TIMING_COLUMNS.contains(&f.name().as_str()))
+            .map(|(_, c)| c.clone())
+            .collect()
+    };
+    a.schema() == b.schema() && keep(a) == keep(b)
+}
