@@ -152,6 +152,11 @@ pub enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// Export grasp records for other tools.
+    Export {
+        #[command(subcommand)]
+        what: ExportCommand,
+    },
     /// Run the demo: every built-in object, hold in physics, pictures, report.md.
     Demo {
         /// Output folder.
@@ -238,6 +243,23 @@ pub enum BenchCommand {
         #[arg(long)]
         max_iterations: Option<usize>,
         /// Print JSON.
+        #[arg(long)]
+        json: bool,
+    },
+}
+
+#[derive(Debug, Subcommand)]
+pub enum ExportCommand {
+    /// DexGraspBench's input: one .npy per grasp, the objects' meshes, our hand
+    /// model (floating, root body `palm`), its hand config and manifest.json.
+    Dexgraspbench {
+        /// Grasp records, or folders whose *.grasp.json files are all taken.
+        #[arg(value_name = "RECORD.grasp.json|DIR", required = true)]
+        records: Vec<PathBuf>,
+        /// Output folder (created if needed).
+        #[arg(long, value_name = "DIR")]
+        out: PathBuf,
+        /// Print the manifest as JSON.
         #[arg(long)]
         json: bool,
     },

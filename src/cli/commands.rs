@@ -10,11 +10,11 @@ use dexgrasp::experiments::{
 use dexgrasp::experiments::{PlaceOptions, PlaceRun, TrialTask, run_place};
 use dexgrasp::files::{MAX_JSON_BYTES, MAX_LIST_BYTES, read_text_capped, write_atomic};
 use dexgrasp::ik::{IkResult, IkSettings, IkSolver, JointSelection, TargetSet};
-use dexgrasp::record::{GraspRecord, Verdict, replay};
+use dexgrasp::record::{GraspRecord, Verdict, export_dexgraspbench, replay};
 use dexgrasp::scene::{JointValues, Marker, ObjectSpec, Renderer, Scene};
 use dexgrasp::validate::ValidationSettings;
 
-use super::args::{BenchCommand, Command, RunArgs, SceneArgs, SynthesisArgs};
+use super::args::{BenchCommand, Command, ExportCommand, RunArgs, SceneArgs, SynthesisArgs};
 use dexgrasp::synthesis::{Approach, SynthesisSettings};
 
 pub fn dispatch(command: Command) -> anyhow::Result<()> {
@@ -132,6 +132,9 @@ pub fn dispatch(command: Command) -> anyhow::Result<()> {
             }
         },
         Command::Replay { record, json } => replay_cmd(&record, json),
+        Command::Export {
+            what: ExportCommand::Dexgraspbench { records, out, json },
+        } => export_dexgraspbench_cmd(&records, &out, json),
         Command::Demo { out } => demo_cmd(out),
     }
 }
@@ -770,6 +773,42 @@ fn bench_grasp_cmd(
 }
 
 /// `dexgrasp replay`: the record validated again; an error when the verdicts differ.
+fn export_dexgraspbench_cmd(
+    records: &[std::path::PathBuf],
+    out: &std::path::Path,
+    as_json: bool,
+) -> anyhow::Result<()> {
+    let manifest = export_dexgraspbench(records, out)?;
+    if as_json {
+        println!("{}", serde_json::to_string_pretty(&manifest)?);
+        return Ok(());
+    }
+    for g in &manifest.grasps {
+        println!(
+            "{}: {} (object {}, recorded {})",
+            g.name,
+            out.join(&g.file).display(),
+            g.object,
+            match g.success {
+                Some(true) => "success",
+                Some(false) => "failure",
+                None => "not validated",
+            }
+        );
+    }
+    println!(
+        "{} grasps, {} objects; hand {} (root body `{}`, {} joints), config {}, manifest {}",
+        manifest.grasps.len(),
+        manifest.objects.len(),
+        out.join(&manifest.hand.model).display(),
+        manifest.hand.root_body,
+        manifest.hand.joints.len(),
+        out.join(&manifest.hand.config).display(),
+        out.join("manifest.json").display()
+    );
+    Ok(())
+}
+
 fn replay_cmd(path: &std::path::Path, as_json: bool) -> anyhow::Result<()> {
     let record = GraspRecord::read(path)?;
     let replay = replay(&record)?;

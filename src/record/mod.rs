@@ -7,13 +7,21 @@
 //! grasp and squeeze vectors, the synthesis settings and result, and the
 //! validation's settings and verdict. [`replay`] validates a record again and
 //! compares the verdicts; the schema is documented in `docs/formats.md`.
+//! [`export_dexgraspbench`] writes records as DexGraspBench's input (`.npy` files
+//! written by [`npy`]), with the hand model and the objects.
 
+mod dexgraspbench;
+pub mod npy;
 mod replay;
 
 use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 
+pub use dexgraspbench::{
+    ExportError, FRAME_OFFSET, GraspEntry, HAND_CONFIG, HAND_MODEL, HandEntry, MANIFEST_FORMAT,
+    MANIFEST_VERSION, Manifest, ObjectEntry, export_dexgraspbench, export_records,
+};
 pub use replay::{Replay, Verdict, replay};
 
 use crate::math::wxyz;

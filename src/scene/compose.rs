@@ -80,7 +80,7 @@ fn world_mjcf(object: &ObjectSpec, container: &ContainerSpec) -> Result<String, 
 }
 
 /// Parses embedded or user MJCF into a spec; `what` names it in errors.
-fn parse(xml: &str, what: &str) -> Result<MjSpec, SceneError> {
+pub(crate) fn parse(xml: &str, what: &str) -> Result<MjSpec, SceneError> {
     MjSpec::from_xml_string(xml).map_err(|e| SceneError::Model(format!("{what}: {e}")))
 }
 

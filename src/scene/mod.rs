@@ -12,6 +12,7 @@
 mod compose;
 mod contacts;
 mod container;
+mod floating_hand;
 mod handles;
 mod kinematics;
 mod logging;
@@ -21,6 +22,7 @@ mod object;
 mod render;
 mod snapshot;
 mod state;
+mod tessellate;
 mod weightless;
 
 use std::path::Path;
@@ -31,6 +33,7 @@ use mujoco_rs::prelude::{MjData, MjModel, MjSpec, MjtObjBase};
 pub use compose::{ALLEGRO_MJCF, ARM_BASE, ARM_START, SAWYER_MJCF, START_KEY};
 pub use contacts::{ContactDepth, GeomSet, contact_depth};
 pub use container::ContainerSpec;
+pub use floating_hand::FloatingHand;
 pub use handles::{
     ActuatorId, BodyId, CONTAINER, FINGERTIP_GEOMS, FINGERTIP_SITES, GeomId, Handles, JointId,
     OBJECT, ObjectHandles, PALM_SITE, RobotJoint, SiteId,
@@ -44,6 +47,7 @@ pub use object::{
 pub use render::{CAMERAS, Image, Marker, Renderer};
 pub use snapshot::{STATE_FORMAT, STATE_VERSION, SimulationState, StateFile};
 pub use state::{JointValue, JointValues};
+pub use tessellate::{BANDS, SEGMENTS};
 pub use weightless::weightless;
 
 /// Simulation state of a scene's model.

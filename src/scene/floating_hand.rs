@@ -1,0 +1,114 @@
+//! Our hand on its own, as a floating hand: [`ALLEGRO_MJCF`] compiled without the
+//! arm, for tools that place a hand by its root pose and fill in its joints (the
+//! DexGraspBench export).
+//!
+//! The file's world holds one body, `palm`, at the origin with the identity
+//! orientation: the hand's root body of [`Handles::hand_root`] (the nearest common
+//! ancestor of the palm site and the fingertip sites). A free joint added above it
+//! (as DexGraspBench adds one to the attached world body) therefore places the root
+//! body exactly at the free joint's pose, which is what
+//! [`GraspRecord::hand_root_pose`](crate::record::GraspRecord::hand_root_pose) records.
+
+use mujoco_rs::prelude::MjtObjBase;
+
+use super::compose::{ALLEGRO_MJCF, compile, parse};
+use super::{FINGERTIP_SITES, Handles, PALM_SITE, SceneError};
+
+/// The hand model's facts a floating-hand tool needs.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FloatingHand {
+    /// The MJCF text (the file as embedded in the binary).
+    pub mjcf: &'static str,
+    /// The root body's name (`palm`).
+    pub root_body: String,
+    /// The hand's joints, in the model's order: the order of its `qpos` after a
+    /// free joint at the root, and of the records' `joints.hand`.
+    pub joints: Vec<String>,
+    /// The palm site's name.
+    pub palm_site: &'static str,
+    /// The fingertip sites' names (index, middle, ring, thumb).
+    pub fingertip_sites: [&'static str; 4],
+    /// The bodies that carry the fingertip geoms, in the order of the sites.
+    pub fingertip_bodies: Vec<String>,
+    /// Every body of the hand with a collision geom, in model order.
+    pub collision_bodies: Vec<String>,
+}
+
+impl FloatingHand {
+    /// Our right Allegro hand. Compiles [`ALLEGRO_MJCF`] alone and checks that its
+    /// root body hangs on the world at the origin with the identity orientation.
+    pub fn allegro() -> Result<Self, SceneError> {
+        let mut spec = parse(ALLEGRO_MJCF, "allegro_right.xml")?;
+        let model = compile(&mut spec)?;
+        let handles = Handles::resolve(&model)?;
+        let root = handles.hand_root.0;
+        let body_name = |b: usize| {
+            model
+                .id_to_name(MjtObjBase::mjOBJ_BODY, b)
+                .unwrap_or_default()
+                .to_string()
+        };
+        let (pos, quat) = (model.body_pos()[root], model.body_quat()[root]);
+        if model.body_parentid()[root] != 0 || pos != [0.0; 3] || quat != [1.0, 0.0, 0.0, 0.0] {
+            return Err(SceneError::Model(format!(
+                "allegro_right.xml: the root body `{}` must be a child of the world at the origin, identity orientation (is at {pos:?}, {quat:?})",
+                body_name(root)
+            )));
+        }
+        let site_body = |name: &str| {
+            model
+                .name_to_id(MjtObjBase::mjOBJ_SITE, name)
+                .map(|s| body_name(model.site_bodyid()[s] as usize))
+                .ok_or(SceneError::Internal("fingertip site"))
+        };
+        let mut collision_bodies: Vec<String> = Vec::new();
+        for g in &handles.hand_geoms {
+            let name = body_name(model.geom_bodyid()[g.0] as usize);
+            if !collision_bodies.contains(&name) {
+                collision_bodies.push(name);
+            }
+        }
+        Ok(Self {
+            mjcf: ALLEGRO_MJCF,
+            root_body: body_name(root),
+            joints: handles.hand_joints.iter().map(|j| j.name.clone()).collect(),
+            palm_site: PALM_SITE,
+            fingertip_sites: FINGERTIP_SITES,
+            fingertip_bodies: FINGERTIP_SITES
+                .iter()
+                .map(|s| site_body(s))
+                .collect::<Result<_, _>>()?,
+            collision_bodies,
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scene::{ObjectSpec, Scene};
+
+    #[test]
+    fn the_floating_allegro_is_rooted_at_the_palm_with_the_composed_joint_order() {
+        let hand = FloatingHand::allegro().unwrap();
+        assert_eq!(hand.root_body, "palm");
+        assert_eq!(hand.joints.len(), 16);
+        assert_eq!(hand.joints[0], "ff_j0");
+        assert_eq!(hand.joints[15], "th_j3");
+        assert_eq!(
+            hand.fingertip_bodies,
+            ["ff_distal", "mf_distal", "rf_distal", "th_distal"]
+        );
+        assert_eq!(hand.collision_bodies[0], "palm");
+        // The composed scene's hand: the same root body and joints, in the same order.
+        let scene = Scene::build(&ObjectSpec::builtin("ball").unwrap()).unwrap();
+        let h = scene.handles();
+        let names: Vec<String> = h.hand_joints.iter().map(|j| j.name.clone()).collect();
+        assert_eq!(names, hand.joints);
+        let root = scene
+            .model()
+            .id_to_name(MjtObjBase::mjOBJ_BODY, h.hand_root.0)
+            .unwrap();
+        assert_eq!(root, "palm");
+    }
+}

@@ -1,0 +1,161 @@
+//! Interoperability with DexGraspBench: records exported by `dexgrasp export
+//! dexgraspbench` load in stock NumPy as its loader reads them, and the hand model
+//! with a free joint at its root puts the palm and the fingertips where the records'
+//! synthesis put them (checked in stock MuJoCo by `tests/interop/check_dexgraspbench_export.py`).
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn dexgrasp(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_dexgrasp"))
+        .args(args)
+        .output()
+        .expect("the dexgrasp binary runs")
+}
+
+fn ok(out: &Output, what: &str) {
+    assert!(
+        out.status.success(),
+        "{what} failed:\n{}\n{}",
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
+
+/// The project's Python with stock MuJoCo and NumPy (made by `scripts/setup.sh`).
+fn python() -> PathBuf {
+    let python = Path::new(env!("CARGO_MANIFEST_DIR")).join(".venv/bin/python");
+    assert!(
+        python.exists(),
+        "{} is missing: run `bash scripts/setup.sh` (it installs stock MuJoCo's Python package, with NumPy, into .venv)",
+        python.display()
+    );
+    python
+}
+
+fn temp_dir(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("dexgrasp-interop-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+#[test]
+fn exported_records_load_in_numpy_and_place_the_hand_as_synthesised() {
+    let python = python();
+    let dir = temp_dir("dexgraspbench");
+    let grasps = dir.join("grasp");
+    let g = grasps.to_str().unwrap();
+    for object in ["ball", "cube"] {
+        ok(
+            &dexgrasp(&["grasp", "--object", object, "--out", g]),
+            &format!("grasp {object}"),
+        );
+    }
+    let out = dir.join("dgb");
+    let export = dexgrasp(&["export", "dexgraspbench", g, "--out", out.to_str().unwrap()]);
+    ok(&export, "export");
+    let text = String::from_utf8_lossy(&export.stdout);
+    assert!(text.contains("2 grasps, 2 objects"), "{text}");
+    for file in [
+        "ball.npy",
+        "cube.npy",
+        "manifest.json",
+        "hand/allegro_right.xml",
+        "hand/dexgrasp_allegro.yaml",
+        "objects/ball/urdf/meshes/convex_piece_000.obj",
+        "objects/cube/info/simplified.json",
+    ] {
+        assert!(out.join(file).is_file(), "{file} not written");
+    }
+    let script =
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/interop/check_dexgraspbench_export.py");
+    let check = Command::new(&python)
+        .arg(&script)
+        .arg(&out)
+        .output()
+        .expect("python runs");
+    ok(&check, "check_dexgraspbench_export.py");
+    let text = String::from_utf8_lossy(&check.stdout);
+    assert_eq!(
+        text.matches("floating hand and whole scene checked")
+            .count(),
+        2,
+        "{text}"
+    );
+
+    // Files as arguments, and --json: the same manifest.
+    let again = dir.join("again");
+    let ball = grasps.join("ball.grasp.json");
+    let json = dexgrasp(&[
+        "export",
+        "dexgraspbench",
+        ball.to_str().unwrap(),
+        "--out",
+        again.to_str().unwrap(),
+        "--json",
+    ]);
+    ok(&json, "export --json");
+    let manifest: serde_json::Value = serde_json::from_slice(&json.stdout).unwrap();
+    assert_eq!(manifest["hand"]["root_body"], "palm");
+    assert_eq!(manifest["hand"]["joints"].as_array().unwrap().len(), 16);
+    assert_eq!(manifest["grasps"][0]["name"], "ball");
+
+    // A record of a loaded MJCF scene names no object of ours: refused, naming it.
+    let mut record: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&ball).unwrap()).unwrap();
+    record["scene"] = serde_json::json!({"kind": "mjcf", "path": "/elsewhere/scene.xml"});
+    let loaded = dir.join("loaded.grasp.json");
+    std::fs::write(&loaded, record.to_string()).unwrap();
+    let o = dexgrasp(&[
+        "export",
+        "dexgraspbench",
+        loaded.to_str().unwrap(),
+        "--out",
+        dir.join("refused").to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("loaded.grasp.json") && err.contains("composed scenes"),
+        "{err}"
+    );
+    assert!(
+        !dir.join("refused/manifest.json").exists(),
+        "nothing written"
+    );
+}
+
+#[test]
+fn records_that_cannot_be_exported_are_refused_naming_the_file() {
+    let dir = temp_dir("refused");
+    let out = dir.join("dgb");
+    let missing = dir.join("nothing.grasp.json");
+    let o = dexgrasp(&[
+        "export",
+        "dexgraspbench",
+        missing.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(err.lines().count(), 1, "{err}");
+    assert!(err.contains("nothing.grasp.json"), "{err}");
+
+    let empty = dir.join("empty");
+    std::fs::create_dir_all(&empty).unwrap();
+    let o = dexgrasp(&[
+        "export",
+        "dexgraspbench",
+        empty.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("without grasp records"), "{err}");
+
+    let o = dexgrasp(&["export", "dexgraspbench", "--out", out.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2), "no record is a usage error");
+}
