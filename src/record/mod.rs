@@ -254,6 +254,11 @@ impl GraspRecord {
                 ));
             }
             (SceneSource::Mjcf { path }, _) => Scene::load(Path::new(path))?,
+            (SceneSource::Floating { .. }, _) => {
+                return Err(RecordError::Mismatch(
+                    "a floating-hand scene has no arm to validate a grasp on".into(),
+                ));
+            }
         };
         let h = scene.handles();
         let names = |joints: &[crate::scene::RobotJoint]| -> Vec<String> {

@@ -6,7 +6,7 @@
 use mujoco_rs::prelude::{Attach, MjModel, MjSpec, SpecItem};
 
 use super::container::ContainerSpec;
-use super::handles::Handles;
+use super::handles::{Handles, OBJECT};
 use super::object::{ObjectSpec, fmt_list};
 use super::{SceneError, Start};
 
@@ -133,6 +133,104 @@ fn name_anonymous_defaults(mjcf: &str) -> String {
     out
 }
 
+/// DexGraspBench's simulation options (its `MjHO` scene): timestep 0.004 s,
+/// implicitfast, elliptic cones, impratio 10, 2 no-slip iterations, gravity
+/// disabled (`mjDSBL_GRAVITY`), the Newton solver as MuJoCo's default.
+const FLOATING_OPTION: &str = r#"<option timestep="0.004" integrator="implicitfast" cone="elliptic" impratio="10" noslip_iterations="2"><flag gravity="disable"/></option>"#;
+
+/// DexGraspBench's contact settings: sliding and torsional friction on every
+/// geom (rolling friction left as it is) and the contact dimension 4.
+pub const DEXGRASPBENCH_FRICTION: [f64; 2] = [0.6, 0.02];
+/// `condim` of every geom in DexGraspBench's scene.
+pub const DEXGRASPBENCH_CONDIM: i32 = 4;
+/// `solref` (time constant \[s\], damping ratio) of every hand geom in DexGraspBench's scene.
+pub const DEXGRASPBENCH_HAND_SOLREF: [f64; 2] = [0.005, 1.0];
+/// The first three `solimp` values (d₀, d_width, width \[m\]) of every hand geom there.
+pub const DEXGRASPBENCH_HAND_SOLIMP: [f64; 3] = [0.5, 0.99, 1e-4];
+/// The object's mass in DexGraspBench's scene \[kg\], whatever the object.
+pub const DEXGRASPBENCH_OBJECT_MASS: f64 = 0.1;
+/// Name of the mocap body the floating hand's root is welded to.
+pub const HAND_MOCAP: &str = "hand_mocap";
+/// Name of the floating hand root's free joint.
+pub const HAND_FREE_JOINT: &str = "hand_root";
+/// The root body of [`ALLEGRO_MJCF`], where the floating hand's free joint goes.
+const ALLEGRO_ROOT: &str = "palm";
+
+/// The floating scene's world: DexGraspBench's options, the mocap body and the
+/// hand's mount at `root` (x, y, z, qw, qx, qy, qz), the object, and the weld of
+/// the hand's root to the mocap body with MuJoCo's default (soft) solref
+/// (0.02 s, 1) and solimp (0.9, 0.95, 0.001, 0.5, 2), its relative pose taken
+/// from `qpos0` (identity: both start at `root`), as DexGraspBench welds it.
+fn floating_mjcf(object: &ObjectSpec, root: &[f64; 7]) -> Result<String, SceneError> {
+    let (pos, quat) = (fmt_list(&root[..3]), fmt_list(&root[3..]));
+    Ok(format!(
+        r#"<mujoco model="dexgrasp_floating">
+  <compiler angle="radian" autolimits="true"/>
+  {FLOATING_OPTION}
+  <visual>
+    <global offwidth="1280" offheight="960"/>
+  </visual>
+  <asset>
+    <material name="object" rgba="0.95 0.75 0.1 1"/>
+    {object_asset}
+  </asset>
+  <worldbody>
+    <light name="key" pos="0 0 3" dir="0 0 -1" directional="true"/>
+    <body name="{HAND_MOCAP}" mocap="true" pos="{pos}" quat="{quat}"/>
+    <site name="hand_mount" pos="{pos}" quat="{quat}"/>
+    {object}
+  </worldbody>
+  <equality>
+    <weld name="{HAND_MOCAP}" body1="{HAND_MOCAP}" body2="{ALLEGRO_ROOT}" solref="0.02 1" solimp="0.9 0.95 0.001 0.5 2"/>
+  </equality>
+</mujoco>
+"#,
+        object = object.body_mjcf()?,
+        object_asset = object.asset_mjcf(),
+    ))
+}
+
+/// Builds DexGraspBench's floating-hand scene: the Allegro hand alone (no arm,
+/// no table), its root body on a free joint at `root` softly welded to the
+/// mocap body [`HAND_MOCAP`] there, and `object` at its pose with mass
+/// [`DEXGRASPBENCH_OBJECT_MASS`]. Every geom gets friction
+/// [`DEXGRASPBENCH_FRICTION`] and condim [`DEXGRASPBENCH_CONDIM`]; the hand's
+/// geoms solref [`DEXGRASPBENCH_HAND_SOLREF`] and solimp
+/// [`DEXGRASPBENCH_HAND_SOLIMP`]; the object's geom loses our contact priority
+/// and stiff contact, taking MuJoCo's defaults (solref 0.02 s, 1; solimp 0.9,
+/// 0.95, 0.001), as DexGraspBench's object does. The `start` keyframe holds the
+/// hand open at `root`.
+pub(crate) fn compose_floating(
+    object: &ObjectSpec,
+    root: &[f64; 7],
+) -> Result<Composed, SceneError> {
+    let object = object.clone().with_mass(DEXGRASPBENCH_OBJECT_MASS)?;
+    let mut spec = parse(&floating_mjcf(&object, root)?, "floating scene")?;
+    let mut hand = parse(ALLEGRO_MJCF, "allegro_right.xml")?;
+    for geom in hand.geom_iter_mut() {
+        geom.solref_mut()[..2].copy_from_slice(&DEXGRASPBENCH_HAND_SOLREF);
+        geom.solimp_mut()[..3].copy_from_slice(&DEXGRASPBENCH_HAND_SOLIMP);
+    }
+    attach_at_site(&mut spec, "hand_mount", &mut hand)?;
+    spec.body_mut(ALLEGRO_ROOT)
+        .ok_or_else(|| SceneError::Model(format!("no hand root body `{ALLEGRO_ROOT}`")))?
+        .add_free_joint()
+        .set_name(HAND_FREE_JOINT)
+        .map_err(|e| SceneError::Model(format!("naming the hand's free joint: {e}")))?;
+    for geom in spec.geom_iter_mut() {
+        geom.friction_mut()[..2].copy_from_slice(&DEXGRASPBENCH_FRICTION);
+        geom.set_condim(DEXGRASPBENCH_CONDIM);
+    }
+    let geom = spec
+        .geom_mut(OBJECT)
+        .ok_or_else(|| SceneError::Model(format!("no object geom `{OBJECT}`")))?;
+    geom.set_priority(0);
+    geom.solref_mut()[..2].copy_from_slice(&[0.02, 1.0]);
+    geom.solimp_mut()
+        .copy_from_slice(&[0.9, 0.95, 0.001, 0.5, 2.0]);
+    finish(spec, &[], &object)
+}
+
 /// The composed, compiled scene before it is wrapped in a [`super::Scene`].
 pub(crate) struct Composed {
     pub model: MjModel,
@@ -152,9 +250,15 @@ pub(crate) fn compose(
     let mut hand = parse(ALLEGRO_MJCF, "allegro_right.xml")?;
     attach_at_site(&mut arm, "hand_mount", &mut hand)?;
     attach_at_site(&mut spec, "arm_mount", &mut arm)?;
+    finish(spec, &ARM_START, object)
+}
+
+/// Compiles `spec` once to resolve its handles, adds the `start` keyframe (the
+/// arm at `arm`, the hand open, `object` at its pose) and compiles it again.
+fn finish(mut spec: MjSpec, arm: &[f64], object: &ObjectSpec) -> Result<Composed, SceneError> {
     let layout = compile(&mut spec)?;
     let handles = Handles::resolve(&layout)?;
-    let start = Start::posture(&layout, &handles, &ARM_START, object)?;
+    let start = Start::posture(&layout, &handles, arm, object)?;
     let key = spec.add_key();
     key.set_name(START_KEY)
         .map_err(|e| SceneError::Model(format!("naming the start keyframe: {e}")))?;

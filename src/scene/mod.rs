@@ -28,7 +28,13 @@ use std::sync::Arc;
 
 use mujoco_rs::prelude::{MjData, MjModel, MjSpec, MjtObjBase};
 
-pub use compose::{ALLEGRO_MJCF, ARM_BASE, ARM_START, SAWYER_MJCF, START_KEY};
+use crate::math;
+
+pub use compose::{
+    ALLEGRO_MJCF, ARM_BASE, ARM_START, DEXGRASPBENCH_CONDIM, DEXGRASPBENCH_FRICTION,
+    DEXGRASPBENCH_HAND_SOLIMP, DEXGRASPBENCH_HAND_SOLREF, DEXGRASPBENCH_OBJECT_MASS,
+    HAND_FREE_JOINT, HAND_MOCAP, SAWYER_MJCF, START_KEY,
+};
 pub use contacts::{ContactDepth, GeomSet, contact_depth};
 pub use container::ContainerSpec;
 pub use handles::{
@@ -215,6 +221,12 @@ pub enum SceneSource {
         /// The hand model (`allegro_right`).
         hand: String,
     },
+    /// Composed by [`Scene::floating`]: our hand model (by name) alone, its root
+    /// welded to a mocap body, and the object, in DexGraspBench's settings.
+    Floating {
+        /// The hand model (`allegro_right`).
+        hand: String,
+    },
     /// Loaded by [`Scene::load`] from this MJCF file (absolute path).
     Mjcf {
         /// The file.
@@ -238,6 +250,48 @@ impl Scene {
             container: Some(container),
             source: SceneSource::Composed {
                 arm: "sawyer".into(),
+                hand: "allegro_right".into(),
+            },
+        })
+    }
+
+    /// Composes DexGraspBench's floating-hand scene: the Allegro hand alone (no
+    /// arm, no table), its root body on a free joint at `hand_root_pose`
+    /// (x, y, z \[m\], qw, qx, qy, qz, world frame) and softly welded to a mocap
+    /// body [`HAND_MOCAP`] there, so the root holds its pose while the fingers
+    /// close; and `object` at its pose with its mass set to
+    /// [`DEXGRASPBENCH_OBJECT_MASS`] (0.1 kg). DexGraspBench's simulation
+    /// settings throughout: timestep 0.004 s, implicitfast, elliptic cones,
+    /// impratio 10, 2 no-slip iterations, gravity disabled; friction (0.6,
+    /// 0.02) and condim 4 on every geom; hand geoms solref (0.005, 1) and
+    /// solimp (0.5, 0.99, 10⁻⁴). The handles have the palm, fingertips and hand
+    /// joints, no arm joints, no container and no table.
+    ///
+    /// # Errors
+    /// [`SceneError::BadObject`] for a bad object or a non-finite or zero
+    /// quaternion, [`SceneError::Model`] when MuJoCo rejects the composition.
+    pub fn floating(object: &ObjectSpec, hand_root_pose: &[f64; 7]) -> Result<Self, SceneError> {
+        logging::route_mujoco_messages();
+        let [x, y, z, qw, qx, qy, qz] = *hand_root_pose;
+        let quaternion = [qw, qx, qy, qz];
+        let unit = (hand_root_pose.iter().all(|v| v.is_finite()))
+            .then(|| math::unit_quaternion(quaternion))
+            .flatten()
+            .ok_or_else(|| {
+                SceneError::BadObject(format!(
+                    "hand root pose must be finite with a non-zero quaternion, got {hand_root_pose:?}"
+                ))
+            })?;
+        let [qw, qx, qy, qz] = math::wxyz(&unit);
+        let composed = compose::compose_floating(object, &[x, y, z, qw, qx, qy, qz])?;
+        Ok(Self {
+            model: Arc::new(composed.model),
+            handles: composed.handles,
+            start: composed.start,
+            mjcf: composed.mjcf,
+            object: Some(object.clone().with_mass(DEXGRASPBENCH_OBJECT_MASS)?),
+            container: None,
+            source: SceneSource::Floating {
                 hand: "allegro_right".into(),
             },
         })
@@ -421,6 +475,56 @@ mod tests {
         let o = h.object.as_ref().unwrap();
         let p = &start.qpos[o.qpos_adr..o.qpos_adr + 3];
         assert!((p[0] - 1.0).abs() + (p[1] + 0.2).abs() + (p[2] - 0.95).abs() < 1e-12);
+    }
+
+    #[test]
+    fn floating_scene_has_dexgraspbenchs_settings_and_the_weld() {
+        use mujoco_rs::prelude::{MjtCone, MjtDisableBit, MjtEq, MjtIntegrator, MjtJoint};
+        let root = [0.9, -0.2, 1.05, 0.5, 0.5, -0.5, 0.5];
+        let ball = ObjectSpec::builtin("ball").unwrap().with_mass(0.3).unwrap();
+        let scene = Scene::floating(&ball, &root).unwrap();
+        let (m, h) = (scene.model(), scene.handles());
+        let opt = m.opt();
+        assert_eq!(opt.timestep, 0.004);
+        assert_eq!(opt.integrator, MjtIntegrator::mjINT_IMPLICITFAST as i32);
+        assert_eq!(opt.cone, MjtCone::mjCONE_ELLIPTIC as i32);
+        assert_eq!((opt.impratio, opt.noslip_iterations), (10.0, 2));
+        assert_ne!(opt.disableflags & MjtDisableBit::mjDSBL_GRAVITY as i32, 0);
+        assert!(h.arm_joints.is_empty() && h.container.is_none() && h.table.is_none());
+        assert_eq!(h.hand_joints.len(), 16);
+        assert!(h.fingertip_geoms.is_some());
+        // The hand's root is on a free joint, welded to the mocap body.
+        let root_body = h.hand_root.0;
+        let joint = m.body_jntadr()[root_body] as usize;
+        assert_eq!(m.jnt_type()[joint], MjtJoint::mjJNT_FREE);
+        assert_eq!(m.ffi().neq, 1);
+        assert_eq!(m.eq_type()[0], MjtEq::mjEQ_WELD);
+        let mocap = m.name_to_id(MjtObjBase::mjOBJ_BODY, HAND_MOCAP).unwrap();
+        assert_eq!(m.body_mocapid()[mocap], 0);
+        let ends = [m.eq_obj1id()[0] as usize, m.eq_obj2id()[0] as usize];
+        assert_eq!(ends, [mocap, root_body]);
+        assert_eq!(&m.eq_solref()[0][..2], &[0.02, 1.0]);
+        // The object weighs 0.1 kg; every geom has DexGraspBench's contact.
+        let o = h.object.as_ref().unwrap();
+        assert!((m.body_mass()[o.body.0] - DEXGRASPBENCH_OBJECT_MASS).abs() < 1e-12);
+        assert_eq!(scene.object().unwrap().mass, DEXGRASPBENCH_OBJECT_MASS);
+        for g in 0..m.ffi().ngeom as usize {
+            assert_eq!(&m.geom_friction()[g][..2], &DEXGRASPBENCH_FRICTION);
+            assert_eq!(m.geom_condim()[g], DEXGRASPBENCH_CONDIM);
+        }
+        for g in &h.hand_geoms {
+            assert_eq!(&m.geom_solref()[g.0][..2], &DEXGRASPBENCH_HAND_SOLREF);
+            assert_eq!(&m.geom_solimp()[g.0][..3], &DEXGRASPBENCH_HAND_SOLIMP);
+        }
+        assert_eq!(m.geom_priority()[o.geom.0], 0);
+        // The start holds the hand open at the root pose, the object at its pose.
+        let data = scene.start_data();
+        let p = data.xpos()[root_body];
+        assert!((0..3).all(|k| (p[k] - root[k]).abs() < 1e-12), "{p:?}");
+        let q = data.xquat()[root_body];
+        assert!((0..4).all(|k| (q[k] - root[3 + k]).abs() < 1e-9), "{q:?}");
+        assert!((data.xpos()[o.body.0][2] - 0.95).abs() < 1e-12);
+        assert!(Scene::floating(&ball, &[0.0; 7]).is_err());
     }
 
     #[test]
