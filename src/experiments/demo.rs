@@ -329,8 +329,8 @@ fn grasp_section(r: &mut Report, objects: &[ObjectDemo], heights: &[SweepRow]) {
          (mj_geomDistance), then Q+ and Q− of the fingertip contacts (μ = 0.5), closure when \
          Q− ≤ −1e-3. Validation in MuJoCo at DexGraspBench's 4 ms time step: close, squeeze \
          0.1 rad, lift 0.20 m in 1.5 s along an IK-planned path, hold 2 s; then \
-         DexGraspBench's disturbance test (gravity off, a push of m·10 m/s² along ±x, ±y, \
-         ±z, 2 s each); every stage ends early once the object has \
+         our disturbance test after DexGraspBench's (gravity off, a push of m·10 m/s² along \
+         ±x, ±y, ±z, 2 s each); every stage ends early once the object has \
          settled and its verdict cannot change.",
     );
     let rows: Vec<Vec<String>> = objects

@@ -6,7 +6,8 @@
 //! the palm and hand-root poses, the arm's joints and the hand's pre-grasp,
 //! grasp and squeeze vectors, the synthesis settings and result, and the
 //! validation's settings and verdict. [`replay`] validates a record again and
-//! compares the verdicts; the schema is documented in `docs/formats.md`.
+//! compares the verdicts; [`GraspRecord::dexgraspbench`] runs DexGraspBench's
+//! disturbance test on it in the floating-hand scene; the schema is documented in `docs/formats.md`.
 
 mod replay;
 
@@ -20,7 +21,8 @@ use crate::math::wxyz;
 use crate::scene::{Kinematics, ObjectSpec, Scene, SceneError, SceneSource};
 use crate::synthesis::{SynthesisResult, SynthesisSettings};
 use crate::validate::{
-    Grasp, PlaceReport, PlaceSettings, ValidationError, ValidationReport, ValidationSettings,
+    DexGraspBenchReport, Grasp, PlaceReport, PlaceSettings, ValidationError, ValidationReport,
+    ValidationSettings, dexgraspbench_test,
 };
 
 /// The `format` field of a grasp record.
@@ -261,22 +263,45 @@ impl GraspRecord {
             }
         };
         let h = scene.handles();
-        let names = |joints: &[crate::scene::RobotJoint]| -> Vec<String> {
-            joints.iter().map(|j| j.name.clone()).collect()
-        };
-        for (what, recorded, model) in [
-            ("arm", &self.joints.arm, names(&h.arm_joints)),
-            ("hand", &self.joints.hand, names(&h.hand_joints)),
-        ] {
-            if *recorded != model {
-                return Err(RecordError::Mismatch(format!(
-                    "the record's {what} joints [{}] are not the model's [{}]",
-                    recorded.join(", "),
-                    model.join(", ")
-                )));
-            }
-        }
+        check_joints("arm", &self.joints.arm, &h.arm_joints)?;
+        check_joints("hand", &self.joints.hand, &h.hand_joints)?;
         Ok(scene)
+    }
+
+    /// DexGraspBench's floating-hand scene for this record ([`Scene::floating`]):
+    /// our hand alone with its root at [`Self::hand_root_pose`], and the
+    /// recorded object at its pose (its mass 0.1 kg there). Only records of our
+    /// composed scene have both the object and our hand; the hand joints must
+    /// be the record's.
+    pub fn floating_scene(&self) -> Result<Scene, RecordError> {
+        let object = match (&self.scene, &self.object) {
+            (SceneSource::Composed { .. }, Some(object)) => object.object()?,
+            _ => {
+                return Err(RecordError::Mismatch(
+                    "DexGraspBench's test needs a record of our composed scene (its hand and object)"
+                        .into(),
+                ));
+            }
+        };
+        let scene = Scene::floating(&object, &self.hand_root_pose)?;
+        check_joints("hand", &self.joints.hand, &scene.handles().hand_joints)?;
+        Ok(scene)
+    }
+
+    /// The grasp as DexGraspBench's test takes it: no arm, the hand's
+    /// pre-grasp, grasp and squeeze vectors.
+    pub fn to_hand_grasp(&self) -> Grasp {
+        Grasp {
+            arm: Vec::new(),
+            ..self.to_grasp()
+        }
+    }
+
+    /// Runs DexGraspBench's disturbance test ([`dexgraspbench_test`]) on the
+    /// record's grasp in its [`Self::floating_scene`].
+    pub fn dexgraspbench(&self) -> Result<DexGraspBenchReport, RecordError> {
+        let scene = self.floating_scene()?;
+        Ok(dexgraspbench_test(&scene, &self.to_hand_grasp())?)
     }
 
     /// Writes the record as pretty JSON to `path`, atomically (a temporary
@@ -333,6 +358,23 @@ impl Outcome {
             }
         }
     }
+}
+
+/// The recorded joint names of `what` must be the model's `joints`.
+fn check_joints(
+    what: &str,
+    recorded: &[String],
+    joints: &[crate::scene::RobotJoint],
+) -> Result<(), RecordError> {
+    let model: Vec<&str> = joints.iter().map(|j| j.name.as_str()).collect();
+    if recorded != model.as_slice() {
+        return Err(RecordError::Mismatch(format!(
+            "the record's {what} joints [{}] are not the model's [{}]",
+            recorded.join(", "),
+            model.join(", ")
+        )));
+    }
+    Ok(())
 }
 
 fn pose7(p: [f64; 3], q: [f64; 4]) -> [f64; 7] {

@@ -1,5 +1,5 @@
-//! A weightless copy of a scene's model: what DexGraspBench's disturbance test
-//! runs in.
+//! A weightless copy of a scene's model: what our disturbance test (after
+//! DexGraspBench's) runs in.
 
 use mujoco_rs::prelude::MjModel;
 

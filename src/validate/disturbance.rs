@@ -1,5 +1,5 @@
-//! The disturbance test of DexGraspBench: with gravity off and the hand held
-//! still, push the object with a force the size of its weight along ±x, ±y, ±z.
+//! Our disturbance test, after DexGraspBench's (its own is [`super::dexgraspbench_test`]):
+//! with gravity off and the hand held still, push the object with a force the size of its weight along ±x, ±y, ±z.
 
 use std::sync::Arc;
 

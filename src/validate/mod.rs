@@ -3,13 +3,15 @@
 //!
 //! [`validate_grasp`] takes a [`Grasp`] (arm and hand joint values, as synthesis
 //! produces them) through staged execution (pre-grasp → close → squeeze →
-//! settle), an IK-planned lift and a hold, and DexGraspBench's disturbance test,
+//! settle), an IK-planned lift and a hold, and our disturbance test (after DexGraspBench's),
 //! and returns a [`ValidationReport`]. [`place_object`] takes the same grasp
 //! through the grasp, lift and hold, carries the object over the scene's
 //! container, opens the hand and checks that it comes to rest inside
 //! ([`PlaceReport`]). [`hold_start`] checks that the servos hold the start
-//! posture.
+//! posture. [`dexgraspbench_test`] runs DexGraspBench's own disturbance test
+//! on a grasp in its floating-hand scene ([`crate::scene::Scene::floating`]).
 
+mod dexgraspbench;
 mod disturbance;
 mod grasp;
 mod hold;
@@ -24,6 +26,12 @@ mod simulate;
 mod timeline;
 mod validation;
 
+pub use dexgraspbench::{
+    DEXGRASPBENCH_CHECK_SECONDS, DEXGRASPBENCH_FORCE_PER_KG, DEXGRASPBENCH_MAX_ANGLE,
+    DEXGRASPBENCH_MAX_DISPLACEMENT, DEXGRASPBENCH_MAX_PENETRATION, DEXGRASPBENCH_PUSH_SECONDS,
+    DEXGRASPBENCH_STAGE_SECONDS, DEXGRASPBENCH_STAGE_STEPS, DexGraspBenchFailure,
+    DexGraspBenchPush, DexGraspBenchReport, dexgraspbench_test,
+};
 pub use grasp::Grasp;
 pub use hold::{HoldReport, hold_start};
 pub use place::{place_object, place_object_recorded};
@@ -81,6 +89,9 @@ pub enum ValidationError {
         /// The joint.
         joint: String,
     },
+    /// DexGraspBench's test run outside its floating-hand scene.
+    #[error("DexGraspBench's test runs in the floating-hand scene (`Scene::floating`) only")]
+    NotFloating,
     /// Bad settings.
     #[error("validation settings: {0}")]
     BadSettings(String),

@@ -145,7 +145,7 @@ pub struct Push {
     pub passed_strict: bool,
 }
 
-/// The disturbance test of DexGraspBench.
+/// Our disturbance test, after DexGraspBench's (see [`super::DexGraspBenchReport`] for its own).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct DisturbanceReport {
     /// Magnitude of the force F = m·a \[N\].
