@@ -2,7 +2,7 @@
 
 use std::path::PathBuf;
 
-use clap::{Args, Parser, Subcommand};
+use clap::{Args, Parser, Subcommand, ValueEnum};
 
 use dexgrasp::ik::IkSettings;
 use dexgrasp::synthesis::SynthesisSettings;
@@ -148,6 +148,10 @@ pub enum Command {
         /// `bench grasp --records`).
         #[arg(value_name = "FILE.grasp.json")]
         record: PathBuf,
+        /// Which disturbance test: ours (the replay and its comparison), or
+        /// DexGraspBench's in its floating-hand scene, or both.
+        #[arg(long, value_enum, default_value = "ours")]
+        protocol: Protocol,
         /// Print JSON.
         #[arg(long)]
         json: bool,
@@ -158,6 +162,30 @@ pub enum Command {
         #[arg(long, default_value = "out")]
         out: PathBuf,
     },
+}
+
+/// Which validation protocol runs on a grasp.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum Protocol {
+    /// Ours: lift, hold, and our disturbance test (after DexGraspBench's).
+    Ours,
+    /// DexGraspBench's disturbance test as it specifies it, in its floating-hand scene.
+    #[value(name = "dexgraspbench")]
+    DexGraspBench,
+    /// Both, on the same grasp.
+    Both,
+}
+
+impl Protocol {
+    /// Whether our validation runs.
+    pub fn ours(self) -> bool {
+        self != Protocol::DexGraspBench
+    }
+
+    /// Whether DexGraspBench's test runs.
+    pub fn dexgraspbench(self) -> bool {
+        self != Protocol::Ours
+    }
 }
 
 /// Which scene: ours with an object, or a user's MJCF.
@@ -214,6 +242,11 @@ pub enum BenchCommand {
         /// Write every trial's grasp record here, as {label}_{index}.grasp.json.
         #[arg(long, value_name = "DIR")]
         records: Option<PathBuf>,
+        /// Which validation: ours (lift, hold, our disturbance test),
+        /// DexGraspBench's disturbance test in its floating-hand scene, or both
+        /// on the same grasps.
+        #[arg(long, value_enum, default_value = "ours", conflicts_with = "place")]
+        protocol: Protocol,
         /// Print JSON.
         #[arg(long)]
         json: bool,

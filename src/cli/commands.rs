@@ -14,7 +14,7 @@ use dexgrasp::record::{GraspRecord, Verdict, replay};
 use dexgrasp::scene::{JointValues, Marker, ObjectSpec, Renderer, Scene};
 use dexgrasp::validate::ValidationSettings;
 
-use super::args::{BenchCommand, Command, RunArgs, SceneArgs, SynthesisArgs};
+use super::args::{BenchCommand, Command, Protocol, RunArgs, SceneArgs, SynthesisArgs};
 use dexgrasp::synthesis::{Approach, SynthesisSettings};
 
 pub fn dispatch(command: Command) -> anyhow::Result<()> {
@@ -109,6 +109,7 @@ pub fn dispatch(command: Command) -> anyhow::Result<()> {
                 approach,
                 seed,
                 records,
+                protocol,
                 json,
             } => {
                 let synthesis = SynthesisSettings {
@@ -123,7 +124,8 @@ pub fn dispatch(command: Command) -> anyhow::Result<()> {
                 } else {
                     TrialTask::Grasp(GraspOptions {
                         synthesis,
-                        validation: Some(ValidationSettings::default()),
+                        validation: protocol.ours().then(ValidationSettings::default),
+                        dexgraspbench: protocol.dexgraspbench(),
                     })
                 };
                 let objects = objects.as_deref();
@@ -131,7 +133,11 @@ pub fn dispatch(command: Command) -> anyhow::Result<()> {
                 bench_grasp_cmd(&object, objects, trials, &task, seed, records, json)
             }
         },
-        Command::Replay { record, json } => replay_cmd(&record, json),
+        Command::Replay {
+            record,
+            protocol,
+            json,
+        } => replay_cmd(&record, protocol, json),
         Command::Demo { out } => demo_cmd(out),
     }
 }
@@ -487,6 +493,7 @@ fn grasp_cmd(
     let options = GraspOptions {
         synthesis: settings,
         validation: validate.then(ValidationSettings::default),
+        dexgraspbench: false,
     };
     let run = run_grasp(&scene, &options, out)?;
     if as_json {
@@ -696,6 +703,7 @@ fn sweep_cmd(
             ..SynthesisSettings::default()
         },
         validation: validate.then(ValidationSettings::default),
+        dexgraspbench: false,
     };
     let rows = run_sweep(&scene, heights, &options)?;
     let table = sweep_markdown(&rows);
@@ -769,13 +777,26 @@ fn bench_grasp_cmd(
     Ok(())
 }
 
-/// `dexgrasp replay`: the record validated again; an error when the verdicts differ.
-fn replay_cmd(path: &std::path::Path, as_json: bool) -> anyhow::Result<()> {
+/// `dexgrasp replay`: the record validated again (an error when the verdicts
+/// differ), and/or DexGraspBench's disturbance test run on it.
+fn replay_cmd(path: &std::path::Path, protocol: Protocol, as_json: bool) -> anyhow::Result<()> {
     let record = GraspRecord::read(path)?;
-    let replay = replay(&record)?;
+    let ours = protocol.ours().then(|| replay(&record)).transpose()?;
+    let theirs = protocol
+        .dexgraspbench()
+        .then(|| record.dexgraspbench())
+        .transpose()?;
     if as_json {
-        println!("{}", serde_json::to_string_pretty(&replay)?);
-    } else {
+        let mut value = match &ours {
+            Some(replay) => serde_json::to_value(replay)?,
+            None => json!({ "label": record.label }),
+        };
+        if let Some(report) = &theirs {
+            value["dexgraspbench"] = serde_json::to_value(report)?;
+        }
+        println!("{}", serde_json::to_string_pretty(&value)?);
+    }
+    if let (false, Some(replay)) = (as_json, &ours) {
         let verdict = |v: &Verdict| {
             let pushes = v
                 .disturbance_passed
@@ -797,7 +818,17 @@ fn replay_cmd(path: &std::path::Path, as_json: bool) -> anyhow::Result<()> {
             }
         );
     }
-    if !replay.agrees {
+    if let (false, Some(report)) = (as_json, &theirs) {
+        let verdict = match &report.failure {
+            None => format!("passed all {} pushes", report.pushes.len()),
+            Some(why) => format!("failed: {why}"),
+        };
+        println!(
+            "{}: DexGraspBench's disturbance test {verdict}",
+            record.label
+        );
+    }
+    if ours.is_some_and(|r| !r.agrees) {
         bail!(
             "{}: the replay's verdict differs from the record's",
             path.display()

@@ -13,7 +13,8 @@ use crate::record::{GraspRecord, Outcome};
 use crate::scene::{Data, Scene};
 use crate::synthesis::{SynthesisResult, SynthesisSettings, preshape, synthesize};
 use crate::validate::{
-    Grasp, Stage, TrajectorySample, ValidationReport, ValidationSettings, validate_grasp_recorded,
+    DexGraspBenchReport, Grasp, Stage, TrajectorySample, ValidationReport, ValidationSettings,
+    validate_grasp_recorded,
 };
 
 /// The cameras of the grasp's pictures.
@@ -38,7 +39,8 @@ pub struct GraspRun {
     pub disturbance_passed_strict: Option<usize>,
     /// Synthesis time \[ms\].
     pub synthesis_ms: f64,
-    /// Synthesis and validation time \[ms\] (files not included).
+    /// Synthesis and validation time \[ms\], DexGraspBench's test included when
+    /// it ran (files not included).
     pub total_ms: f64,
     /// The synthesis.
     pub synthesis: SynthesisResult,
@@ -46,6 +48,9 @@ pub struct GraspRun {
     pub loss_history: Vec<f64>,
     /// The validation in physics, unless skipped.
     pub validation: Option<ValidationReport>,
+    /// DexGraspBench's disturbance test in its floating-hand scene, when asked
+    /// for ([`GraspOptions::dexgraspbench`]) and the pre-grasp converged.
+    pub dexgraspbench: Option<DexGraspBenchReport>,
     /// The object's trajectory during validation (time, stage, position, quaternion).
     pub object_trajectory: Vec<TrajectorySample>,
     /// Files written (relative to the output folder).
@@ -62,6 +67,9 @@ pub struct GraspOptions {
     pub synthesis: SynthesisSettings,
     /// Validation settings; `None` skips validation.
     pub validation: Option<ValidationSettings>,
+    /// Also run DexGraspBench's disturbance test on the grasp, in its
+    /// floating-hand scene ([`GraspRecord::dexgraspbench`]); default `false`.
+    pub dexgraspbench: bool,
 }
 
 /// The synthesised grasp as validation takes it: arm at the pre-grasp, hand
@@ -111,7 +119,6 @@ pub fn run_grasp(
         }
         _ => None,
     };
-    let total_ms = started.elapsed().as_secs_f64() * 1e3;
     let outcome = options
         .validation
         .as_ref()
@@ -121,6 +128,10 @@ pub fn run_grasp(
             report: report.clone(),
         });
     let record = GraspRecord::new(scene, &options.synthesis, &synthesis, &grasp, outcome)?;
+    let dexgraspbench = (options.dexgraspbench && synthesis.pregrasp.converged)
+        .then(|| record.dexgraspbench())
+        .transpose()?;
+    let total_ms = started.elapsed().as_secs_f64() * 1e3;
     let quality = synthesis.quality.as_ref();
     let held = validation.as_ref().is_none_or(|v| v.success);
     let validated_ok = options.validation.is_none() || validation.is_some();
@@ -146,6 +157,7 @@ pub fn run_grasp(
             .map_or_else(Vec::new, |v| v.trajectory.clone()),
         synthesis,
         validation,
+        dexgraspbench,
         files: Vec::new(),
         record,
     };

@@ -72,6 +72,7 @@ pub fn run_sweep(
                     ..options.synthesis.clone()
                 },
                 validation: options.validation.clone(),
+                dexgraspbench: options.dexgraspbench,
             };
             let run = run_grasp(scene, &opts, None)?;
             bar.inc(1);

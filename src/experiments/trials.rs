@@ -58,6 +58,10 @@ pub struct Trial {
     pub disturbance_passed_strict: Option<usize>,
     /// Hand–object penetration at the start of the lift \[m\].
     pub penetration: Option<f64>,
+    /// DexGraspBench's disturbance test passed, when it ran.
+    pub dexgraspbench_success: Option<bool>,
+    /// Its first failure, one line.
+    pub dexgraspbench_failure: Option<String>,
     /// Synthesis time \[ms\].
     pub synthesis_ms: f64,
     /// Synthesis and validation \[ms\].
@@ -127,6 +131,13 @@ pub struct TrialReport {
     pub full_disturbance_ci: Rate,
     /// How many trials passed 0, 1, …, 6 directions.
     pub disturbance_histogram: [usize; 7],
+    /// Trials passing DexGraspBench's disturbance test, of all trials, when it ran.
+    pub dexgraspbench_rate: Option<f64>,
+    /// Its 95 % interval.
+    pub dexgraspbench_ci: Option<Rate>,
+    /// The trials that both tests judged and whose verdicts differ (ours: all 6
+    /// pushes passed), by index; `None` unless both ran.
+    pub protocol_disagreements: Option<Vec<usize>>,
     /// Median penetration \[m\].
     pub median_penetration: f64,
     /// Largest penetration \[m\].
@@ -217,6 +228,8 @@ fn run_trial(
         disturbance_passed: None,
         disturbance_passed_strict: None,
         penetration: None,
+        dexgraspbench_success: None,
+        dexgraspbench_failure: None,
         synthesis_ms: 0.0,
         total_ms: 0.0,
         simulated_seconds: 0.0,
@@ -230,6 +243,12 @@ fn run_trial(
                 disturbance_passed: run.disturbance_passed,
                 disturbance_passed_strict: run.disturbance_passed_strict,
                 penetration: run.validation.as_ref().map(|v| v.penetration),
+                dexgraspbench_success: run.dexgraspbench.as_ref().map(|d| d.success),
+                dexgraspbench_failure: run
+                    .dexgraspbench
+                    .as_ref()
+                    .and_then(|d| d.failure.as_ref())
+                    .map(ToString::to_string),
                 synthesis_ms: run.synthesis_ms,
                 total_ms: run.total_ms,
                 simulated_seconds: run.validation.as_ref().map_or(0.0, |v| v.simulated_seconds),
@@ -336,6 +355,28 @@ fn summarise(name: &str, seed: u64, list: Vec<Trial>, wall: f64) -> TrialReport 
         .any(|t| t.inside_container.is_some())
         .then(|| Rate::wilson(placed, successes));
     let full_disturbance_ci = Rate::wilson(full, n);
+    let dexgraspbench_ci = list
+        .iter()
+        .any(|t| t.dexgraspbench_success.is_some())
+        .then(|| {
+            let passed = list
+                .iter()
+                .filter(|t| t.dexgraspbench_success == Some(true));
+            Rate::wilson(passed.count(), n)
+        });
+    let both_ran = list
+        .iter()
+        .any(|t| t.dexgraspbench_success.is_some() && t.disturbance_passed.is_some());
+    let protocol_disagreements = both_ran.then(|| {
+        list.iter()
+            .filter(|t| t.penetration.is_some())
+            .filter(|t| {
+                t.dexgraspbench_success
+                    .is_some_and(|theirs| theirs != (t.disturbance_passed == Some(6)))
+            })
+            .map(|t| t.index)
+            .collect()
+    });
     TrialReport {
         object: name.to_string(),
         trials: n,
@@ -347,6 +388,9 @@ fn summarise(name: &str, seed: u64, list: Vec<Trial>, wall: f64) -> TrialReport 
         full_disturbance_rate: full_disturbance_ci.rate,
         full_disturbance_ci,
         disturbance_histogram: histogram,
+        dexgraspbench_rate: dexgraspbench_ci.map(|r| r.rate),
+        dexgraspbench_ci,
+        protocol_disagreements,
         median_penetration: percentile(&pen, 0.5),
         max_penetration: pen.last().copied().unwrap_or(0.0),
         median_synthesis_ms: percentile(&synth, 0.5),
@@ -364,7 +408,7 @@ fn summarise(name: &str, seed: u64, list: Vec<Trial>, wall: f64) -> TrialReport 
 /// The reports as one Markdown table.
 pub fn trials_markdown(reports: &[TrialReport]) -> String {
     let mut out = String::from(
-        "| object | trials | lift & hold [95 % CI] | placed inside, of lifted [95 % CI] | 6/6 disturbance [95 % CI] | disturbance 0…6 | median penetration [mm] | synthesis ms (median / p95) | validated ms (median / p95) | simulated s (mean) | per second |\n|---|---|---|---|---|---|---|---|---|---|---|\n",
+        "| object | trials | lift & hold [95 % CI] | placed inside, of lifted [95 % CI] | ours: 6/6 disturbance [95 % CI] | ours: disturbance 0…6 | DexGraspBench's disturbance [95 % CI] | verdicts differ (trials) | median penetration [mm] | synthesis ms (median / p95) | validated ms (median / p95) | simulated s (mean) | per second |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|\n",
     );
     let pct = |r: &Rate| {
         format!(
@@ -375,8 +419,8 @@ pub fn trials_markdown(reports: &[TrialReport]) -> String {
         )
     };
     for r in reports {
-        let placing = r.place_ci.is_some();
-        let (disturbance, histogram) = if placing {
+        let ours_ran = r.trial_list.iter().any(|t| t.disturbance_passed.is_some());
+        let (disturbance, histogram) = if r.place_ci.is_some() || !ours_ran {
             ("-".to_string(), "-".to_string())
         } else {
             (
@@ -385,13 +429,17 @@ pub fn trials_markdown(reports: &[TrialReport]) -> String {
             )
         };
         out += &format!(
-            "| {} | {} | {} | {} | {} | {} | {:.2} | {:.0} / {:.0} | {:.0} / {:.0} | {:.1} | {:.1} |\n",
+            "| {} | {} | {} | {} | {} | {} | {} | {} | {:.2} | {:.0} / {:.0} | {:.0} / {:.0} | {:.1} | {:.1} |\n",
             r.object,
             r.trials,
             pct(&r.success_ci),
             r.place_ci.as_ref().map_or("-".to_string(), pct),
             disturbance,
             histogram,
+            r.dexgraspbench_ci.as_ref().map_or("-".to_string(), pct),
+            r.protocol_disagreements
+                .as_ref()
+                .map_or("-".to_string(), |d| format!("{} {d:?}", d.len())),
             r.median_penetration * 1e3,
             r.median_synthesis_ms,
             r.p95_synthesis_ms,
