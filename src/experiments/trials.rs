@@ -584,6 +584,48 @@ mod tests {
         assert!(k > KS_LIMIT);
     }
 
+    /// DexGraspBench's rate counts its passes over all trials; a disagreement is
+    /// a trial both judged whose verdicts differ (ours: all six pushes).
+    #[test]
+    fn both_protocols_give_a_rate_and_the_trials_that_disagree() {
+        let trial = |index, ours: Option<usize>, theirs: Option<bool>| Trial {
+            index,
+            position: [0.0; 3],
+            yaw: 0.0,
+            mass: 0.1,
+            friction: 1.0,
+            success: ours.is_some(),
+            inside_container: None,
+            disturbance_passed: ours,
+            disturbance_passed_strict: ours,
+            penetration: ours.map(|_| 0.0),
+            dexgraspbench_success: theirs,
+            dexgraspbench_failure: None,
+            synthesis_ms: 1.0,
+            total_ms: 1.0,
+            simulated_seconds: 1.0,
+            failure: None,
+        };
+        let list = vec![
+            trial(0, Some(6), Some(true)),
+            trial(1, Some(6), Some(false)),
+            trial(2, Some(5), Some(true)),
+            trial(3, Some(4), Some(false)),
+            trial(4, None, None),
+        ];
+        let report = summarise("cube", 0, list, 1.0);
+        assert_eq!(report.dexgraspbench_rate, Some(0.4));
+        assert_eq!(report.protocol_disagreements, Some(vec![1, 2]));
+        let table = trials_markdown(&[report]);
+        assert!(
+            table.contains("| 40.0 % [") && table.contains("| 2 [1, 2] |"),
+            "{table}"
+        );
+        let ours_only = summarise("cube", 0, vec![trial(0, Some(6), None)], 1.0);
+        assert_eq!(ours_only.dexgraspbench_ci.map(|r| r.rate), None);
+        assert_eq!(ours_only.protocol_disagreements, None);
+    }
+
     #[test]
     fn same_seed_same_draws_on_any_thread() {
         let a: Vec<f64> = (0..4)
