@@ -191,9 +191,9 @@ fn floating_mjcf(object: &ObjectSpec, root: &[f64; 7]) -> Result<String, SceneEr
 }
 
 /// Builds DexGraspBench's floating-hand scene: the Allegro hand alone (no arm,
-/// no table), its root body on a free joint at `root` softly welded to the
-/// mocap body [`HAND_MOCAP`] there, and `object` at its pose with mass
-/// [`DEXGRASPBENCH_OBJECT_MASS`]. Every geom gets friction
+/// no table), its root body on a free joint at `root` (a unit quaternion)
+/// softly welded to the mocap body [`HAND_MOCAP`] there, and `object` (whose
+/// mass the caller has set to [`DEXGRASPBENCH_OBJECT_MASS`]). Every geom gets friction
 /// [`DEXGRASPBENCH_FRICTION`] and condim [`DEXGRASPBENCH_CONDIM`]; the hand's
 /// geoms solref [`DEXGRASPBENCH_HAND_SOLREF`] and solimp
 /// [`DEXGRASPBENCH_HAND_SOLIMP`]; the object's geom loses our contact priority
@@ -204,8 +204,7 @@ pub(crate) fn compose_floating(
     object: &ObjectSpec,
     root: &[f64; 7],
 ) -> Result<Composed, SceneError> {
-    let object = object.clone().with_mass(DEXGRASPBENCH_OBJECT_MASS)?;
-    let mut spec = parse(&floating_mjcf(&object, root)?, "floating scene")?;
+    let mut spec = parse(&floating_mjcf(object, root)?, "floating scene")?;
     let mut hand = parse(ALLEGRO_MJCF, "allegro_right.xml")?;
     for geom in hand.geom_iter_mut() {
         geom.solref_mut()[..2].copy_from_slice(&DEXGRASPBENCH_HAND_SOLREF);
@@ -228,7 +227,7 @@ pub(crate) fn compose_floating(
     geom.solref_mut()[..2].copy_from_slice(&[0.02, 1.0]);
     geom.solimp_mut()
         .copy_from_slice(&[0.9, 0.95, 0.001, 0.5, 2.0]);
-    finish(spec, &[], &object)
+    finish(spec, &[], object)
 }
 
 /// The composed, compiled scene before it is wrapped in a [`super::Scene`].

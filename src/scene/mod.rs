@@ -283,13 +283,14 @@ impl Scene {
                 ))
             })?;
         let [qw, qx, qy, qz] = math::wxyz(&unit);
-        let composed = compose::compose_floating(object, &[x, y, z, qw, qx, qy, qz])?;
+        let object = object.clone().with_mass(DEXGRASPBENCH_OBJECT_MASS)?;
+        let composed = compose::compose_floating(&object, &[x, y, z, qw, qx, qy, qz])?;
         Ok(Self {
             model: Arc::new(composed.model),
             handles: composed.handles,
             start: composed.start,
             mjcf: composed.mjcf,
-            object: Some(object.clone().with_mass(DEXGRASPBENCH_OBJECT_MASS)?),
+            object: Some(object),
             container: None,
             source: SceneSource::Floating {
                 hand: "allegro_right".into(),
