@@ -11,11 +11,14 @@ use dexgrasp::experiments::{
 use dexgrasp::experiments::{PlaceOptions, PlaceRun, TrialTask, progress_bar, run_place};
 use dexgrasp::files::{MAX_JSON_BYTES, MAX_LIST_BYTES, read_text_capped, write_atomic};
 use dexgrasp::ik::{IkResult, IkSettings, IkSolver, JointSelection, TargetSet};
-use dexgrasp::record::{GraspRecord, Verdict, replay};
+use dexgrasp::record::{GraspRecord, Verdict, export_dexgraspbench, replay};
 use dexgrasp::scene::{JointValues, Marker, ObjectSpec, Renderer, Scene};
 use dexgrasp::validate::ValidationSettings;
 
-use super::args::{BenchCommand, Command, DatasetCommand, RunArgs, SceneArgs, SynthesisArgs};
+use super::args::{
+    BenchCommand, Command, DatasetCommand, ExportCommand, Protocol, RunArgs, SceneArgs,
+    SynthesisArgs,
+};
 use dexgrasp::synthesis::{Approach, SynthesisSettings};
 
 pub fn dispatch(command: Command) -> anyhow::Result<()> {
@@ -110,6 +113,7 @@ pub fn dispatch(command: Command) -> anyhow::Result<()> {
                 approach,
                 seed,
                 records,
+                protocol,
                 json,
             } => {
                 let synthesis = SynthesisSettings {
@@ -124,7 +128,8 @@ pub fn dispatch(command: Command) -> anyhow::Result<()> {
                 } else {
                     TrialTask::Grasp(GraspOptions {
                         synthesis,
-                        validation: Some(ValidationSettings::default()),
+                        validation: protocol.ours().then(ValidationSettings::default),
+                        dexgraspbench: protocol.dexgraspbench(),
                     })
                 };
                 let objects = objects.as_deref();
@@ -132,7 +137,14 @@ pub fn dispatch(command: Command) -> anyhow::Result<()> {
                 bench_grasp_cmd(&object, objects, trials, &task, seed, records, json)
             }
         },
-        Command::Replay { record, json } => replay_cmd(&record, json),
+        Command::Replay {
+            record,
+            protocol,
+            json,
+        } => replay_cmd(&record, protocol, json),
+        Command::Export {
+            what: ExportCommand::Dexgraspbench { records, out, json },
+        } => export_dexgraspbench_cmd(&records, &out, json),
         Command::Dataset { what } => match what {
             DatasetCommand::Run {
                 object,
@@ -507,6 +519,7 @@ fn grasp_cmd(
     let options = GraspOptions {
         synthesis: settings,
         validation: validate.then(ValidationSettings::default),
+        dexgraspbench: false,
     };
     let run = run_grasp(&scene, &options, out)?;
     if as_json {
@@ -716,6 +729,7 @@ fn sweep_cmd(
             ..SynthesisSettings::default()
         },
         validation: validate.then(ValidationSettings::default),
+        dexgraspbench: false,
     };
     let rows = run_sweep(&scene, heights, &options)?;
     let table = sweep_markdown(&rows);
@@ -789,13 +803,63 @@ fn bench_grasp_cmd(
     Ok(())
 }
 
-/// `dexgrasp replay`: the record validated again; an error when the verdicts differ.
-fn replay_cmd(path: &std::path::Path, as_json: bool) -> anyhow::Result<()> {
-    let record = GraspRecord::read(path)?;
-    let replay = replay(&record)?;
+/// `dexgrasp export dexgraspbench`: the records as DexGraspBench's input.
+fn export_dexgraspbench_cmd(
+    records: &[std::path::PathBuf],
+    out: &std::path::Path,
+    as_json: bool,
+) -> anyhow::Result<()> {
+    let manifest = export_dexgraspbench(records, out)?;
     if as_json {
-        println!("{}", serde_json::to_string_pretty(&replay)?);
-    } else {
+        println!("{}", serde_json::to_string_pretty(&manifest)?);
+        return Ok(());
+    }
+    for g in &manifest.grasps {
+        println!(
+            "{}: {} (object {}, recorded {})",
+            g.name,
+            out.join(&g.file).display(),
+            g.object,
+            match g.success {
+                Some(true) => "success",
+                Some(false) => "failure",
+                None => "not validated",
+            }
+        );
+    }
+    println!(
+        "{} grasps, {} objects; hand {} (root body `{}`, {} joints), config {}, manifest {}",
+        manifest.grasps.len(),
+        manifest.objects.len(),
+        out.join(&manifest.hand.model).display(),
+        manifest.hand.root_body,
+        manifest.hand.joints.len(),
+        out.join(&manifest.hand.config).display(),
+        out.join("manifest.json").display()
+    );
+    Ok(())
+}
+
+/// `dexgrasp replay`: the record validated again (an error when the verdicts
+/// differ), and/or DexGraspBench's disturbance test run on it.
+fn replay_cmd(path: &std::path::Path, protocol: Protocol, as_json: bool) -> anyhow::Result<()> {
+    let record = GraspRecord::read(path)?;
+    let ours = protocol.ours().then(|| replay(&record)).transpose()?;
+    let theirs = protocol
+        .dexgraspbench()
+        .then(|| record.dexgraspbench())
+        .transpose()?;
+    if as_json {
+        let mut value = match &ours {
+            Some(replay) => serde_json::to_value(replay)?,
+            None => json!({ "label": record.label }),
+        };
+        if let Some(report) = &theirs {
+            value["dexgraspbench"] = serde_json::to_value(report)?;
+        }
+        println!("{}", serde_json::to_string_pretty(&value)?);
+    }
+    if let (false, Some(replay)) = (as_json, &ours) {
         let verdict = |v: &Verdict| {
             let pushes = v
                 .disturbance_passed
@@ -817,7 +881,17 @@ fn replay_cmd(path: &std::path::Path, as_json: bool) -> anyhow::Result<()> {
             }
         );
     }
-    if !replay.agrees {
+    if let (false, Some(report)) = (as_json, &theirs) {
+        let verdict = match &report.failure {
+            None => format!("passed all {} pushes", report.pushes.len()),
+            Some(why) => format!("failed: {why}"),
+        };
+        println!(
+            "{}: DexGraspBench's disturbance test {verdict}",
+            record.label
+        );
+    }
+    if ours.is_some_and(|r| !r.agrees) {
         bail!(
             "{}: the replay's verdict differs from the record's",
             path.display()
