@@ -370,6 +370,7 @@ fn grasp_unit(
             ..spec.synthesis.clone()
         },
         validation: Some(spec.validation.clone()),
+        dexgraspbench: false,
     };
     let started = Instant::now();
     let run = run_grasp(&scene, &options, None)?;
