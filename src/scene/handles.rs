@@ -106,6 +106,9 @@ pub struct Handles {
     pub hand_geoms: Vec<GeomId>,
     /// The table's geom (named `table`), when present.
     pub table: Option<GeomId>,
+    /// The pairs of a hand geom with another hand geom, the object or the
+    /// table that MuJoCo's collision tests ([`super::hand_pairs`]).
+    pub hand_pairs: Vec<super::GeomPair>,
 }
 
 impl Handles {
@@ -139,7 +142,7 @@ impl Handles {
             })
             .map(GeomId)
             .collect();
-        Ok(Self {
+        let mut handles = Self {
             hand_geoms,
             table: model.name_to_id(MjtObjBase::mjOBJ_GEOM, TABLE).map(GeomId),
             palm,
@@ -152,7 +155,10 @@ impl Handles {
             container: model
                 .name_to_id(MjtObjBase::mjOBJ_BODY, CONTAINER)
                 .map(BodyId),
-        })
+            hand_pairs: Vec::new(),
+        };
+        handles.hand_pairs = super::hand_pairs(model, &handles);
+        Ok(handles)
     }
 
     /// All robot joints: arm first, then hand.

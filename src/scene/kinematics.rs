@@ -112,6 +112,56 @@ impl Kinematics {
         }
     }
 
+    /// A lower bound on the distance between geoms `a` and `b` \[m\] from their
+    /// bounding spheres (centre x, radius `geom_rbound` r): ‖x_a − x_b‖ − r_a − r_b;
+    /// with a plane (point x_p, normal n its local z) and another geom,
+    /// n·(x − x_p) − r, the sphere's height above it; −∞ for two planes. The
+    /// broad phase: when it is at least t, so is the distance.
+    pub fn bounding_gap(&self, a: GeomId, b: GeomId) -> f64 {
+        let model = self.data.model();
+        let plane = |g: GeomId| model.geom_type()[g.0] == MjtGeomBase::mjGEOM_PLANE;
+        let (xpos, xmat, rbound) = (
+            self.data.geom_xpos(),
+            self.data.geom_xmat(),
+            model.geom_rbound(),
+        );
+        let above = |p: GeomId, g: GeomId| {
+            let m = xmat[p.0];
+            let normal = Vec3::new(m[2], m[5], m[8]);
+            normal.dot(&(Vec3::from(xpos[g.0]) - Vec3::from(xpos[p.0]))) - rbound[g.0]
+        };
+        match (plane(a), plane(b)) {
+            (true, true) => f64::NEG_INFINITY,
+            (true, false) => above(a, b),
+            (false, true) => above(b, a),
+            (false, false) => {
+                let centres = Vec3::from(xpos[a.0]) - Vec3::from(xpos[b.0]);
+                centres.norm() - rbound[a.0] - rbound[b.0]
+            }
+        }
+    }
+
+    /// The gradient ∂d/∂q (size nv) of a signed distance between two geoms at
+    /// their nearest points (see [`GeomDistance`]): sᵀ(J_a(p_a) − J_b(p_b)),
+    /// s the separating direction and J_a, J_b the translational Jacobians of
+    /// the nearest points fixed to each geom's body. `None` when the points
+    /// coincide (s undefined).
+    pub fn distance_gradient(&self, d: &GeomDistance, a: GeomId, b: GeomId) -> Option<Vec<f64>> {
+        let s = d.separating_direction()?;
+        let nv = self.nv();
+        let ja = self.point_jacobian(&d.on_first, self.geom_body(a));
+        let jb = self.point_jacobian(&d.on_second, self.geom_body(b));
+        Some(
+            (0..nv)
+                .map(|c| {
+                    (0..3)
+                        .map(|k| s[k] * (ja[k * nv + c] - jb[k * nv + c]))
+                        .sum()
+                })
+                .collect(),
+        )
+    }
+
     /// The support function of a geom at the current configuration,
     /// h(u) = max{u·x : x in the geom} \[m\] for a world direction u: how far
     /// the geom reaches along u. With the geom's centre c and rotation R,

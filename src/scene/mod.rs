@@ -18,6 +18,7 @@ mod logging;
 mod mesh;
 mod mjcf_object;
 mod object;
+mod pairs;
 mod render;
 mod snapshot;
 mod state;
@@ -41,6 +42,7 @@ pub use object::{
     BUILTIN_OBJECTS, MAX_MASS, MAX_POSITION, ObjectSpec, SHAPE_SPECS, Shape, TABLE_SPOT_XY,
     TABLE_TOP_Z,
 };
+pub use pairs::{GeomPair, PairKind, collides, hand_pairs};
 pub use render::{CAMERAS, Image, Marker, Renderer};
 pub use snapshot::{STATE_FORMAT, STATE_VERSION, SimulationState, StateFile};
 pub use state::{JointValue, JointValues};
