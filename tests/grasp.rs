@@ -1,7 +1,8 @@
 //! Synthesis and validation together, the height sweep, and the trial statistics.
 
 use dexgrasp::experiments::{GraspOptions, TrialTask, run_grasp, run_sweep, run_trials};
-use dexgrasp::scene::{ObjectSpec, Scene};
+use dexgrasp::scene::{GeomSet, ObjectSpec, Scene, contact_depth};
+use dexgrasp::synthesis::{SynthesisSettings, synthesize};
 use dexgrasp::validate::ValidationSettings;
 
 fn validated() -> GraspOptions {
@@ -29,6 +30,41 @@ fn ball_and_cube_hold_and_pass_the_disturbance_test() {
             lift.object_rise >= 0.15 && lift.hold_slip < 0.02,
             "{name}: {lift:?}"
         );
+    }
+}
+
+/// At the synthesised joint values, MuJoCo's own collision finds no contact
+/// of a hand geom (with another hand geom, the object, the table or anything
+/// else) deeper than 1 mm, and the synthesis reports the same deepest depth.
+#[test]
+fn synthesised_grasps_overlap_nothing_by_more_than_a_millimetre() {
+    for spec in ["ball", "cube", "box:hx=0.035,hy=0.03,hz=0.045"] {
+        for yaw in [0.0_f64, 1.0, 2.0] {
+            let object = ObjectSpec::parse(spec).unwrap();
+            let centre = object.world_position();
+            let turn = [(yaw / 2.0).cos(), 0.0, 0.0, (yaw / 2.0).sin()];
+            let scene = Scene::build(&object.with_pose(centre, Some(turn)).unwrap()).unwrap();
+            let r = synthesize(&scene, &SynthesisSettings::default()).unwrap();
+            assert!(r.success, "{spec} at yaw {yaw}: {:?}", r.reason);
+            let mut data = scene.start_data();
+            scene.reset(&mut data, &r.qpos);
+            let hand = GeomSet::hand(scene.model(), scene.handles());
+            let everything = hand.union(&hand.complement());
+            let deepest = contact_depth(&data, &hand, &everything).penetration;
+            assert!(
+                deepest <= 0.001,
+                "{spec} at yaw {yaw}: {:.2} mm, {:?}",
+                deepest * 1e3,
+                r.penetrating_pairs
+            );
+            // Box–box contacts come from MuJoCo's box collider, the synthesis's
+            // distances from mj_geomDistance: they agree to some µm.
+            assert!(
+                (deepest - r.max_pair_penetration).abs() < 2e-5,
+                "{spec} at yaw {yaw}: MuJoCo {deepest}, synthesis {}",
+                r.max_pair_penetration
+            );
+        }
     }
 }
 

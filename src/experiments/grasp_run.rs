@@ -36,6 +36,9 @@ pub struct GraspRun {
     pub disturbance_passed: Option<usize>,
     /// The same with the strict 2 cm rule.
     pub disturbance_passed_strict: Option<usize>,
+    /// Deepest overlap of any hand pair at the synthesised grasp \[m\]
+    /// (the pairs are in `synthesis.penetrating_pairs`).
+    pub max_pair_penetration: f64,
     /// Synthesis time \[ms\].
     pub synthesis_ms: f64,
     /// Synthesis and validation time \[ms\] (files not included).
@@ -138,6 +141,7 @@ pub fn run_grasp(
             .as_ref()
             .and_then(|v| v.disturbance.as_ref())
             .map(|d| d.passed_strict),
+        max_pair_penetration: synthesis.max_pair_penetration,
         synthesis_ms: synthesis.synthesis_ms,
         total_ms,
         loss_history: synthesis.loss_history.clone(),

@@ -58,6 +58,9 @@ pub struct Trial {
     pub disturbance_passed_strict: Option<usize>,
     /// Hand–object penetration at the start of the lift \[m\].
     pub penetration: Option<f64>,
+    /// Deepest overlap of any hand pair at the synthesised grasp
+    /// (`SynthesisResult::max_pair_penetration`) \[m\].
+    pub max_pair_penetration: f64,
     /// Synthesis time \[ms\].
     pub synthesis_ms: f64,
     /// Synthesis and validation \[ms\].
@@ -131,6 +134,8 @@ pub struct TrialReport {
     pub median_penetration: f64,
     /// Largest penetration \[m\].
     pub max_penetration: f64,
+    /// Deepest overlap of any hand pair at any trial's synthesised grasp \[m\].
+    pub max_pair_penetration: f64,
     /// Median synthesis time \[ms\].
     pub median_synthesis_ms: f64,
     /// 95th percentile synthesis time \[ms\].
@@ -217,6 +222,7 @@ fn run_trial(
         disturbance_passed: None,
         disturbance_passed_strict: None,
         penetration: None,
+        max_pair_penetration: 0.0,
         synthesis_ms: 0.0,
         total_ms: 0.0,
         simulated_seconds: 0.0,
@@ -230,6 +236,7 @@ fn run_trial(
                 disturbance_passed: run.disturbance_passed,
                 disturbance_passed_strict: run.disturbance_passed_strict,
                 penetration: run.validation.as_ref().map(|v| v.penetration),
+                max_pair_penetration: run.synthesis.max_pair_penetration,
                 synthesis_ms: run.synthesis_ms,
                 total_ms: run.total_ms,
                 simulated_seconds: run.validation.as_ref().map_or(0.0, |v| v.simulated_seconds),
@@ -247,6 +254,7 @@ fn run_trial(
                 success: run.lift_success && run.synthesis.success,
                 inside_container: Some(run.success),
                 penetration: run.place.as_ref().map(|p| p.penetration),
+                max_pair_penetration: run.synthesis.max_pair_penetration,
                 synthesis_ms: run.synthesis_ms,
                 total_ms: run.total_ms,
                 simulated_seconds: run.place.as_ref().map_or(0.0, |p| p.simulated_seconds),
@@ -349,6 +357,10 @@ fn summarise(name: &str, seed: u64, list: Vec<Trial>, wall: f64) -> TrialReport 
         disturbance_histogram: histogram,
         median_penetration: percentile(&pen, 0.5),
         max_penetration: pen.last().copied().unwrap_or(0.0),
+        max_pair_penetration: list
+            .iter()
+            .map(|t| t.max_pair_penetration)
+            .fold(0.0, f64::max),
         median_synthesis_ms: percentile(&synth, 0.5),
         p95_synthesis_ms: percentile(&synth, 0.95),
         median_total_ms: percentile(&total, 0.5),
@@ -364,7 +376,7 @@ fn summarise(name: &str, seed: u64, list: Vec<Trial>, wall: f64) -> TrialReport 
 /// The reports as one Markdown table.
 pub fn trials_markdown(reports: &[TrialReport]) -> String {
     let mut out = String::from(
-        "| object | trials | lift & hold [95 % CI] | placed inside, of lifted [95 % CI] | 6/6 disturbance [95 % CI] | disturbance 0…6 | median penetration [mm] | synthesis ms (median / p95) | validated ms (median / p95) | simulated s (mean) | per second |\n|---|---|---|---|---|---|---|---|---|---|---|\n",
+        "| object | trials | lift & hold [95 % CI] | placed inside, of lifted [95 % CI] | 6/6 disturbance [95 % CI] | disturbance 0…6 | median penetration [mm] | deepest hand pair [mm] | synthesis ms (median / p95) | validated ms (median / p95) | simulated s (mean) | per second |\n|---|---|---|---|---|---|---|---|---|---|---|---|\n",
     );
     let pct = |r: &Rate| {
         format!(
@@ -385,7 +397,7 @@ pub fn trials_markdown(reports: &[TrialReport]) -> String {
             )
         };
         out += &format!(
-            "| {} | {} | {} | {} | {} | {} | {:.2} | {:.0} / {:.0} | {:.0} / {:.0} | {:.1} | {:.1} |\n",
+            "| {} | {} | {} | {} | {} | {} | {:.2} | {:.2} | {:.0} / {:.0} | {:.0} / {:.0} | {:.1} | {:.1} |\n",
             r.object,
             r.trials,
             pct(&r.success_ci),
@@ -393,6 +405,7 @@ pub fn trials_markdown(reports: &[TrialReport]) -> String {
             disturbance,
             histogram,
             r.median_penetration * 1e3,
+            r.max_pair_penetration * 1e3,
             r.median_synthesis_ms,
             r.p95_synthesis_ms,
             r.median_total_ms,

@@ -19,8 +19,13 @@
 //!      joints: a min-norm value with no closed form; the distance term's stays
 //!      analytic), then Q− decides: closure when Q− ≤ −margin (Q− < 0 is
 //!      sufficient for force closure);
-//!    - penetration deeper than the allowance and hand–table proximity are
-//!      penalised quadratically.
+//!    - every collision pair of a hand geom that MuJoCo would test
+//!      ([`crate::scene::hand_pairs`]: finger–finger, finger–palm, hand–object,
+//!      hand–table, hand–rest) is penalised quadratically when deeper than the
+//!      allowance (the table: nearer than its clearance), with the same
+//!      analytic gradient, and the descent goes on while a pair is deeper
+//!      than [`SynthesisSettings::pair_tolerance`]; an answer with such a pair
+//!      is not a success.
 //!
 //! 3. **Distance search**: steps 1–2 run for palm distances along the
 //!    approach from H down to 0.09 m in 1 cm steps; the nearest palm whose
@@ -37,8 +42,9 @@
 //!    stands for the approach. The distances go nearest first, so the first
 //!    grasp that closes is the one that wins, and the rest are not tried.
 //!
-//! The result reports Q+, Q−, ε, rank, per-finger distance and penetration, the
-//! loss history and the time; when closure is not reached it says why.
+//! The result reports Q+, Q−, ε, rank, per-finger distance and penetration,
+//! every overlapping hand pair and the deepest, the loss history and the time;
+//! when closure is not reached it says why.
 
 mod objective;
 mod optimize;
@@ -48,7 +54,7 @@ use std::collections::BTreeMap;
 
 use serde::{Deserialize, Serialize};
 
-pub use objective::{FingerContact, GraspQuality};
+pub use objective::{FingerContact, GraspQuality, PairPenetration};
 pub use optimize::synthesize;
 pub use pregrasp::{Approach, PreGrasp, pregrasp, preshape};
 
@@ -102,6 +108,11 @@ pub struct SynthesisSettings {
     pub penetration_allowance: f64,
     /// Clearance from the table below which hand geoms are penalised \[m\]; default 0.005.
     pub table_clearance: f64,
+    /// Deepest overlap of any hand pair (hand–hand, hand–object, hand–table)
+    /// that a successful grasp may have \[m\]; default 0.001 (BODex's 1 mm).
+    /// Records written before it existed read as the default.
+    #[serde(default = "default_pair_tolerance")]
+    pub pair_tolerance: f64,
     /// Iteration budget of the hand optimisation; default 150.
     pub max_iterations: usize,
     /// Search the palm distances from `height` down to 0.09 m, nearest first
@@ -109,6 +120,10 @@ pub struct SynthesisSettings {
     /// distance, exactly `height`, as in its Table I. Why the search is the
     /// default: `docs/benchmarks.md`, *The starting-height table*.
     pub distance_search: bool,
+}
+
+fn default_pair_tolerance() -> f64 {
+    SynthesisSettings::default().pair_tolerance
 }
 
 impl Default for SynthesisSettings {
@@ -129,6 +144,7 @@ impl Default for SynthesisSettings {
             gamma: 0.01,
             penetration_allowance: 0.0005,
             table_clearance: 0.005,
+            pair_tolerance: 0.001,
             max_iterations: 150,
             distance_search: true,
         }
@@ -160,6 +176,7 @@ impl SynthesisSettings {
             ("gamma", self.gamma),
             ("penetration_allowance", self.penetration_allowance),
             ("table_clearance", self.table_clearance),
+            ("pair_tolerance", self.pair_tolerance),
         ];
         crate::math::check_settings(&positive, &non_negative)
             .map_err(SynthesisError::BadSettings)?;
@@ -224,8 +241,9 @@ pub enum SynthesisError {
 /// The outcome of a synthesis: the grasp and an honest account of it.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct SynthesisResult {
-    /// Every fingertip touches and Q− ≤ −margin (force closure by the sufficient
-    /// condition, with margin).
+    /// Every fingertip touches, Q− ≤ −margin (force closure by the sufficient
+    /// condition, with margin) and no hand pair overlaps by more than
+    /// `pair_tolerance`.
     pub success: bool,
     /// Why it is not a success, when it is not.
     pub reason: Option<String>,
@@ -239,6 +257,15 @@ pub struct SynthesisResult {
     pub quality: Option<GraspQuality>,
     /// Per-finger distance and penetration at the end.
     pub fingers: Vec<FingerContact>,
+    /// Every hand pair that overlaps at the answer (the pairs MuJoCo
+    /// collides: finger–finger, finger–palm, link–object, hand–table), deepest
+    /// first; empty in records written before it existed.
+    #[serde(default)]
+    pub penetrating_pairs: Vec<PairPenetration>,
+    /// The deepest of them \[m\], 0 when none overlaps (and in records
+    /// written before it existed).
+    #[serde(default)]
+    pub max_pair_penetration: f64,
     /// Iterations of the hand optimisation.
     pub iterations: usize,
     /// Loss after each iteration.

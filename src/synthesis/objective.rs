@@ -5,9 +5,10 @@ use nalgebra::{DMatrix, DVector};
 use serde::{Deserialize, Serialize};
 
 use super::{SynthesisError, SynthesisSettings};
-use crate::math::Vec3;
 use crate::quality::{Contact, DirectionSet, FrictionCone, GraspMatrix, evaluate_matrix, q_plus};
-use crate::scene::{FINGERTIP_SITES, GeomDistance, GeomId, Kinematics, RobotJoint, Scene};
+use crate::scene::{
+    FINGERTIP_SITES, GeomDistance, GeomId, GeomPair, Kinematics, PairKind, RobotJoint, Scene,
+};
 
 /// One fingertip's distance to the object at the answer.
 #[derive(Debug, Clone, Serialize, Deserialize)]
@@ -41,6 +42,31 @@ pub struct GraspQuality {
     pub torque_scale: f64,
 }
 
+/// A hand pair that overlaps at the answer.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct PairPenetration {
+    /// What the pair joins.
+    pub kind: PairKind,
+    /// The two geoms' names, the hand geom first.
+    pub geoms: [String; 2],
+    /// Their bodies' names, in the same order.
+    pub bodies: [String; 2],
+    /// Penetration depth −d > 0 \[m\], d the signed distance (`mj_geomDistance`).
+    pub depth: f64,
+}
+
+/// The stacked residuals of [`HandGeometry::residuals`] at one configuration.
+pub(crate) struct Residuals {
+    /// r: 4 fingertip rows, then one per penalised pair.
+    pub r: DVector<f64>,
+    /// ∂r/∂q over the hand joints (rows × hand joints).
+    pub jac: DMatrix<f64>,
+    /// The deepest pair overlap max(0, −d) among the pairs queried \[m\]:
+    /// exact whenever it exceeds the penetration allowance (no pair that deep
+    /// is skipped by the broad phase).
+    pub deepest: f64,
+}
+
 /// Search radius of the penalty distance queries \[m\]: beyond it a pair is clear.
 const PENALTY_RANGE: f64 = 0.02;
 /// Search radius of the fingertip distance queries \[m\].
@@ -54,11 +80,8 @@ pub(crate) struct HandGeometry {
     tips: [GeomId; 4],
     object: GeomId,
     pub object_body: crate::scene::BodyId,
-    table: Option<GeomId>,
-    /// Collidable hand geoms other than the fingertips.
-    links: Vec<GeomId>,
-    /// Every collidable hand geom.
-    all: Vec<GeomId>,
+    /// The hand's collision pairs ([`Handles::hand_pairs`](crate::scene::Handles)).
+    pairs: Vec<GeomPair>,
 }
 
 impl HandGeometry {
@@ -77,14 +100,7 @@ impl HandGeometry {
             tips,
             object: object.geom,
             object_body: object.body,
-            table: h.table,
-            links: h
-                .hand_geoms
-                .iter()
-                .copied()
-                .filter(|g| !tips.contains(g))
-                .collect(),
-            all: h.hand_geoms.clone(),
+            pairs: h.hand_pairs.clone(),
         })
     }
 
@@ -94,55 +110,72 @@ impl HandGeometry {
             .map(|t| kin.geom_distance(t, self.object, TIP_RANGE))
     }
 
-    /// Stacked residuals r and Jacobian ∂r/∂q (hand joints):
-    /// √β (dᵢ − g) for the fingertips, then √(10β)·min(0, d + allowance) for the
-    /// other hand geoms against the object and √(10β)·min(0, d − clearance) for
-    /// every hand geom against the table. Each row's gradient is sᵀ J(p) with s
-    /// the separating direction and J the Jacobian of the hand geom's nearest point p.
-    pub fn residuals(
-        &self,
-        kin: &mut Kinematics,
-        settings: &SynthesisSettings,
-    ) -> (DVector<f64>, DMatrix<f64>) {
+    /// Stacked residuals r and Jacobian ∂r/∂q (hand joints): √β (dᵢ − g) for
+    /// the fingertips, then one row √(10β)·min(0, d − t) per hand pair whose
+    /// distance d is below its threshold t: t = −allowance for hand–hand and
+    /// hand–object pairs, t = table clearance for hand–table pairs. Pairs whose
+    /// bounding spheres are at least t apart are skipped unqueried. Each row's
+    /// gradient is analytic, ∂d/∂q = sᵀ(J_a(p_a) − J_b(p_b))
+    /// ([`Kinematics::distance_gradient`]).
+    pub fn residuals(&self, kin: &mut Kinematics, settings: &SynthesisSettings) -> Residuals {
         let wt = settings.beta.sqrt();
         let wp = (PENALTY_WEIGHT * settings.beta).sqrt();
-        let mut rows: Vec<(f64, Option<GeomDistance>, GeomId)> = Vec::new();
+        let mut rows: Vec<(f64, f64, GeomDistance, GeomId, GeomId)> = Vec::new();
+        let mut deepest = 0.0_f64;
         for (tip, d) in self.tips.iter().zip(self.tip_distances(kin)) {
-            rows.push((wt * (d.distance - settings.gap), Some(d), *tip));
+            rows.push((wt * (d.distance - settings.gap), wt, d, *tip, self.object));
         }
-        for &g in &self.links {
-            let d = kin.geom_distance(g, self.object, PENALTY_RANGE);
-            let r = (d.distance + settings.penetration_allowance).min(0.0);
-            if r < 0.0 {
-                rows.push((wp * r, Some(d), g));
+        for p in &self.pairs {
+            let threshold = match p.kind {
+                PairKind::HandTable => settings.table_clearance,
+                _ => -settings.penetration_allowance,
+            };
+            if kin.bounding_gap(p.hand, p.other) >= threshold {
+                continue;
+            }
+            let d = kin.geom_distance(p.hand, p.other, PENALTY_RANGE);
+            deepest = deepest.max(-d.distance);
+            if d.distance < threshold {
+                rows.push((wp * (d.distance - threshold), wp, d, p.hand, p.other));
             }
         }
-        if let Some(table) = self.table {
-            for &g in &self.all {
-                let d = kin.geom_distance(g, table, PENALTY_RANGE);
-                let r = (d.distance - settings.table_clearance).min(0.0);
-                if r < 0.0 {
-                    rows.push((wp * r, Some(d), g));
-                }
-            }
-        }
-        let n = self.joints.len();
         let mut r = DVector::zeros(rows.len());
-        let mut jac = DMatrix::zeros(rows.len(), n);
-        let nv = kin.nv();
-        for (i, (value, d, geom)) in rows.iter().enumerate() {
+        let mut jac = DMatrix::zeros(rows.len(), self.joints.len());
+        for (i, (value, weight, d, a, b)) in rows.iter().enumerate() {
             r[i] = *value;
-            let weight = if i < 4 { wt } else { wp };
-            if let Some(s) = d.and_then(|d| d.separating_direction()) {
-                let point = d.map_or(Vec3::zeros(), |d| d.on_first);
-                let jp = kin.point_jacobian(&point, kin.geom_body(*geom));
+            if let Some(grad) = kin.distance_gradient(d, *a, *b) {
                 for (c, j) in self.joints.iter().enumerate() {
-                    let col = Vec3::new(jp[j.dof_adr], jp[nv + j.dof_adr], jp[2 * nv + j.dof_adr]);
-                    jac[(i, c)] = weight * s.dot(&col);
+                    jac[(i, c)] = weight * grad[j.dof_adr];
                 }
             }
         }
-        (r, jac)
+        Residuals { r, jac, deepest }
+    }
+
+    /// Every hand pair that overlaps (d < 0) at the kinematics' configuration,
+    /// deepest first.
+    pub fn penetrations(&self, kin: &mut Kinematics, scene: &Scene) -> Vec<PairPenetration> {
+        let mut found: Vec<PairPenetration> = self
+            .pairs
+            .iter()
+            .filter_map(|p| {
+                if kin.bounding_gap(p.hand, p.other) >= 0.0 {
+                    return None;
+                }
+                let d = kin.geom_distance(p.hand, p.other, PENALTY_RANGE).distance;
+                (d < 0.0).then(|| {
+                    let (geoms, bodies) = p.names(scene.model());
+                    PairPenetration {
+                        kind: p.kind,
+                        geoms,
+                        bodies,
+                        depth: -d,
+                    }
+                })
+            })
+            .collect();
+        found.sort_by(|a, b| b.depth.total_cmp(&a.depth));
+        found
     }
 
     /// The fingertip contacts as the quality module sees them: position on the
@@ -199,16 +232,13 @@ impl HandGeometry {
     }
 
     /// The smallest signed distance \[m\] between any hand geom and the object or
-    /// the table at the kinematics' configuration (searched up to 1 cm).
+    /// the table at the kinematics' configuration (searched up to 2 cm).
     pub fn clearance(&self, kin: &mut Kinematics) -> f64 {
-        let obstacles: Vec<GeomId> = std::iter::once(self.object).chain(self.table).collect();
-        let mut least = PENALTY_RANGE;
-        for &g in &self.all {
-            for &o in &obstacles {
-                least = least.min(kin.geom_distance(g, o, PENALTY_RANGE).distance);
-            }
-        }
-        least
+        self.pairs
+            .iter()
+            .filter(|p| matches!(p.kind, PairKind::LinkObject | PairKind::HandTable))
+            .map(|p| kin.geom_distance(p.hand, p.other, PENALTY_RANGE).distance)
+            .fold(PENALTY_RANGE, f64::min)
     }
 
     /// Per-finger distances, for the report.
@@ -228,6 +258,7 @@ impl HandGeometry {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::math::Vec3;
     use crate::scene::ObjectSpec;
     use crate::synthesis::pregrasp::{Approach, pregrasp, preshape};
 
@@ -246,7 +277,7 @@ mod tests {
         }
         let mut kin = Kinematics::new(&scene);
         kin.set_qpos(&q);
-        let (_, jac) = geometry.residuals(&mut kin, &settings);
+        let jac = geometry.residuals(&mut kin, &settings).jac;
         let h = 1e-6;
         for (c, j) in geometry.joints.iter().enumerate() {
             let mut plus = q.clone();
@@ -254,9 +285,9 @@ mod tests {
             let mut minus = q.clone();
             minus[j.qpos_adr] -= h;
             kin.set_qpos(&plus);
-            let rp = geometry.residuals(&mut kin, &settings).0;
+            let rp = geometry.residuals(&mut kin, &settings).r;
             kin.set_qpos(&minus);
-            let rm = geometry.residuals(&mut kin, &settings).0;
+            let rm = geometry.residuals(&mut kin, &settings).r;
             for i in 0..4 {
                 let fd = (rp[i] - rm[i]) / (2.0 * h);
                 assert!(
@@ -264,6 +295,124 @@ mod tests {
                     "row {i}, joint {}: analytic {} vs finite differences {fd}",
                     j.name,
                     jac[(i, c)]
+                );
+            }
+        }
+    }
+
+    /// The start posture with the index and middle fingers flexed (j1 = 1.2)
+    /// and turned into each other (ff_j0 = −0.3, mf_j0 = 0.3).
+    fn fingers_pushed_together(scene: &Scene) -> Vec<f64> {
+        let mut q = scene.start().qpos.clone();
+        for j in &scene.handles().hand_joints {
+            q[j.qpos_adr] = match j.name.as_str() {
+                "ff_j0" => -0.3,
+                "mf_j0" => 0.3,
+                "ff_j1" | "mf_j1" => 1.2,
+                _ => continue,
+            };
+        }
+        q
+    }
+
+    /// The distance between two capsules, each its segment's end points and
+    /// radius: the closest points of the segments (Ericson, *Real-Time
+    /// Collision Detection*, 5.1.9) less both radii.
+    fn capsule_distance(p1: Vec3, q1: Vec3, r1: f64, p2: Vec3, q2: Vec3, r2: f64) -> f64 {
+        let (d1, d2, r) = (q1 - p1, q2 - p2, p1 - p2);
+        let (a, e, f, c, b) = (
+            d1.dot(&d1),
+            d2.dot(&d2),
+            d2.dot(&r),
+            d1.dot(&r),
+            d1.dot(&d2),
+        );
+        let mut s = ((b * f - c * e) / (a * e - b * b)).clamp(0.0, 1.0);
+        let mut t = (b * s + f) / e;
+        if t < 0.0 {
+            t = 0.0;
+            s = (-c / a).clamp(0.0, 1.0);
+        } else if t > 1.0 {
+            t = 1.0;
+            s = ((b - c) / a).clamp(0.0, 1.0);
+        }
+        ((p1 + d1 * s) - (p2 + d2 * t)).norm() - r1 - r2
+    }
+
+    /// Two fingertips pushed into each other are reported as a finger_finger
+    /// pair, as deep as the closed-form capsule–capsule distance says.
+    #[test]
+    fn fingers_pushed_together_report_their_overlap() {
+        let scene = Scene::build(&ObjectSpec::builtin("ball").unwrap()).unwrap();
+        let geometry = HandGeometry::new(&scene).unwrap();
+        let q = fingers_pushed_together(&scene);
+        let mut kin = Kinematics::new(&scene);
+        kin.set_qpos(&q);
+        let found = geometry.penetrations(&mut kin, &scene);
+        let tips = found
+            .iter()
+            .find(|p| p.geoms == ["ff_tip_geom", "mf_tip_geom"])
+            .expect("the fingertips overlap");
+        assert_eq!(tips.kind, PairKind::FingerFinger);
+        assert_eq!(tips.bodies, ["ff_distal", "mf_distal"]);
+        let mut data = scene.start_data();
+        scene.reset(&mut data, &q);
+        let [ff, mf] = [0, 1].map(|i| scene.handles().fingertip_geoms.unwrap()[i].0);
+        let segment = |g: usize| {
+            let (c, m) = (Vec3::from(data.geom_xpos()[g]), data.geom_xmat()[g]);
+            let axis = Vec3::new(m[2], m[5], m[8]) * scene.model().geom_size()[g][1];
+            (c - axis, c + axis, scene.model().geom_size()[g][0])
+        };
+        let ((p1, q1, r1), (p2, q2, r2)) = (segment(ff), segment(mf));
+        let expected = -capsule_distance(p1, q1, r1, p2, q2, r2);
+        assert!(
+            expected > 0.01,
+            "the test's fingers must overlap: {expected}"
+        );
+        assert!(
+            (tips.depth - expected).abs() < 1e-6,
+            "{} ≠ {expected}",
+            tips.depth
+        );
+        assert!(found.windows(2).all(|w| w[0].depth >= w[1].depth));
+        assert!(found.iter().all(|p| p.depth > 0.0));
+        // Open, the same hand overlaps nothing by as much as 1 mm.
+        kin.set_qpos(&scene.start().qpos);
+        let open = geometry.penetrations(&mut kin, &scene);
+        assert!(open.iter().all(|p| p.depth < 1e-3), "{open:?}");
+    }
+
+    /// ∂r/∂q of every row, the hand–hand penalty rows included, against
+    /// central differences of r, with the index and middle fingers overlapping.
+    #[test]
+    fn pair_jacobian_matches_finite_differences() {
+        let scene = Scene::build(&ObjectSpec::builtin("ball").unwrap()).unwrap();
+        let settings = SynthesisSettings::default();
+        let geometry = HandGeometry::new(&scene).unwrap();
+        let q = fingers_pushed_together(&scene);
+        let mut kin = Kinematics::new(&scene);
+        kin.set_qpos(&q);
+        let at = geometry.residuals(&mut kin, &settings);
+        assert!(at.r.len() > 10, "{} rows", at.r.len());
+        assert!(at.deepest > 0.01);
+        let h = 1e-6;
+        for (c, j) in geometry.joints.iter().enumerate() {
+            let mut plus = q.clone();
+            plus[j.qpos_adr] += h;
+            let mut minus = q.clone();
+            minus[j.qpos_adr] -= h;
+            kin.set_qpos(&plus);
+            let rp = geometry.residuals(&mut kin, &settings).r;
+            kin.set_qpos(&minus);
+            let rm = geometry.residuals(&mut kin, &settings).r;
+            assert_eq!((rp.len(), rm.len()), (at.r.len(), at.r.len()));
+            for i in 0..at.r.len() {
+                let fd = (rp[i] - rm[i]) / (2.0 * h);
+                assert!(
+                    (fd - at.jac[(i, c)]).abs() < 1e-5 + 1e-3 * fd.abs(),
+                    "row {i}, joint {}: analytic {} vs finite differences {fd}",
+                    j.name,
+                    at.jac[(i, c)]
                 );
             }
         }

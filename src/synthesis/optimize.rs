@@ -5,9 +5,9 @@
 use std::cmp::Reverse;
 use std::time::Instant;
 
-use nalgebra::{DMatrix, DVector};
+use nalgebra::DVector;
 
-use super::objective::HandGeometry;
+use super::objective::{HandGeometry, Residuals};
 use super::pregrasp::{Approach, pregrasp};
 use super::{SynthesisError, SynthesisResult, SynthesisSettings};
 use crate::quality::{DirectionSet, FrictionCone, GraspMatrix, q_minus};
@@ -29,6 +29,15 @@ enum Closure {
     None,
     /// γ·Q+ until Q+ ≤ threshold.
     QPlus,
+}
+
+/// The objective at one configuration.
+struct Evaluation {
+    /// L = ½‖r‖² + γ·C.
+    loss: f64,
+    residuals: Residuals,
+    /// The closure value C of the active term.
+    closure: f64,
 }
 
 /// The state of the optimisation in hand-joint coordinates.
@@ -86,12 +95,16 @@ impl Hand<'_> {
         q_minus(&g, &self.directions).ok()?.value()
     }
 
-    /// L = ½‖r‖² + γ·C and the residual Jacobian, at `x`.
-    fn loss(&mut self, x: &DVector<f64>, term: Closure) -> (f64, DVector<f64>, DMatrix<f64>, f64) {
-        let c = self.closure(x, term);
+    /// L = ½‖r‖² + γ·C, the residuals and the closure value C, at `x`.
+    fn evaluate(&mut self, x: &DVector<f64>, term: Closure) -> Evaluation {
+        let closure = self.closure(x, term);
         self.set(x);
-        let (r, jac) = self.geometry.residuals(&mut self.kinematics, self.settings);
-        (0.5 * r.norm_squared() + self.settings.gamma * c, r, jac, c)
+        let residuals = self.geometry.residuals(&mut self.kinematics, self.settings);
+        Evaluation {
+            loss: 0.5 * residuals.r.norm_squared() + self.settings.gamma * closure,
+            residuals,
+            closure,
+        }
     }
 
     /// Forward-difference gradient of the closure term.
@@ -284,30 +297,34 @@ fn synthesize_at(
     let mut history = Vec::new();
     let mut contact_iteration = None;
     let mut iterations = 0;
-    let (mut loss, mut r, mut jac, mut c) = hand.loss(&x, term);
+    let mut now = hand.evaluate(&x, term);
     let mut closed = false;
     while iterations < settings.max_iterations {
         iterations += 1;
-        if hand.touching(&r) {
+        if hand.touching(&now.residuals.r) {
             contact_iteration.get_or_insert(iterations);
             if term == Closure::None {
                 term = Closure::QPlus;
-                (loss, r, jac, c) = hand.loss(&x, term);
+                now = hand.evaluate(&x, term);
             }
-            if c <= settings.q_plus_threshold {
-                // The necessary condition holds: Q− decides, and this height is done.
+            if now.closure <= settings.q_plus_threshold
+                && now.residuals.deepest <= settings.pair_tolerance
+            {
+                // The necessary condition holds with no pair too deep: Q−
+                // decides, and this height is done.
                 closed = hand
                     .q_minus_at(&x)
                     .is_some_and(|q| q <= -settings.q_minus_margin);
-                history.push(loss);
+                history.push(now.loss);
                 break;
             }
         } else if term != Closure::None {
             term = Closure::None;
-            (loss, r, jac, c) = hand.loss(&x, term);
+            now = hand.evaluate(&x, term);
         }
-        let g = jac.tr_mul(&r) + hand.closure_gradient(&x, term, c) * settings.gamma;
-        let mut a = jac.tr_mul(&jac);
+        let (r, jac) = (&now.residuals.r, &now.residuals.jac);
+        let g = jac.tr_mul(r) + hand.closure_gradient(&x, term, now.closure) * settings.gamma;
+        let mut a = jac.tr_mul(jac);
         for i in 0..x.len() {
             a[(i, i)] += lambda;
         }
@@ -321,22 +338,25 @@ fn synthesize_at(
             step
         };
         let trial = hand.clamp(&(&x + step));
-        let (t_loss, t_r, t_jac, t_c) = hand.loss(&trial, term);
-        if t_loss < loss {
-            (x, loss, r, jac, c) = (trial, t_loss, t_r, t_jac, t_c);
+        let next = hand.evaluate(&trial, term);
+        if next.loss < now.loss {
+            (x, now) = (trial, next);
             lambda = (lambda / 3.0).max(1e-9);
         } else {
             lambda *= 4.0;
             if lambda > 1e8 {
-                history.push(loss);
+                history.push(now.loss);
                 break;
             }
         }
-        history.push(loss);
+        history.push(now.loss);
     }
     hand.set(&x);
     let quality = geometry.quality(&mut hand.kinematics, settings)?;
     let fingers = geometry.fingers(&mut hand.kinematics);
+    let penetrating_pairs = geometry.penetrations(&mut hand.kinematics, scene);
+    let deepest = penetrating_pairs.first();
+    let max_pair_penetration = deepest.map_or(0.0, |p| p.depth);
     let mut qpos = pre.qpos.clone();
     for (j, v) in geometry.joints.iter().zip(x.iter()) {
         qpos[j.qpos_adr] = *v;
@@ -346,12 +366,23 @@ fn synthesize_at(
         && pregrasp_clearance >= 0.0
         && quality
             .as_ref()
-            .is_some_and(|q| q.q_minus.is_some_and(|v| v < 0.0));
+            .is_some_and(|q| q.q_minus.is_some_and(|v| v < 0.0))
+        && max_pair_penetration <= settings.pair_tolerance;
     let reason = (!success).then(|| {
         if pre.converged && pregrasp_clearance < 0.0 {
             return format!(
                 "the open hand at the pre-grasp overlaps the object or the table by {:.1} mm",
                 -pregrasp_clearance * 1e3
+            );
+        }
+        if let Some(p) = deepest.filter(|p| pre.converged && p.depth > settings.pair_tolerance) {
+            return format!(
+                "the hand overlaps: {} and {} ({}) by {:.1} mm, more than {:.1} mm",
+                p.geoms[0],
+                p.geoms[1],
+                p.kind.label(),
+                p.depth * 1e3,
+                settings.pair_tolerance * 1e3
             );
         }
         failure_reason(
@@ -367,6 +398,8 @@ fn synthesize_at(
         reason,
         quality,
         fingers,
+        penetrating_pairs,
+        max_pair_penetration,
         iterations,
         loss_history: history,
         contact_iteration,
@@ -448,8 +481,39 @@ mod tests {
                 "{:?}",
                 r.fingers
             );
+            assert!(r.max_pair_penetration <= 0.001, "{:?}", r.penetrating_pairs);
             assert_eq!(r.loss_history.len(), r.iterations);
         }
+    }
+
+    /// A grasp with a pair deeper than `pair_tolerance` is not a success, and
+    /// its reason names the pair.
+    #[test]
+    fn an_overlapping_grasp_is_not_a_success() {
+        let fixed = SynthesisSettings {
+            distance_search: false,
+            height: 0.09,
+            ..SynthesisSettings::default()
+        };
+        let ball = || ObjectSpec::builtin("ball").unwrap();
+        let r = grasp(ball(), &fixed);
+        assert!(r.success, "{:?}", r.reason);
+        assert!(r.max_pair_penetration > 0.0 && r.max_pair_penetration <= 0.001);
+        assert_eq!(r.max_pair_penetration, r.penetrating_pairs[0].depth);
+        // Allowed no overlap at all, the descent, whose penalties start at
+        // 0.5 mm deep, cannot finish.
+        let strict = SynthesisSettings {
+            pair_tolerance: 0.0,
+            ..fixed
+        };
+        let r = grasp(ball(), &strict);
+        assert!(!r.success);
+        let reason = r.reason.unwrap();
+        assert!(reason.starts_with("the hand overlaps: "), "{reason}");
+        assert!(
+            reason.contains(&r.penetrating_pairs[0].geoms[0]),
+            "{reason}"
+        );
     }
 
     #[test]
