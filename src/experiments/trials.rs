@@ -62,6 +62,9 @@ pub struct Trial {
     pub dexgraspbench_success: Option<bool>,
     /// Its first failure, one line.
     pub dexgraspbench_failure: Option<String>,
+    /// Deepest overlap of any hand pair at the synthesised grasp
+    /// (`SynthesisResult::max_pair_penetration`) \[m\].
+    pub max_pair_penetration: f64,
     /// Synthesis time \[ms\].
     pub synthesis_ms: f64,
     /// Synthesis and validation \[ms\].
@@ -142,6 +145,8 @@ pub struct TrialReport {
     pub median_penetration: f64,
     /// Largest penetration \[m\].
     pub max_penetration: f64,
+    /// Deepest overlap of any hand pair at any trial's synthesised grasp \[m\].
+    pub max_pair_penetration: f64,
     /// Median synthesis time \[ms\].
     pub median_synthesis_ms: f64,
     /// 95th percentile synthesis time \[ms\].
@@ -230,6 +235,7 @@ fn run_trial(
         penetration: None,
         dexgraspbench_success: None,
         dexgraspbench_failure: None,
+        max_pair_penetration: 0.0,
         synthesis_ms: 0.0,
         total_ms: 0.0,
         simulated_seconds: 0.0,
@@ -249,6 +255,7 @@ fn run_trial(
                     .as_ref()
                     .and_then(|d| d.failure.as_ref())
                     .map(ToString::to_string),
+                max_pair_penetration: run.synthesis.max_pair_penetration,
                 synthesis_ms: run.synthesis_ms,
                 total_ms: run.total_ms,
                 simulated_seconds: run.validation.as_ref().map_or(0.0, |v| v.simulated_seconds),
@@ -266,6 +273,7 @@ fn run_trial(
                 success: run.lift_success && run.synthesis.success,
                 inside_container: Some(run.success),
                 penetration: run.place.as_ref().map(|p| p.penetration),
+                max_pair_penetration: run.synthesis.max_pair_penetration,
                 synthesis_ms: run.synthesis_ms,
                 total_ms: run.total_ms,
                 simulated_seconds: run.place.as_ref().map_or(0.0, |p| p.simulated_seconds),
@@ -393,6 +401,10 @@ fn summarise(name: &str, seed: u64, list: Vec<Trial>, wall: f64) -> TrialReport 
         protocol_disagreements,
         median_penetration: percentile(&pen, 0.5),
         max_penetration: pen.last().copied().unwrap_or(0.0),
+        max_pair_penetration: list
+            .iter()
+            .map(|t| t.max_pair_penetration)
+            .fold(0.0, f64::max),
         median_synthesis_ms: percentile(&synth, 0.5),
         p95_synthesis_ms: percentile(&synth, 0.95),
         median_total_ms: percentile(&total, 0.5),
@@ -408,7 +420,7 @@ fn summarise(name: &str, seed: u64, list: Vec<Trial>, wall: f64) -> TrialReport 
 /// The reports as one Markdown table.
 pub fn trials_markdown(reports: &[TrialReport]) -> String {
     let mut out = String::from(
-        "| object | trials | lift & hold [95 % CI] | placed inside, of lifted [95 % CI] | ours: 6/6 disturbance [95 % CI] | ours: disturbance 0…6 | DexGraspBench's disturbance [95 % CI] | verdicts differ (trials) | median penetration [mm] | synthesis ms (median / p95) | validated ms (median / p95) | simulated s (mean) | per second |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|\n",
+        "| object | trials | lift & hold [95 % CI] | placed inside, of lifted [95 % CI] | ours: 6/6 disturbance [95 % CI] | ours: disturbance 0…6 | DexGraspBench's disturbance [95 % CI] | verdicts differ (trials) | median penetration [mm] | deepest hand pair [mm] | synthesis ms (median / p95) | validated ms (median / p95) | simulated s (mean) | per second |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n",
     );
     let pct = |r: &Rate| {
         format!(
@@ -429,7 +441,7 @@ pub fn trials_markdown(reports: &[TrialReport]) -> String {
             )
         };
         out += &format!(
-            "| {} | {} | {} | {} | {} | {} | {} | {} | {:.2} | {:.0} / {:.0} | {:.0} / {:.0} | {:.1} | {:.1} |\n",
+            "| {} | {} | {} | {} | {} | {} | {} | {} | {:.2} | {:.2} | {:.0} / {:.0} | {:.0} / {:.0} | {:.1} | {:.1} |\n",
             r.object,
             r.trials,
             pct(&r.success_ci),
@@ -441,6 +453,7 @@ pub fn trials_markdown(reports: &[TrialReport]) -> String {
                 .as_ref()
                 .map_or("-".to_string(), |d| format!("{} {d:?}", d.len())),
             r.median_penetration * 1e3,
+            r.max_pair_penetration * 1e3,
             r.median_synthesis_ms,
             r.p95_synthesis_ms,
             r.median_total_ms,
@@ -601,6 +614,7 @@ mod tests {
             penetration: ours.map(|_| 0.0),
             dexgraspbench_success: theirs,
             dexgraspbench_failure: None,
+            max_pair_penetration: 0.0,
             synthesis_ms: 1.0,
             total_ms: 1.0,
             simulated_seconds: 1.0,
