@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # One-time (idempotent) set-up for dexgrasp on a Debian machine with Rust and pip:
-#   1. Debian packages: libclang-dev (bindgen for the qhull crate) and Mesa's EGL
-#      (offscreen rendering without a GPU);
+#   1. Debian packages: libclang-dev (bindgen for the qhull crate), Mesa's EGL
+#      (offscreen rendering without a GPU), and slurm-wlm with munge (the
+#      single-node Slurm cluster that tests/slurm.rs starts with
+#      scripts/slurm/cluster.sh; installing them starts no daemon);
 #   2. MuJoCo 3.17.0's C library, taken from the PyPI wheel `mujoco==3.17.0`,
 #      extracted into .mujoco/lib (git-ignored) with the `libmujoco.so` link;
 #   3. stock MuJoCo's Python package, the same version, in .venv (git-ignored),
@@ -16,7 +18,7 @@ LIB_DIR="$PWD/.mujoco/lib"
 say() { printf 'setup: %s\n' "$*"; }
 
 need_pkgs=()
-for p in libclang-dev libegl1 libegl-mesa0 libgl1-mesa-dri unzip; do
+for p in libclang-dev libegl1 libegl-mesa0 libgl1-mesa-dri unzip slurm-wlm munge; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "ok installed" || need_pkgs+=("$p")
 done
 if [ ${#need_pkgs[@]} -gt 0 ]; then
@@ -25,7 +27,7 @@ if [ ${#need_pkgs[@]} -gt 0 ]; then
   $SUDO apt-get update -qq
   DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq "${need_pkgs[@]}" >/dev/null
 else
-  say "Debian packages present (libclang-dev, EGL/Mesa, unzip)"
+  say "Debian packages present (libclang-dev, EGL/Mesa, unzip, slurm-wlm, munge)"
 fi
 
 if [ -n "${MUJOCO_DYNAMIC_LINK_DIR:-}" ] && [ "$MUJOCO_DYNAMIC_LINK_DIR" != "$LIB_DIR" ]; then
