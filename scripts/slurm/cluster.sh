@@ -177,6 +177,8 @@ SlurmctldLogFile=$S/log/slurmctld.log
 SlurmdLogFile=$S/log/slurmd.log
 ReturnToService=2
 KillWait=5
+# A test cluster: schedule at once rather than batching (the default waits up to 3 s).
+SchedulerParameters=batch_sched_delay=0,sched_min_interval=0
 InactiveLimit=0
 MailProg=/bin/true
 # Cores only are consumable (CR_Core), so the node needs no RealMemory.
