@@ -90,7 +90,10 @@ impl Cluster {
                 .arg(script("cluster.sh"))
                 .arg("start")
                 .arg(&cluster.state)
-                .env("START_TIMEOUT", "30"),
+                .env("START_TIMEOUT", "30")
+                // Should this process be killed before the guard runs, a watchdog stops the
+                // cluster within a second.
+                .env("WATCH_PID", std::process::id().to_string()),
             Duration::from_secs(120),
             &cluster.state.join("start.log"),
         );

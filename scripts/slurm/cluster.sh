@@ -19,6 +19,8 @@
 # twice. start on a STATE_DIR whose daemons all still run says so and exits 0; if
 # only some run (a crashed run), it stops those and starts afresh.
 # START_TIMEOUT (seconds, default 30) bounds each wait for a daemon to come up.
+# WATCH_PID=PID (optional): start also leaves a watchdog that runs stop once process
+# PID has ended, so that a killed test leaves no daemon behind (the test passes its own).
 set -euo pipefail
 
 say() { printf 'cluster: %s\n' "$*"; }
@@ -112,6 +114,7 @@ stop_all() {
       done
     fi
   fi
+  [ "$(pid_of watchdog)" = $$ ] || stop_daemon watchdog
   stop_daemon slurmd
   stop_daemon slurmctld
   stop_daemon munged
@@ -140,7 +143,13 @@ wait_for() {
   exit 1
 }
 
-port_free() { [ -z "$(ss -Hltn "sport = :$1" 2>/dev/null)" ]; }
+# port_free PORT: no TCP socket listens on PORT (from /proc/net/tcp{,6}, state 0A).
+port_free() {
+  local hex
+  hex=$(printf '%04X' "$1")
+  ! awk -v p=":$hex" '$4 == "0A" && substr($2, length($2) - 4) == p { found = 1 } END { exit !found }' \
+    /proc/net/tcp /proc/net/tcp6 2>/dev/null
+}
 
 munge_ok() { munge -n -S "$S/munge/munge.socket" | unmunge -S "$S/munge/munge.socket"; }
 node_idle() { [ "$(sinfo -h -n "$HOST" -o %T 2>/dev/null)" = idle ]; }
@@ -191,7 +200,7 @@ EOF
 
 start_all() {
   local tool
-  for tool in munged munge unmunge slurmctld slurmd sinfo squeue scancel ss setpriv; do
+  for tool in munged munge unmunge slurmctld slurmd sinfo squeue scancel setpriv; do
     command -v "$tool" >/dev/null || die "$tool not found; run scripts/setup.sh (installs slurm-wlm and munge)"
   done
   id munge >/dev/null 2>&1 || die "no user munge; run scripts/setup.sh (installs munge)"
@@ -257,6 +266,19 @@ start_all() {
   record slurmd "$pid"
   wait_for slurmd "idle node $HOST in sinfo" "$S/log/slurmd.log" node_idle
 
+  if [ -n "${WATCH_PID:-}" ]; then
+    local wst
+    wst=$(start_time "$WATCH_PID")
+    [ -n "$wst" ] || { stop_all >&2; die "WATCH_PID=$WATCH_PID does not run"; }
+    # Polls once a second; when the watched process is gone, becomes `stop` (same pid,
+    # which stop_all then leaves alone).
+    (
+      while [ "$(start_time "$WATCH_PID")" = "$wst" ]; do sleep 1; done
+      exec bash "$0" stop "$S"
+    ) </dev/null >"$S/log/watchdog.out" 2>&1 &
+    record watchdog $!
+    say "watchdog (pid $!) stops the cluster when process $WATCH_PID ends"
+  fi
   say "up in $((SECONDS - t0)) s: node $HOST idle with $(nproc) CPUs; . $S/env (SLURM_CONF=$SLURM_CONF)"
 }
 
