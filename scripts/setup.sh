@@ -3,7 +3,8 @@
 #   1. Debian packages: libclang-dev (bindgen for the qhull crate), Mesa's EGL
 #      (offscreen rendering without a GPU), and slurm-wlm with munge (the
 #      single-node Slurm cluster that tests/slurm.rs starts with
-#      scripts/slurm/cluster.sh; installing them starts no daemon);
+#      scripts/slurm/cluster.sh, which uses neither their system services
+#      nor /etc/slurm);
 #   2. MuJoCo 3.17.0's C library, taken from the PyPI wheel `mujoco==3.17.0`,
 #      extracted into .mujoco/lib (git-ignored) with the `libmujoco.so` link;
 #   3. stock MuJoCo's Python package, the same version, in .venv (git-ignored),

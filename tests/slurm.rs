@@ -102,9 +102,16 @@ impl Cluster {
         cluster
     }
 
-    /// `program` with SLURM_CONF pointing at this cluster.
+    /// `program` with SLURM_CONF pointing at this cluster, and no other `SLURM_*` or
+    /// `SBATCH_*` variable (as inside a job on another cluster) to change what sbatch does.
     fn command(&self, program: impl AsRef<std::ffi::OsStr>) -> Command {
         let mut cmd = Command::new(program);
+        for (name, _) in std::env::vars_os() {
+            let name = name.to_string_lossy();
+            if name.starts_with("SLURM_") || name.starts_with("SBATCH_") {
+                cmd.env_remove(&*name);
+            }
+        }
         cmd.env("SLURM_CONF", self.state.join("slurm.conf"));
         cmd
     }

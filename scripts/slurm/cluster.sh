@@ -292,6 +292,7 @@ status_all() {
       ok=3
     fi
   done
+  if alive watchdog; then say "watchdog runs (pid $(pid_of watchdog))"; fi
   if alive slurmctld && alive munged; then sinfo || ok=3; fi
   return "$ok"
 }
