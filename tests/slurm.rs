@@ -266,3 +266,96 @@ fn cluster_runs_an_array_job() {
     drop(cluster);
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// Columns that hold wall-clock times, which no two runs share.
+const WALL_CLOCK: [&str; 2] = ["synthesis_ms", "total_ms"];
+
+/// The rows of a Parquet file, each as `column=value` strings, wall-clock columns left out.
+fn parquet_rows(path: &Path) -> Vec<Vec<String>> {
+    use parquet::file::reader::{FileReader, SerializedFileReader};
+    let file = File::open(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let reader =
+        SerializedFileReader::new(file).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    reader
+        .get_row_iter(None)
+        .unwrap()
+        .map(|row| {
+            row.unwrap()
+                .get_column_iter()
+                .filter(|(name, _)| !WALL_CLOCK.contains(&name.as_str()))
+                .map(|(name, value)| format!("{name}={value}"))
+                .collect()
+        })
+        .collect()
+}
+
+/// `dexgrasp args…`, which must succeed within ten minutes.
+fn dexgrasp(args: &[&str], log: &Path) {
+    let run = run(
+        Command::new(env!("CARGO_BIN_EXE_dexgrasp")).args(args),
+        Duration::from_secs(600),
+        log,
+    );
+    assert!(run.ok, "dexgrasp {}: {}", args.join(" "), run.output);
+}
+
+/// `ball` and `cube`, 4 grasps each, as 4 shards on the cluster (the array, then the merge
+/// after it), give the same Parquet rows as one process (`--shard 0/1`) with the same seed.
+#[test]
+fn dataset_on_slurm_equals_one_process() {
+    let _one = ONE_CLUSTER.lock().unwrap_or_else(|e| e.into_inner());
+    let dir = temp_dir("dataset");
+    let objects = dir.join("objects.txt");
+    std::fs::write(&objects, "# the test's objects\nball\ncube\n").unwrap();
+    let objects = objects.to_str().unwrap();
+    let single = dir.join("single");
+    let single_s = single.to_str().unwrap();
+
+    let started = Instant::now();
+    let common = ["--objects", objects, "--grasps", "4", "--seed", "0"];
+    dexgrasp(
+        &[&["dataset", "run"], &common[..], &["--out", single_s]].concat(),
+        &dir.join("single-run.log"),
+    );
+    dexgrasp(
+        &["dataset", "merge", single_s],
+        &dir.join("single-merge.log"),
+    );
+    eprintln!("slurm: one process in {:.1?}", started.elapsed());
+
+    let cluster = Cluster::start("dataset");
+    let sharded = dir.join("sharded");
+    let sharded_s = sharded.to_str().unwrap();
+    let args = [
+        &["--bin", env!("CARGO_BIN_EXE_dexgrasp")],
+        &common[..],
+        &["--out", sharded_s, "--shards", "4"],
+    ]
+    .concat();
+    let started = Instant::now();
+    let submitted = cluster.submit(&args, &dir.join("submit.log"));
+    assert!(submitted.ok, "{}", submitted.output);
+    eprintln!("slurm: 4 shards and the merge in {:.1?}", started.elapsed());
+
+    let one = parquet_rows(&single.join("dataset.parquet"));
+    let four = parquet_rows(&sharded.join("dataset.parquet"));
+    assert_eq!(one.len(), 8, "2 objects × 4 grasps");
+    assert_eq!(
+        four.len(),
+        one.len(),
+        "rows on the cluster and in one process"
+    );
+    for (i, (a, b)) in one.iter().zip(&four).enumerate() {
+        assert_eq!(a, b, "row {i}: one process, then the cluster");
+    }
+
+    // A shard resubmitted after it finished (as after a lost node) changes nothing.
+    let again = cluster.submit(
+        &[&args[..], &["--tasks", "1"]].concat(),
+        &dir.join("submit-again.log"),
+    );
+    assert!(again.ok, "{}", again.output);
+    assert_eq!(parquet_rows(&sharded.join("dataset.parquet")), four);
+    drop(cluster);
+    let _ = std::fs::remove_dir_all(&dir);
+}
