@@ -7,8 +7,9 @@
 #      nor /etc/slurm);
 #   2. MuJoCo 3.17.0's C library, taken from the PyPI wheel `mujoco==3.17.0`,
 #      extracted into .mujoco/lib (git-ignored) with the `libmujoco.so` link;
-#   3. stock MuJoCo's Python package, the same version, in .venv (git-ignored),
-#      which the interoperability tests run.
+#   3. stock MuJoCo's Python package, the same version, and the Parquet readers
+#      pyarrow, pandas and polars, in .venv (git-ignored), which the
+#      interoperability tests run.
 # .cargo/config.toml points MUJOCO_DYNAMIC_LINK_DIR at .mujoco/lib; build.rs
 # adds an rpath, so binaries and tests run without LD_LIBRARY_PATH.
 # Set MUJOCO_DYNAMIC_LINK_DIR yourself to use a MuJoCo 3.17.0 of your own.
@@ -55,13 +56,15 @@ else
 fi
 say "MUJOCO_DYNAMIC_LINK_DIR=$LIB_DIR (set by .cargo/config.toml)"
 
-# Stock MuJoCo's Python bindings, same version, in .venv (git-ignored): the
-# interoperability tests replay dexgrasp's exported scenes and states with them.
+# Stock MuJoCo's Python bindings, same version, and the Parquet readers, in
+# .venv (git-ignored): the interoperability tests replay dexgrasp's exported
+# scenes and states with them and read its datasets.
 VENV="$PWD/.venv"
-if [ -x "$VENV/bin/python" ] && "$VENV/bin/python" -c "import mujoco, sys; sys.exit(mujoco.__version__ != '$MUJOCO_VERSION')" 2>/dev/null; then
-  say "stock MuJoCo $MUJOCO_VERSION for Python present in .venv"
+PY_PACKAGES=("mujoco==$MUJOCO_VERSION" "pyarrow==26.0.1" "pandas==3.1.2" "polars==2.2.0")
+if [ -x "$VENV/bin/python" ] && "$VENV/bin/python" -c "import mujoco, pyarrow, pandas, polars, sys; sys.exit(mujoco.__version__ != '$MUJOCO_VERSION')" 2>/dev/null; then
+  say "stock MuJoCo $MUJOCO_VERSION, pyarrow, pandas and polars present in .venv"
 else
-  say "installing stock MuJoCo $MUJOCO_VERSION for Python into .venv (pip, for the interoperability tests)"
+  say "installing ${PY_PACKAGES[*]} into .venv (pip, for the interoperability tests)"
   python3 -m venv "$VENV"
-  "$VENV/bin/python" -m pip install --quiet --disable-pip-version-check "mujoco==$MUJOCO_VERSION"
+  "$VENV/bin/python" -m pip install --quiet --disable-pip-version-check "${PY_PACKAGES[@]}"
 fi

@@ -6,6 +6,7 @@
 //! guard stops it (every daemon by its recorded pid) however the test ends. Every wait is
 //! bounded, so a daemon that does not come up fails the test with its log, never hangs it.
 
+use dexgrasp::dataset::TIMING_COLUMNS;
 use std::fs::File;
 use std::os::unix::fs::PermissionsExt;
 use std::path::{Path, PathBuf};
@@ -267,10 +268,8 @@ fn cluster_runs_an_array_job() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
-/// Columns that hold wall-clock times, which no two runs share.
-const WALL_CLOCK: [&str; 2] = ["synthesis_ms", "total_ms"];
-
-/// The rows of a Parquet file, each as `column=value` strings, wall-clock columns left out.
+/// The rows of a Parquet file, each as `column=value` strings, the wall-clock
+/// columns ([`TIMING_COLUMNS`]) left out.
 fn parquet_rows(path: &Path) -> Vec<Vec<String>> {
     use parquet::file::reader::{FileReader, SerializedFileReader};
     let file = File::open(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
@@ -282,7 +281,7 @@ fn parquet_rows(path: &Path) -> Vec<Vec<String>> {
         .map(|row| {
             row.unwrap()
                 .get_column_iter()
-                .filter(|(name, _)| !WALL_CLOCK.contains(&name.as_str()))
+                .filter(|(name, _)| !TIMING_COLUMNS.contains(&name.as_str()))
                 .map(|(name, value)| format!("{name}={value}"))
                 .collect()
         })

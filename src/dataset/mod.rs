@@ -487,5 +487,5 @@ pub fn same_rows(a: &arrow_array::RecordBatch, b: &arrow_array::RecordBatch) -> 
             .map(|(_, c)| c.clone())
             .collect()
     };
-    a.schema() == b.schema() && keep(a) == keep(b)
+    a.schema().fields() == b.schema().fields() && keep(a) == keep(b)
 }

@@ -135,7 +135,8 @@ pub fn chunk_path(dir: &Path, shard: Shard, chunk: usize) -> PathBuf {
 }
 
 /// Writes `batch` as a Parquet file at `path`, atomically, with the
-/// key–value metadata `meta` (Snappy-compressed columns).
+/// key–value metadata `meta` on the file and on its Arrow schema (so pyarrow,
+/// pandas and polars see it), Snappy-compressed columns.
 pub fn write_parquet(
     path: &Path,
     batch: &RecordBatch,
@@ -152,11 +153,22 @@ pub fn write_parquet(
                 .collect(),
         ))
         .build();
+    let schema = Arc::new(
+        batch.schema().as_ref().clone().with_metadata(
+            meta.iter()
+                .cloned()
+                .collect::<std::collections::HashMap<_, _>>(),
+        ),
+    );
+    let batch = batch
+        .clone()
+        .with_schema(Arc::clone(&schema))
+        .map_err(|e| DatasetError::Folder(e.to_string()))?;
     write_atomic_with_path(path, |tmp| {
         let file = File::create(tmp)?;
-        let mut writer = ArrowWriter::try_new(file, batch.schema(), Some(props))
-            .map_err(std::io::Error::other)?;
-        writer.write(batch).map_err(std::io::Error::other)?;
+        let mut writer =
+            ArrowWriter::try_new(file, schema, Some(props)).map_err(std::io::Error::other)?;
+        writer.write(&batch).map_err(std::io::Error::other)?;
         writer
             .into_inner()
             .map_err(std::io::Error::other)?

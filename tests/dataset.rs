@@ -1,0 +1,240 @@
+//! Datasets: the same rows on any shard and thread count; a killed shard
+//! resumes with no duplicate and no missing row; bad requests are refused
+//! without touching what a folder holds; pandas, polars and pyarrow read it.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+use std::time::{Duration, Instant};
+
+use dexgrasp::dataset::{DatasetSpec, Shard, merge, read_parquet, run_shard, same_rows, schema};
+
+fn temp_dir(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("dexgrasp-dataset-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+fn dexgrasp(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_dexgrasp"))
+        .args(args)
+        .output()
+        .unwrap()
+}
+
+fn spec(shards: usize) -> DatasetSpec {
+    DatasetSpec {
+        shards,
+        chunk: 2,
+        ..DatasetSpec::new(vec!["ball".into(), "cube".into()], 5, 11)
+    }
+}
+
+/// Runs every shard of `spec` into `dir` on a pool of `threads`, then merges.
+fn generate(spec: &DatasetSpec, dir: &Path, threads: usize) -> arrow_array::RecordBatch {
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .unwrap();
+    for index in (0..spec.shards).rev() {
+        let shard = Shard {
+            index,
+            count: spec.shards,
+        };
+        pool.install(|| run_shard(spec, dir, shard, &|_| {}))
+            .unwrap();
+    }
+    let report = merge(dir).unwrap();
+    assert_eq!(report.rows, spec.units());
+    read_parquet(&dir.join("dataset.parquet"), &schema()).unwrap()
+}
+
+#[test]
+fn any_shard_and_thread_count_gives_the_same_rows() {
+    let one = generate(&spec(1), &temp_dir("one"), 2);
+    let three = generate(&spec(3), &temp_dir("three"), 1);
+    assert_eq!(one.num_rows(), 10);
+    assert!(
+        same_rows(&one, &three),
+        "3 shards on 1 thread differ from 1 shard on 2"
+    );
+    let other_seed = generate(
+        &DatasetSpec {
+            seed: 12,
+            ..spec(1)
+        },
+        &temp_dir("seed12"),
+        2,
+    );
+    assert!(
+        !same_rows(&one, &other_seed),
+        "another seed draws other grasps"
+    );
+}
+
+/// Chunk files written so far in `dir`'s only shard.
+fn chunks(dir: &Path) -> usize {
+    std::fs::read_dir(dir.join("shards/0-of-1"))
+        .map(|d| {
+            d.filter(|e| {
+                let name = e.as_ref().unwrap().file_name();
+                let name = name.to_string_lossy();
+                name.starts_with("chunk-") && name.ends_with(".parquet")
+            })
+            .count()
+        })
+        .unwrap_or(0)
+}
+
+#[test]
+fn a_killed_shard_resumes_with_no_duplicate_and_no_missing_row() {
+    let dir = temp_dir("killed");
+    let out = dir.join("d");
+    let args = [
+        "dataset", "run", "--object", "ball", "--object", "cube", "--grasps", "5", "--seed", "11",
+        "--chunk", "2", "--out",
+    ];
+    let mut child = Command::new(env!("CARGO_BIN_EXE_dexgrasp"))
+        .args(args)
+        .arg(&out)
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    let started = Instant::now();
+    while chunks(&out) < 2 && started.elapsed() < Duration::from_secs(120) {
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    child.kill().unwrap();
+    child.wait().unwrap();
+    let before = chunks(&out);
+    assert!(
+        (2..5).contains(&before),
+        "killed after {before} of 5 chunks"
+    );
+
+    let resumed = dexgrasp(&[&args[..], &[out.to_str().unwrap(), "--json"]].concat());
+    assert!(
+        resumed.status.success(),
+        "{}",
+        String::from_utf8_lossy(&resumed.stderr)
+    );
+    let report: serde_json::Value = serde_json::from_slice(&resumed.stdout).unwrap();
+    assert_eq!(report["chunks_resumed"], before as u64);
+    assert_eq!(report["grasps_run"], (10 - 2 * before) as u64);
+    assert!(
+        dexgrasp(&["dataset", "merge", out.to_str().unwrap()])
+            .status
+            .success()
+    );
+    let killed = read_parquet(&out.join("dataset.parquet"), &schema()).unwrap();
+    let whole = generate(&spec(1), &dir.join("whole"), 2);
+    assert!(
+        same_rows(&killed, &whole),
+        "the resumed dataset is the uninterrupted one"
+    );
+}
+
+/// Fails unless the command failed with one `error:` line holding `needle`.
+fn assert_error(out: &Output, needle: &str) {
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{stderr}");
+    let lines: Vec<&str> = stderr.lines().filter(|l| !l.trim().is_empty()).collect();
+    assert_eq!(lines.len(), 1, "{stderr}");
+    assert!(
+        lines[0].starts_with("error: ") && lines[0].contains(needle),
+        "{stderr}"
+    );
+}
+
+#[test]
+fn bad_requests_are_refused_and_nothing_written_is_lost() {
+    let dir = temp_dir("bad");
+    let out = dir.join("d");
+    let o = out.to_str().unwrap();
+    let run = |extra: &[&str]| {
+        dexgrasp(
+            &[
+                &[
+                    "dataset", "run", "--object", "ball", "--grasps", "2", "--out", o,
+                ],
+                extra,
+            ]
+            .concat(),
+        )
+    };
+    for (shard, needle) in [
+        ("3/2", "I must be in [0, 1]"),
+        ("0/0", "N must be in"),
+        ("x", "expected I/N"),
+    ] {
+        assert_error(&run(&["--shard", shard]), needle);
+    }
+    assert_error(
+        &dexgrasp(&[
+            "dataset", "run", "--object", "teapot", "--grasps", "2", "--out", o,
+        ]),
+        "unknown object `teapot`",
+    );
+    assert!(run(&["--seed", "1"]).status.success());
+    let files = |p: &Path| {
+        let mut v: Vec<_> = walk(p);
+        v.sort();
+        v
+    };
+    let written = files(&out);
+    assert_error(&run(&["--seed", "2"]), "its seed is 1, not 2");
+    assert_error(
+        &run(&["--seed", "1", "--shard", "0/2"]),
+        "split into 1 shards, not 2",
+    );
+    assert_eq!(files(&out), written, "a refused run touches nothing");
+
+    std::fs::remove_file(out.join("shards/0-of-1/chunk-000000.parquet")).unwrap();
+    assert_error(
+        &dexgrasp(&["dataset", "merge", o]),
+        "chunks are missing (shard 0/1 chunk 0)",
+    );
+    assert_error(
+        &dexgrasp(&["dataset", "merge", dir.to_str().unwrap()]),
+        "not a dataset folder",
+    );
+}
+
+fn walk(dir: &Path) -> Vec<(PathBuf, u64)> {
+    let mut out = Vec::new();
+    for entry in std::fs::read_dir(dir).unwrap() {
+        let path = entry.unwrap().path();
+        if path.is_dir() {
+            out.extend(walk(&path));
+        } else {
+            let len = std::fs::metadata(&path).unwrap().len();
+            out.push((path, len));
+        }
+    }
+    out
+}
+
+#[test]
+fn pandas_polars_and_pyarrow_read_the_dataset() {
+    let python = Path::new(env!("CARGO_MANIFEST_DIR")).join(".venv/bin/python");
+    assert!(
+        python.exists(),
+        "{} is missing: run `bash scripts/setup.sh`",
+        python.display()
+    );
+    let dir = temp_dir("readers");
+    generate(&spec(1), &dir, 2);
+    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/interop/read_dataset.py");
+    let out = Command::new(python)
+        .arg(script)
+        .arg(dir.join("dataset.parquet"))
+        .arg("10")
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}{}",
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
