@@ -303,6 +303,25 @@ pub enum BenchCommand {
         #[arg(long)]
         json: bool,
     },
+    /// A dataset's rate against the physics limit: threads ÷ (mean steps per
+    /// grasp × measured step time).
+    Dataset {
+        /// An object spec; repeat for several.
+        #[arg(long, default_values_t = ["ball".to_string(), "cube".to_string()])]
+        object: Vec<String>,
+        /// Grasps per object.
+        #[arg(long, default_value_t = 100)]
+        grasps: usize,
+        /// Seed.
+        #[arg(long, default_value_t = 0)]
+        seed: u64,
+        /// The dataset's folder (a fresh one; default: a temporary folder, removed after).
+        #[arg(long, value_name = "DIR")]
+        out: Option<PathBuf>,
+        /// Print JSON.
+        #[arg(long)]
+        json: bool,
+    },
     /// TRAC-IK's protocol (N random reachable targets per problem, 5 ms budget,
     /// 1e-5 tolerances), and the same targets from the start posture with the
     /// solver's defaults.

@@ -3,7 +3,7 @@
 use anyhow::{Context, bail};
 use serde_json::json;
 
-use dexgrasp::dataset::{DatasetSpec, Shard, merge, read_object_list, run_shard};
+use dexgrasp::dataset::{DatasetSpec, Shard, bench_dataset, merge, read_object_list, run_shard};
 use dexgrasp::experiments::{DemoOptions, IkBenchOptions, IkBenchReport, run_demo, run_ik_bench};
 use dexgrasp::experiments::{
     GraspOptions, run_grasp, run_sweep, run_trials, sweep_markdown, sweep_plot, trials_markdown,
@@ -89,6 +89,13 @@ pub fn dispatch(command: Command) -> anyhow::Result<()> {
             run,
         } => sweep_cmd(&scene, &heights, palm_offset, &run),
         Command::Bench { what } => match what {
+            BenchCommand::Dataset {
+                object,
+                grasps,
+                seed,
+                out,
+                json,
+            } => bench_dataset_cmd(&object, grasps, seed, out.as_deref(), json),
             BenchCommand::Ik {
                 n,
                 seed,
@@ -956,6 +963,53 @@ fn dataset_merge_cmd(dir: &std::path::Path, as_json: bool) -> anyhow::Result<()>
     } else {
         println!("wrote {} ({} rows)", report.path.display(), report.rows);
         print!("{}", report.summary.markdown());
+    }
+    Ok(())
+}
+
+/// `dexgrasp bench dataset`: the rate, the physics limit and their ratio.
+fn bench_dataset_cmd(
+    objects: &[String],
+    grasps: usize,
+    seed: u64,
+    out: Option<&std::path::Path>,
+    as_json: bool,
+) -> anyhow::Result<()> {
+    let temporary =
+        std::env::temp_dir().join(format!("dexgrasp-bench-dataset-{}", std::process::id()));
+    let dir = out.unwrap_or(&temporary);
+    if dir.join("dataset.json").exists() {
+        bail!(
+            "{}: already holds a dataset; bench dataset needs a fresh folder",
+            dir.display()
+        );
+    }
+    let objects = objects
+        .iter()
+        .map(|s| ObjectSpec::parse(s).map(|o| o.spec))
+        .collect::<Result<Vec<_>, _>>()?;
+    let result = bench_dataset(&DatasetSpec::new(objects, grasps, seed), dir);
+    if out.is_none() {
+        let _ = std::fs::remove_dir_all(&temporary);
+    }
+    let b = result?;
+    if as_json {
+        println!("{}", serde_json::to_string_pretty(&b)?);
+    } else {
+        println!(
+            "{} grasps ({} valid) in {:.1} s on {} threads: {:.2} grasps/s ({:.2} valid/s); {:.0} steps a grasp at {:.1} µs a step: physics limit {:.2} grasps/s; {:.0} % of it. {}",
+            b.grasps,
+            b.valid,
+            b.seconds,
+            b.threads,
+            b.grasps_per_second,
+            b.valid_per_second,
+            b.mean_steps,
+            b.step_us,
+            b.physics_limit,
+            100.0 * b.fraction_of_limit,
+            b.machine
+        );
     }
     Ok(())
 }

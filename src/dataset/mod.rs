@@ -12,6 +12,7 @@
 //! [`merge`] checks that every unit is there exactly once and writes
 //! `dataset.parquet` ordered by unit, with `summary.md` and `summary.json`.
 
+mod bench;
 mod draw;
 mod rows;
 mod store;
@@ -23,6 +24,7 @@ use std::time::Instant;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
+pub use bench::{DatasetBench, bench_dataset};
 pub use draw::{DATASET, Draw, DrawSettings, object_key};
 pub use rows::{GraspRow, TIMING_COLUMNS, relative_pose, schema, to_batch};
 pub use store::{DATASET_FORMAT, DATASET_VERSION, Manifest, chunk_path, read_parquet, units};
@@ -345,25 +347,74 @@ pub fn run_shard(
     })
 }
 
-/// Unit `u`: its object and draw, the grasp synthesised and validated. A
-/// simulation that fails (diverges) is a row with that failure, not an error.
+/// Unit `u`'s row: its grasp record ([`grasp_record`]) flattened. A
+/// simulation that diverges is a failed row saying so (with the object and
+/// the draw, and no joint vectors), not an error.
 fn grasp_unit(
     spec: &DatasetSpec,
     objects: &[ObjectSpec],
     u: u64,
 ) -> Result<GraspRow, DatasetError> {
     let g = spec.grasps_per_object as u64;
-    let (o, i) = ((u / g) as usize, (u % g) as usize);
-    let base = &objects[o];
+    let (o, i) = ((u / g) as u32, (u % g) as u32);
+    let started = Instant::now();
+    let result = grasp_record(spec, objects, u);
+    let total_ms = started.elapsed().as_secs_f64() * 1e3;
+    match result {
+        Ok(record) => Ok(GraspRow::of(u, o, i, spec.seed, &record, total_ms)),
+        Err(DatasetError::Experiment(
+            ExperimentError::Simulation(e)
+            | ExperimentError::Validation(crate::validate::ValidationError::Simulation(e)),
+        )) => {
+            let object = drawn_object(spec, &objects[o as usize], i as usize)?;
+            let draw = Draw::new(
+                spec.seed,
+                object_key(&objects[o as usize].spec),
+                i as usize,
+                &spec.draw,
+            );
+            Ok(GraspRow::unstable(
+                u,
+                o,
+                i,
+                spec.seed,
+                &object,
+                &draw,
+                &e.to_string(),
+                total_ms,
+            ))
+        }
+        Err(e) => Err(e),
+    }
+}
+
+/// Object `base` as grasp `i` draws it: scaled, offset on the table, turned.
+fn drawn_object(
+    spec: &DatasetSpec,
+    base: &ObjectSpec,
+    i: usize,
+) -> Result<ObjectSpec, DatasetError> {
     let draw = Draw::new(spec.seed, object_key(&base.spec), i, &spec.draw);
     let scaled = base.clone().with_scale(draw.scale)?;
     let p0 = scaled.world_position();
     let half = draw.yaw / 2.0;
-    let object = scaled.with_pose(
+    Ok(scaled.with_pose(
         [p0[0] + draw.offset[0], p0[1] + draw.offset[1], p0[2]],
         Some([half.cos(), 0.0, 0.0, half.sin()]),
-    )?;
-    let scene = Scene::build(&object)?;
+    )?)
+}
+
+/// Unit `u`: its object and draw, the grasp synthesised and validated, as a
+/// grasp record (which `dexgrasp replay` runs again).
+pub fn grasp_record(
+    spec: &DatasetSpec,
+    objects: &[ObjectSpec],
+    u: u64,
+) -> Result<crate::record::GraspRecord, DatasetError> {
+    let g = spec.grasps_per_object as u64;
+    let (o, i) = ((u / g) as usize, (u % g) as usize);
+    let draw = Draw::new(spec.seed, object_key(&objects[o].spec), i, &spec.draw);
+    let scene = Scene::build(&drawn_object(spec, &objects[o], i)?)?;
     let options = GraspOptions {
         synthesis: SynthesisSettings {
             approaches: vec![draw.approach.clone()],
@@ -372,17 +423,7 @@ fn grasp_unit(
         validation: Some(spec.validation.clone()),
         dexgraspbench: false,
     };
-    let started = Instant::now();
-    let run = run_grasp(&scene, &options, None)?;
-    let total_ms = started.elapsed().as_secs_f64() * 1e3;
-    Ok(GraspRow::of(
-        u,
-        o as u32,
-        i as u32,
-        spec.seed,
-        &run.record,
-        total_ms,
-    ))
+    Ok(run_grasp(&scene, &options, None)?.record)
 }
 
 /// The Parquet key–value metadata: the manifest (with the joint names).

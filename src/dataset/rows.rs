@@ -152,6 +152,59 @@ impl GraspRow {
     }
 }
 
+impl GraspRow {
+    /// The row of a grasp whose simulation diverged: the object and the
+    /// draw, no joint vectors or metrics, `failure` saying so.
+    #[allow(clippy::too_many_arguments)]
+    pub fn unstable(
+        unit: u64,
+        object_index: u32,
+        grasp_index: u32,
+        seed: u64,
+        object: &crate::scene::ObjectSpec,
+        draw: &super::Draw,
+        error: &str,
+        total_ms: f64,
+    ) -> Self {
+        let a = &draw.approach;
+        Self {
+            unit,
+            object_index,
+            object: object.label.clone(),
+            object_spec: object.spec.clone(),
+            grasp_index,
+            seed,
+            scale: object.scale,
+            object_pose: object.free_joint_qpos(),
+            mass: object.mass,
+            friction: object.friction,
+            approach_normal: [a.direction.x, a.direction.y, a.direction.z],
+            approach_fingers: [a.fingers.x, a.fingers.y, a.fingers.z],
+            palm_pose: [f64::NAN; 7],
+            palm_pose_object: [f64::NAN; 7],
+            hand_root_pose: [f64::NAN; 7],
+            arm: Vec::new(),
+            pregrasp: Vec::new(),
+            grasp: Vec::new(),
+            squeeze: Vec::new(),
+            synthesis_success: false,
+            synthesis_reason: None,
+            q_plus: None,
+            q_minus: None,
+            epsilon: None,
+            grasp_height: f64::NAN,
+            success: false,
+            failure: Some(format!("physics: {error}")),
+            disturbance_passed: None,
+            disturbance_passed_strict: None,
+            penetration: None,
+            simulated_seconds: 0.0,
+            synthesis_ms: 0.0,
+            total_ms,
+        }
+    }
+}
+
 /// Pose b in the frame of pose a (both x, y, z, qw, qx, qy, qz):
 /// (R_aᵀ (p_b − p_a), q_a⁻¹ q_b).
 pub fn relative_pose(a: &[f64; 7], b: &[f64; 7]) -> [f64; 7] {
