@@ -215,7 +215,7 @@ fn walk(dir: &Path) -> Vec<(PathBuf, u64)> {
 }
 
 #[test]
-fn pandas_polars_and_pyarrow_read_the_dataset() {
+fn pandas_polars_and_pyarrow_read_the_dataset_and_merge_draws_it() {
     let python = Path::new(env!("CARGO_MANIFEST_DIR")).join(".venv/bin/python");
     assert!(
         python.exists(),
@@ -237,4 +237,16 @@ fn pandas_polars_and_pyarrow_read_the_dataset() {
         String::from_utf8_lossy(&out.stdout),
         String::from_utf8_lossy(&out.stderr)
     );
+    let plots = dexgrasp(&["dataset", "merge", dir.to_str().unwrap(), "--plots"]);
+    assert!(
+        plots.status.success(),
+        "{}",
+        String::from_utf8_lossy(&plots.stderr)
+    );
+    for (file, width) in [("success.png", 160 + 90 * 2), ("grasps.png", 4 * 240)] {
+        let bytes = std::fs::read(dir.join(file)).unwrap();
+        assert_eq!(&bytes[1..4], b"PNG", "{file}");
+        let w = u32::from_be_bytes([bytes[16], bytes[17], bytes[18], bytes[19]]);
+        assert_eq!(w, width, "{file}'s width");
+    }
 }

@@ -9,7 +9,7 @@
 //! - every `dexgrasp …` line of a shell block (and `cargo run --release -- …`)
 //!   runs for real, in document order, in a fresh folder (with `assets/` linked in),
 //!   and must succeed. Sizes are capped so the test stays quick (`--trials` at 1,
-//!   `--n` at 10); `demo`, which `tests/cli.rs` runs in full, is only checked to be
+//!   `--n` at 10, `--grasps` at 2); `demo`, which `tests/cli.rs` runs in full, is only checked to be
 //!   accepted. With `--json`, its output must parse, and every top-level field
 //!   must be named in docs/formats.md;
 //! - every `dexgrasp …` in inline code is accepted by the parser (`--help`
@@ -152,6 +152,7 @@ fn capped(args: &[String]) -> Vec<String> {
         let cap = match out[i - 1].as_str() {
             "--trials" => 1,
             "--n" => 10,
+            "--grasps" => 2,
             _ => continue,
         };
         if let Ok(v) = out[i].parse::<usize>() {

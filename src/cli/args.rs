@@ -263,6 +263,10 @@ pub enum DatasetCommand {
         /// The dataset's folder.
         #[arg(value_name = "DIR")]
         dir: PathBuf,
+        /// Also draw success.png (valid rate per object) and grasps.png (a grid
+        /// of each object's first valid grasps; needs offscreen OpenGL).
+        #[arg(long)]
+        plots: bool,
         /// Print the summary as JSON.
         #[arg(long)]
         json: bool,

@@ -3,7 +3,10 @@
 use anyhow::{Context, bail};
 use serde_json::json;
 
-use dexgrasp::dataset::{DatasetSpec, Shard, bench_dataset, merge, read_object_list, run_shard};
+use dexgrasp::dataset::{
+    DatasetSpec, Manifest, Shard, bench_dataset, grasp_grid, merge, read_object_list, read_parquet,
+    run_shard, schema, success_plot,
+};
 use dexgrasp::experiments::{DemoOptions, IkBenchOptions, IkBenchReport, run_demo, run_ik_bench};
 use dexgrasp::experiments::{
     GraspOptions, run_grasp, run_sweep, run_trials, sweep_markdown, sweep_plot, trials_markdown,
@@ -169,7 +172,7 @@ pub fn dispatch(command: Command) -> anyhow::Result<()> {
                 };
                 dataset_run_cmd(&specs, grasps, seed, &out, &shard, chunk, json)
             }
-            DatasetCommand::Merge { dir, json } => dataset_merge_cmd(&dir, json),
+            DatasetCommand::Merge { dir, plots, json } => dataset_merge_cmd(&dir, plots, json),
         },
         Command::Demo { out } => demo_cmd(out),
     }
@@ -956,8 +959,14 @@ fn dataset_run_cmd(
 }
 
 /// `dexgrasp dataset merge`: the joined dataset and its summary.
-fn dataset_merge_cmd(dir: &std::path::Path, as_json: bool) -> anyhow::Result<()> {
+fn dataset_merge_cmd(dir: &std::path::Path, plots: bool, as_json: bool) -> anyhow::Result<()> {
     let report = merge(dir)?;
+    if plots {
+        let manifest = Manifest::read(dir)?;
+        success_plot(&report.summary, &dir.join("success.png"))?;
+        let rows = read_parquet(&report.path, &schema())?;
+        grasp_grid(&manifest.spec, &rows, 4, &dir.join("grasps.png"))?;
+    }
     if as_json {
         println!("{}", serde_json::to_string_pretty(&report)?);
     } else {

@@ -14,6 +14,7 @@
 
 mod bench;
 mod draw;
+mod plots;
 mod rows;
 mod store;
 mod summary;
@@ -26,6 +27,7 @@ use serde::{Deserialize, Serialize};
 
 pub use bench::{DatasetBench, bench_dataset};
 pub use draw::{DATASET, Draw, DrawSettings, object_key};
+pub use plots::{grasp_grid, success_plot};
 pub use rows::{GraspRow, TIMING_COLUMNS, relative_pose, schema, to_batch};
 pub use store::{DATASET_FORMAT, DATASET_VERSION, Manifest, chunk_path, read_parquet, units};
 pub use summary::{DISTINCT_ANGLE_DEG, DISTINCT_JOINTS, DISTINCT_POSITION, ObjectSummary, Summary};

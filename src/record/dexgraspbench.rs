@@ -115,6 +115,8 @@ pub struct ObjectEntry {
     pub name: String,
     /// The record's object spec.
     pub spec: String,
+    /// The record's scale of the spec's shape (the mesh is written scaled).
+    pub scale: f64,
     /// The folder (`obj_path`, relative here; absolute in the `.npy` files).
     pub path: String,
     /// The convex piece DexGraspBench collides with.
@@ -268,8 +270,11 @@ pub fn export_records(
             )));
         }
 
-        // The object, once per spec.
-        let object_name = match objects.iter().find(|o| o.spec == object.spec) {
+        // The object, once per spec and scale.
+        let object_name = match objects
+            .iter()
+            .find(|o| o.spec == object.spec && o.scale == object.scale)
+        {
             Some(o) => o.name.clone(),
             None => {
                 let name = free_name(&object.label, &objects);
@@ -296,6 +301,7 @@ pub fn export_records(
                 objects.push(ObjectEntry {
                     name: name.clone(),
                     spec: object.spec.clone(),
+                    scale: object.scale,
                     path: base.clone(),
                     mesh: format!("{base}/urdf/meshes/convex_piece_000.obj"),
                     vertices: mesh.vertices.len(),
