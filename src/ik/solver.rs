@@ -27,14 +27,10 @@ use crate::scene::{Kinematics, RobotJoint, Scene};
 ///    predicted reduction. Accept when ρ > 10⁻⁴ and shrink λ by
 ///    max(⅓, 1 − (2ρ − 1)³); else reject and grow λ by ν, ν ← 2ν (Nielsen's rule).
 ///
-/// It stops on convergence (every site within tolerance), a stall (no joint can
-/// move, the predicted reduction is within rounding of E, or E stops
-/// decreasing), or a budget; after a stall, if restarts are allowed, it
-/// restarts from the stalled point with every hinge pinned on a limit turned by
-/// ∓2π and clamped back into range, when it has any and the last start was not such a wrap,
-/// else from a random configuration, and it returns the best configuration
-/// seen. Over arm and hand together it first solves the arm for the palm, then
-/// each finger, retrying a stage that stalls over its own joints.
+/// It stops on convergence, a stall or a budget, restarts after a stall when
+/// allowed (pinned hinges wrapped by ∓2π first, then random), solves arm and
+/// hand in stages, and returns the best configuration seen: docs/method.md,
+/// "Inverse kinematics".
 pub struct IkSolver {
     kinematics: Kinematics,
     robot_joints: Vec<RobotJoint>,

@@ -61,9 +61,8 @@ impl Epsilon {
 /// columns < 6, e.g. two contacts, or rank G < 6) are [`Epsilon::Flat`]. Otherwise every
 /// facet of the 6-D hull is computed exactly (not triangulated, not merged) by the
 /// double-description method on the cone of supporting half-spaces {(u, t) : u·gᵢ ≤ t},
-/// whose extreme rays are the facets (nₓ, dₓ). The facet count, and so the cost, grows
-/// quickly with N (≈540 facets for N = 32, ≈3 000 for N = 64; timings in
-/// `docs/benchmarks.md`).
+/// whose extreme rays are the facets (nₓ, dₓ); the cost grows quickly with N (timings
+/// in `docs/benchmarks.md`).
 ///
 /// # Errors
 /// [`QualityError::Hull`] when the facet computation fails on a numerically full-dimensional

@@ -52,7 +52,7 @@ pub use object::{
     TABLE_TOP_Z,
 };
 pub use pairs::{GeomPair, PairKind, collides, hand_pairs};
-pub use render::{CAMERAS, Image, Marker, Renderer};
+pub use render::{CAMERAS, Image, MAX_PICTURE, Marker, Renderer};
 pub use snapshot::{STATE_FORMAT, STATE_VERSION, SimulationState, StateFile};
 pub use state::{JointValue, JointValues};
 pub use tessellate::{BANDS, SEGMENTS};

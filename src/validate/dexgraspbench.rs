@@ -140,17 +140,12 @@ pub struct DexGraspBenchReport {
 /// must be empty; its pre-grasp is [`Grasp::open_shape`], its squeeze
 /// [`Grasp::squeeze_targets`] (our default squeeze when it has none).
 ///
-/// At the pre-grasp (hand open, object at its pose, at rest) a hand–object or
-/// hand–hand penetration over [`DEXGRASPBENCH_MAX_PENETRATION`] fails outright. Then, for
-/// −x, +x, −y, +y, −z, +z in that order: reset to the pre-grasp; move the
-/// hand's servo targets linearly to the grasp in [`DEXGRASPBENCH_STAGE_SECONDS`], then to
-/// the squeeze in as long (each in [`DEXGRASPBENCH_STAGE_STEPS`] equal steps, as
-/// DexGraspBench does, `mj_forward` after each); push the object's centre of
-/// mass with F = 10·m along the direction for [`DEXGRASPBENCH_PUSH_SECONDS`], checking
-/// every [`DEXGRASPBENCH_CHECK_SECONDS`] its displacement ‖p − p₀‖ and its rotation angle
-/// from (p₀, q₀), its pose before the close; stop at the first failed check.
-/// The angle is the smallest of the rotation q q₀⁻¹ (DexGraspBench's
-/// 2·acos(w) can exceed 180°; the two agree below it).
+/// A pre-grasp penetration over [`DEXGRASPBENCH_MAX_PENETRATION`] fails outright.
+/// Then for −x, +x, −y, +y, −z, +z: reset to the pre-grasp, close linearly to
+/// the grasp and then to the squeeze ([`DEXGRASPBENCH_STAGE_SECONDS`] each),
+/// push with F = 10·m for [`DEXGRASPBENCH_PUSH_SECONDS`], checking every
+/// [`DEXGRASPBENCH_CHECK_SECONDS`] the displacement and rotation from the pose
+/// before the close; stop at the first failure (docs/method.md, "Disturbance test").
 ///
 /// # Errors
 /// [`ValidationError::NotFloating`] for another scene, [`ValidationError::NoObject`],
