@@ -250,3 +250,71 @@ fn pandas_polars_and_pyarrow_read_the_dataset_and_merge_draws_it() {
         assert_eq!(w, width, "{file}'s width");
     }
 }
+
+/// With `--records`, every valid grasp's record lands in DIR/records; each
+/// replays to its row's verdict, and the folder exports for DexGraspBench.
+#[test]
+fn a_datasets_records_replay_and_export() {
+    let dir = temp_dir("records");
+    let out = dir.join("d");
+    let o = out.to_str().unwrap();
+    let run = dexgrasp(&[
+        "dataset",
+        "run",
+        "--object",
+        "ball",
+        "--grasps",
+        "3",
+        "--seed",
+        "4",
+        "--out",
+        o,
+        "--records",
+    ]);
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    assert!(dexgrasp(&["dataset", "merge", o]).status.success());
+    let rows = read_parquet(&out.join("dataset.parquet"), &schema()).unwrap();
+    let valid = arrow_array::cast::AsArray::as_boolean(rows.column_by_name("success").unwrap())
+        .true_count();
+    let records: Vec<PathBuf> = std::fs::read_dir(out.join("records"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .collect();
+    assert_eq!(records.len(), valid, "one record per valid row");
+    assert!(valid > 0);
+    let replayed = dexgrasp(&["replay", records[0].to_str().unwrap()]);
+    assert!(
+        replayed.status.success(),
+        "{}",
+        String::from_utf8_lossy(&replayed.stderr)
+    );
+    assert!(String::from_utf8_lossy(&replayed.stdout).contains("every number identical"));
+    let export = dir.join("dgb");
+    let exported = dexgrasp(&[
+        "export",
+        "dexgraspbench",
+        out.join("records").to_str().unwrap(),
+        "--out",
+        export.to_str().unwrap(),
+    ]);
+    assert!(
+        exported.status.success(),
+        "{}",
+        String::from_utf8_lossy(&exported.stderr)
+    );
+    let npy = std::fs::read_dir(&export)
+        .unwrap()
+        .filter(|e| {
+            e.as_ref()
+                .unwrap()
+                .path()
+                .extension()
+                .is_some_and(|x| x == "npy")
+        })
+        .count();
+    assert_eq!(npy, valid);
+}

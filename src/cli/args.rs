@@ -250,6 +250,10 @@ pub enum DatasetCommand {
         /// Which shard to run, I/N (0-based): units u with u mod N = I.
         #[arg(long, default_value = "0/1", value_name = "I/N")]
         shard: String,
+        /// Also write each valid grasp's record into DIR/records/ (for replay and
+        /// `export dexgraspbench DIR/records`).
+        #[arg(long)]
+        records: bool,
         /// Grasps per chunk file (the unit of resumption).
         #[arg(long, default_value_t = dexgrasp::dataset::DEFAULT_CHUNK)]
         chunk: usize,

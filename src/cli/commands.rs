@@ -5,7 +5,7 @@ use serde_json::json;
 
 use dexgrasp::dataset::{
     DatasetSpec, Manifest, Shard, bench_dataset, grasp_grid, merge, read_object_list, read_parquet,
-    run_shard, schema, success_plot,
+    run_shard_with, schema, success_plot,
 };
 use dexgrasp::experiments::{DemoOptions, IkBenchOptions, IkBenchReport, run_demo, run_ik_bench};
 use dexgrasp::experiments::{
@@ -163,6 +163,7 @@ pub fn dispatch(command: Command) -> anyhow::Result<()> {
                 seed,
                 out,
                 shard,
+                records,
                 chunk,
                 json,
             } => {
@@ -170,7 +171,8 @@ pub fn dispatch(command: Command) -> anyhow::Result<()> {
                     Some(path) => read_object_list(&path)?,
                     None => object,
                 };
-                dataset_run_cmd(&specs, grasps, seed, &out, &shard, chunk, json)
+                let shard = shard.parse()?;
+                dataset_run_cmd(&specs, grasps, seed, &out, shard, records, chunk, json)
             }
             DatasetCommand::Merge { dir, plots, json } => dataset_merge_cmd(&dir, plots, json),
         },
@@ -911,16 +913,17 @@ fn replay_cmd(path: &std::path::Path, protocol: Protocol, as_json: bool) -> anyh
 }
 
 /// `dexgrasp dataset run`: one shard, with a progress bar; the report at the end.
+#[allow(clippy::too_many_arguments)]
 fn dataset_run_cmd(
     specs: &[String],
     grasps: usize,
     seed: u64,
     out: &std::path::Path,
-    shard: &str,
+    shard: Shard,
+    records: bool,
     chunk: usize,
     as_json: bool,
 ) -> anyhow::Result<()> {
-    let shard: Shard = shard.parse()?;
     let objects = specs
         .iter()
         .enumerate()
@@ -937,7 +940,7 @@ fn dataset_run_cmd(
     };
     let bar = progress_bar(spec.shard_units(shard).count() as u64, "grasps");
     bar.set_message(format!("shard {}/{}", shard.index, shard.count));
-    let report = run_shard(&spec, out, shard, &|done| bar.set_position(done))?;
+    let report = run_shard_with(&spec, out, shard, records, &|done| bar.set_position(done))?;
     bar.finish_and_clear();
     if as_json {
         println!("{}", serde_json::to_string_pretty(&report)?);

@@ -280,6 +280,20 @@ pub fn run_shard(
     shard: Shard,
     progress: &(dyn Fn(u64) + Sync),
 ) -> Result<ShardReport, DatasetError> {
+    run_shard_with(spec, dir, shard, false, progress)
+}
+
+/// [`run_shard`], also writing each valid grasp's record into `DIR/records/`
+/// as `{label}_{unit:08}.grasp.json` when `records` (for `dexgrasp replay`
+/// and `dexgrasp export dexgraspbench DIR/records`); a resumed chunk's records
+/// are written again, the same.
+pub fn run_shard_with(
+    spec: &DatasetSpec,
+    dir: &Path,
+    shard: Shard,
+    records: bool,
+    progress: &(dyn Fn(u64) + Sync),
+) -> Result<ShardReport, DatasetError> {
     let started = Instant::now();
     if shard.count != spec.shards {
         return Err(DatasetError::Bad(format!(
@@ -320,7 +334,7 @@ pub fn run_shard(
         let rows = chunk
             .par_iter()
             .map(|&u| {
-                let row = grasp_unit(spec, &objects, u);
+                let row = grasp_unit(spec, &objects, u, records.then_some(dir));
                 progress(done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1);
                 row
             })
@@ -356,6 +370,7 @@ fn grasp_unit(
     spec: &DatasetSpec,
     objects: &[ObjectSpec],
     u: u64,
+    records: Option<&Path>,
 ) -> Result<GraspRow, DatasetError> {
     let g = spec.grasps_per_object as u64;
     let (o, i) = ((u / g) as u32, (u % g) as u32);
@@ -363,7 +378,17 @@ fn grasp_unit(
     let result = grasp_record(spec, objects, u);
     let total_ms = started.elapsed().as_secs_f64() * 1e3;
     match result {
-        Ok(record) => Ok(GraspRow::of(u, o, i, spec.seed, &record, total_ms)),
+        Ok(record) => {
+            let row = GraspRow::of(u, o, i, spec.seed, &record, total_ms);
+            if let (Some(dir), true) = (records, row.success) {
+                let folder = dir.join("records");
+                std::fs::create_dir_all(&folder).map_err(|e| DatasetError::io(&folder, e))?;
+                record
+                    .write(&folder.join(format!("{}_{u:08}.grasp.json", record.label)))
+                    .map_err(|e| DatasetError::Folder(e.to_string()))?;
+            }
+            Ok(row)
+        }
         Err(DatasetError::Experiment(
             ExperimentError::Simulation(e)
             | ExperimentError::Validation(crate::validate::ValidationError::Simulation(e)),
