@@ -393,13 +393,7 @@ fn grasp_unit(
             ExperimentError::Simulation(e)
             | ExperimentError::Validation(crate::validate::ValidationError::Simulation(e)),
         )) => {
-            let object = drawn_object(spec, &objects[o as usize], i as usize)?;
-            let draw = Draw::new(
-                spec.seed,
-                object_key(&objects[o as usize].spec),
-                i as usize,
-                &spec.draw,
-            );
+            let (object, draw) = drawn_object(spec, &objects[o as usize], i as usize)?;
             Ok(GraspRow::unstable(
                 u,
                 o,
@@ -415,20 +409,22 @@ fn grasp_unit(
     }
 }
 
-/// Object `base` as grasp `i` draws it: scaled, offset on the table, turned.
+/// Grasp `i`'s draw, and object `base` as it draws it: scaled, offset on the
+/// table, turned.
 fn drawn_object(
     spec: &DatasetSpec,
     base: &ObjectSpec,
     i: usize,
-) -> Result<ObjectSpec, DatasetError> {
+) -> Result<(ObjectSpec, Draw), DatasetError> {
     let draw = Draw::new(spec.seed, object_key(&base.spec), i, &spec.draw);
     let scaled = base.clone().with_scale(draw.scale)?;
     let p0 = scaled.world_position();
     let half = draw.yaw / 2.0;
-    Ok(scaled.with_pose(
+    let object = scaled.with_pose(
         [p0[0] + draw.offset[0], p0[1] + draw.offset[1], p0[2]],
         Some([half.cos(), 0.0, 0.0, half.sin()]),
-    )?)
+    )?;
+    Ok((object, draw))
 }
 
 /// Unit `u`: its object and draw, the grasp synthesised and validated, as a
@@ -440,8 +436,8 @@ pub fn grasp_record(
 ) -> Result<crate::record::GraspRecord, DatasetError> {
     let g = spec.grasps_per_object as u64;
     let (o, i) = ((u / g) as usize, (u % g) as usize);
-    let draw = Draw::new(spec.seed, object_key(&objects[o].spec), i, &spec.draw);
-    let scene = Scene::build(&drawn_object(spec, &objects[o], i)?)?;
+    let (object, draw) = drawn_object(spec, &objects[o], i)?;
+    let scene = Scene::build(&object)?;
     let options = GraspOptions {
         synthesis: SynthesisSettings {
             approaches: vec![draw.approach.clone()],

@@ -114,7 +114,7 @@ pub fn grasp_grid(
             .filter(|&r| object_index.value(r) as usize == o && success.value(r))
             .take(columns);
         for (c, r) in rows.enumerate() {
-            let object = drawn_object(spec, base, grasp_index.value(r) as usize)?;
+            let (object, _) = drawn_object(spec, base, grasp_index.value(r) as usize)?;
             let scene = Scene::build(&object)?;
             let mut qpos = scene.start().qpos.clone();
             let hs = scene.handles();
