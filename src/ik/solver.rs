@@ -14,19 +14,10 @@ use crate::scene::{Kinematics, RobotJoint, Scene};
 
 /// Solves IK problems on one scene; owns a scratch `mjData`.
 ///
-/// Per iteration, with r the stacked weighted residual (x* − x for every site,
-/// 3 rows for a position, 3 more for an orientation, plus √w_post (q_rest − q))
-/// and J = ∂x/∂q over the free joints:
-///
-/// 1. solve (JᵀJ + λI) h = Jᵀr by Cholesky;
-/// 2. drop every joint that sits on a limit while h pushes it further out, and
-///    solve again (so the solver never keeps pushing into a bound);
-/// 3. scale h so that no joint moves more than `max_step`, then clamp q + h into
-///    the limits;
-/// 4. ρ = (E(q) − E(q + h)) / (gᵀh − ½ hᵀJᵀJh) with g = Jᵀr: the actual over the
-///    predicted reduction. Accept when ρ > 10⁻⁴ and shrink λ by
-///    max(⅓, 1 − (2ρ − 1)³); else reject and grow λ by ν, ν ← 2ν (Nielsen's rule).
-///
+/// Levenberg–Marquardt: per iteration it solves (JᵀJ + λI) h = Jᵀr over the
+/// free joints (r the stacked weighted site residuals), drops joints that h
+/// pushes further into a limit, caps h at `max_step`, clamps into the limits,
+/// and accepts or rejects by the gain ratio ρ (Nielsen's λ update).
 /// It stops on convergence, a stall or a budget, restarts after a stall when
 /// allowed (pinned hinges wrapped by ∓2π first, then random), solves arm and
 /// hand in stages, and returns the best configuration seen: docs/method.md,

@@ -147,11 +147,8 @@ pub struct DexGraspBenchReport {
 /// [`DEXGRASPBENCH_CHECK_SECONDS`] the displacement and rotation from the pose
 /// before the close; stop at the first failure (docs/method.md, "Disturbance test").
 ///
-/// # Errors
-/// [`ValidationError::NotFloating`] for another scene, [`ValidationError::NoObject`],
-/// a grasp that does not fit the hand ([`ValidationError::GraspSize`],
-/// [`ValidationError::GraspValue`]), a joint without a servo, and an unstable
-/// simulation.
+/// Errors: [`ValidationError::NotFloating`] for another scene, no object, a grasp
+/// that does not fit the hand, a joint without a servo, an unstable simulation.
 pub fn dexgraspbench_test(
     scene: &Scene,
     grasp: &Grasp,

@@ -40,22 +40,12 @@ pub fn place_object(
 /// calling `on_frame(stage, data)` every `frame_interval` of simulated time from
 /// the start of the close to the end.
 ///
-/// 1. **Grasp, lift and hold**: stages 0–4 of [`super::validate_grasp_recorded`]
-///    with `settings.grasp` (no disturbance test). When they fail, nothing is
-///    carried ([`PlaceFailure::Grasp`]).
-/// 2. **Carry** along a palm path of straight legs (up, across, down; the palm's
-///    orientation kept, IK waypoints `waypoint_spacing` apart) until the object
-///    hangs over the container's centre with the lowest point of hand and object
-///    `release_clearance` above the rim ([`GeomSet::lowest_z`]); a leg of length
-///    L takes T = max(1.875 L / v_max, √(5.774 L / a_max)). The path's corners
-///    are derived in `docs/method.md`. A plan that misses by more than
-///    `max_carry_ik_error` is not run ([`PlaceFailure::Unreachable`]).
-/// 3. **Open** (`open_duration`): the hand's targets move from the squeezed grasp
-///    to the open pre-shape, the arm held.
-/// 4. **Retreat**: the open hand's palm rises `retreat_height` straight up, timed
-///    as a carry leg, so that nothing but the container holds the object.
-/// 5. **Fall**: up to `fall_duration` for the object to stay slower than
-///    `rest_speed` (every point of it) for `rest_duration`.
+/// The stages (docs/method.md, "Pick and place"): grasp, lift and hold as
+/// [`super::validate_grasp_recorded`] without the disturbance test (else
+/// [`PlaceFailure::Grasp`]); carry along an IK-planned palm path of straight
+/// legs until the object hangs over the container, `release_clearance` above the
+/// rim ([`GeomSet::lowest_z`]; a plan off by more than `max_carry_ik_error` is
+/// [`PlaceFailure::Unreachable`]); open; retreat; fall until at rest.
 ///
 /// Success: the object's centre ends inside the container
 /// ([`ContainerSpec::contains`]) and at rest. A failed placement is an `Ok`

@@ -30,9 +30,7 @@ pub fn validate_grasp(
 }
 
 /// Validates `grasp` in physics, calling `on_frame(stage, data)` every
-/// `frame_interval` of simulated time from the start of the close to the end of
-/// the hold (not during the disturbance test), for instance to render a video.
-///
+/// `frame_interval` from the start of the close to the end of the hold.
 /// Stages, all through the robot's position servos (details in `docs/method.md`):
 /// 0. the arm is *placed* at `grasp.arm`, hand open, only if the robot then
 ///    overlaps nothing (else [`Failure::PreGraspCollision`]);
@@ -46,9 +44,8 @@ pub fn validate_grasp(
 /// 5. the **disturbance test** (when enabled) from the settled state: gravity off,
 ///    a release, six pushes of m·a ([`super::DisturbanceReport`]).
 ///
-/// Stages end early once the verdict cannot change ([`ValidationSettings::settled_speed`]).
-/// A failed grasp is an `Ok` report with `success = false`; errors are for bad
-/// input and for an unstable simulation.
+/// Stages end early once the verdict cannot change ([`ValidationSettings::settled_speed`]);
+/// a failed grasp is an `Ok` report, errors are bad input or an unstable simulation.
 pub fn validate_grasp_recorded(
     scene: &Scene,
     grasp: &Grasp,
