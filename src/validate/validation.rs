@@ -38,11 +38,9 @@ pub fn validate_grasp(
 /// 2. **squeeze**: the flexion joints' targets `squeeze` rad past the grasp;
 /// 3. **settle**; penetration above `max_penetration` rejects the start
 ///    ([`Failure::Penetration`]);
-/// 4. **lift** `lift_height` along an IK-planned palm path, then **hold**: success
-///    when the object rose `min_object_rise` and moved less than `max_slip` and
-///    `max_slip_angle_deg` relative to the palm;
-/// 5. the **disturbance test** (when enabled) from the settled state: gravity off,
-///    a release, six pushes of m·a ([`super::DisturbanceReport`]).
+/// 4. **lift** `lift_height`, then **hold**: success when the object rose
+///    `min_object_rise` and moved less than `max_slip` / `max_slip_angle_deg`;
+/// 5. the **disturbance test** (when enabled): six pushes ([`super::DisturbanceReport`]).
 ///
 /// Stages end early once the verdict cannot change ([`ValidationSettings::settled_speed`]);
 /// a failed grasp is an `Ok` report, errors are bad input or an unstable simulation.
