@@ -303,17 +303,12 @@ pub fn run_shard_with(
     }
     let objects = spec.check()?;
     let first = Scene::build(&objects[0])?;
-    let h = first.handles();
-    let names = |j: &[crate::scene::RobotJoint]| j.iter().map(|j| j.name.clone()).collect();
     let manifest = Manifest {
         format: DATASET_FORMAT.into(),
         version: DATASET_VERSION,
         created_by: format!("dexgrasp {}", env!("CARGO_PKG_VERSION")),
         spec: spec.clone(),
-        joints: JointNames {
-            arm: names(&h.arm_joints),
-            hand: names(&h.hand_joints),
-        },
+        joints: JointNames::of(first.handles()),
     };
     manifest.create_or_check(dir)?;
     let units: Vec<u64> = spec.shard_units(shard).collect();

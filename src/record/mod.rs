@@ -108,11 +108,8 @@ impl ObjectRecord {
     pub fn object(&self) -> Result<ObjectSpec, SceneError> {
         let p = [self.pose[0], self.pose[1], self.pose[2]];
         let q = [self.pose[3], self.pose[4], self.pose[5], self.pose[6]];
-        let mut object = ObjectSpec::parse(&self.spec)?;
-        if self.scale != 1.0 {
-            object = object.with_scale(self.scale)?;
-        }
-        let mut object = object
+        let mut object = ObjectSpec::parse(&self.spec)?
+            .with_scale(self.scale)?
             .with_mass(self.mass)?
             .with_friction(self.friction)?
             .with_pose(p, Some(q))?;
@@ -129,6 +126,18 @@ pub struct JointNames {
     pub arm: Vec<String>,
     /// Hand joints, in the model's order.
     pub hand: Vec<String>,
+}
+
+impl JointNames {
+    /// The arm and hand joint names of `handles`, in their order.
+    pub fn of(handles: &crate::scene::Handles) -> Self {
+        let names =
+            |joints: &[crate::scene::RobotJoint]| joints.iter().map(|j| j.name.clone()).collect();
+        Self {
+            arm: names(&handles.arm_joints),
+            hand: names(&handles.hand_joints),
+        }
+    }
 }
 
 /// How the grasp was validated, and what the validation found.
@@ -221,8 +230,6 @@ impl GraspRecord {
         let turn =
             nalgebra::UnitQuaternion::from_rotation_matrix(&kinematics.site_rotation(h.palm));
         let (root, root_turn) = kinematics.body_pose(h.hand_root);
-        let names =
-            |joints: &[crate::scene::RobotJoint]| joints.iter().map(|j| j.name.clone()).collect();
         Ok(Self {
             format: RECORD_FORMAT.into(),
             version: RECORD_VERSION,
@@ -231,10 +238,7 @@ impl GraspRecord {
             trial: None,
             scene: scene.source().clone(),
             object: scene.object().map(ObjectRecord::of),
-            joints: JointNames {
-                arm: names(&h.arm_joints),
-                hand: names(&h.hand_joints),
-            },
+            joints: JointNames::of(h),
             palm_pose: pose7(palm.into(), wxyz(&turn)),
             hand_root_pose: pose7(root, root_turn),
             arm: grasp.arm.clone(),

@@ -276,25 +276,41 @@ mod tests {
             }
         }
         let mut kin = Kinematics::new(&scene);
-        kin.set_qpos(&q);
-        let jac = geometry.residuals(&mut kin, &settings).jac;
+        assert_jacobian_matches_differences(&geometry, &mut kin, &q, &settings, Some(4));
+    }
+
+    /// Each column of the residuals' Jacobian at `q` against central
+    /// differences (h = 1e-6 rad) of r: rows `0..rows`, or every row (whose
+    /// count must then not change with the step) when `rows` is `None`.
+    fn assert_jacobian_matches_differences(
+        geometry: &HandGeometry,
+        kin: &mut Kinematics,
+        q: &[f64],
+        settings: &SynthesisSettings,
+        rows: Option<usize>,
+    ) {
+        kin.set_qpos(q);
+        let at = geometry.residuals(kin, settings);
         let h = 1e-6;
         for (c, j) in geometry.joints.iter().enumerate() {
-            let mut plus = q.clone();
+            let mut plus = q.to_vec();
             plus[j.qpos_adr] += h;
-            let mut minus = q.clone();
+            let mut minus = q.to_vec();
             minus[j.qpos_adr] -= h;
             kin.set_qpos(&plus);
-            let rp = geometry.residuals(&mut kin, &settings).r;
+            let rp = geometry.residuals(kin, settings).r;
             kin.set_qpos(&minus);
-            let rm = geometry.residuals(&mut kin, &settings).r;
-            for i in 0..4 {
+            let rm = geometry.residuals(kin, settings).r;
+            if rows.is_none() {
+                assert_eq!((rp.len(), rm.len()), (at.r.len(), at.r.len()));
+            }
+            for i in 0..rows.unwrap_or(at.r.len()) {
                 let fd = (rp[i] - rm[i]) / (2.0 * h);
                 assert!(
-                    (fd - jac[(i, c)]).abs() < 1e-5 + 1e-3 * fd.abs(),
+                    (fd - at.jac[(i, c)]).abs() < 1e-5 + 1e-3 * fd.abs(),
                     "row {i}, joint {}: analytic {} vs finite differences {fd}",
                     j.name,
-                    jac[(i, c)]
+                    at.jac[(i, c)]
                 );
             }
         }
@@ -395,26 +411,6 @@ mod tests {
         let at = geometry.residuals(&mut kin, &settings);
         assert!(at.r.len() > 10, "{} rows", at.r.len());
         assert!(at.deepest > 0.01);
-        let h = 1e-6;
-        for (c, j) in geometry.joints.iter().enumerate() {
-            let mut plus = q.clone();
-            plus[j.qpos_adr] += h;
-            let mut minus = q.clone();
-            minus[j.qpos_adr] -= h;
-            kin.set_qpos(&plus);
-            let rp = geometry.residuals(&mut kin, &settings).r;
-            kin.set_qpos(&minus);
-            let rm = geometry.residuals(&mut kin, &settings).r;
-            assert_eq!((rp.len(), rm.len()), (at.r.len(), at.r.len()));
-            for i in 0..at.r.len() {
-                let fd = (rp[i] - rm[i]) / (2.0 * h);
-                assert!(
-                    (fd - at.jac[(i, c)]).abs() < 1e-5 + 1e-3 * fd.abs(),
-                    "row {i}, joint {}: analytic {} vs finite differences {fd}",
-                    j.name,
-                    at.jac[(i, c)]
-                );
-            }
-        }
+        assert_jacobian_matches_differences(&geometry, &mut kin, &q, &settings, None);
     }
 }
