@@ -5,7 +5,7 @@ use std::path::Path;
 use super::SceneError;
 
 /// A triangle mesh: vertices \[m\] and triangles (vertex indices).
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct TriangleMesh {
     /// Vertices.
     pub vertices: Vec<[f64; 3]>,
@@ -20,18 +20,31 @@ impl TriangleMesh {
     /// Reads an `.obj` or `.stl` file (by extension), of at most
     /// [`MAX_MESH_BYTES`](crate::files::MAX_MESH_BYTES) (64 MiB) and 200 000 vertices.
     pub fn read(path: &Path) -> Result<Self, SceneError> {
+        Ok(Self::read_grouped(path)?.0)
+    }
+
+    /// [`TriangleMesh::read`], with the face ranges of an OBJ's `o`/`g` groups (one
+    /// range of all faces for an STL).
+    fn read_grouped(path: &Path) -> Result<(Self, Vec<std::ops::Range<usize>>), SceneError> {
         let bytes = crate::files::read_capped(path, crate::files::MAX_MESH_BYTES, "mesh file")?;
         let bad = |why: String| SceneError::BadObject(format!("mesh {}: {why}", path.display()));
         let ext = path
             .extension()
             .and_then(|e| e.to_str())
             .map(str::to_ascii_lowercase);
-        let mesh = match ext.as_deref() {
-            Some("obj") => parse_obj(&String::from_utf8_lossy(&bytes)).map_err(bad)?,
-            Some("stl") => parse_stl(&bytes).map_err(bad)?,
+        let (mesh, groups) = match ext.as_deref() {
+            Some("obj") => {
+                let text = String::from_utf8_lossy(&bytes);
+                (parse_obj(&text).map_err(bad)?, obj_groups(&text))
+            }
+            Some("stl") => {
+                let mesh = parse_stl(&bytes).map_err(bad)?;
+                let all = vec![0..mesh.faces.len()];
+                (mesh, all)
+            }
             _ => return Err(bad("the file must end in .obj or .stl".into())),
         };
-        mesh.checked().map_err(bad)
+        Ok((mesh.checked().map_err(bad)?, groups))
     }
 
     /// Rejects meshes MuJoCo cannot hull: fewer than 4 vertices, non-finite
@@ -66,6 +79,133 @@ impl TriangleMesh {
         Ok(self)
     }
 
+    /// Reads an `.obj` or `.stl` file as [`TriangleMesh::read`] does, split into its
+    /// pieces: an OBJ's `o`/`g` groups (as V-HACD and CoACD write one `o` per hull),
+    /// each split further by [`TriangleMesh::pieces`]; an STL by [`TriangleMesh::pieces`].
+    ///
+    /// # Errors
+    /// As [`TriangleMesh::read`], and [`SceneError::BadObject`] for a piece with fewer
+    /// than 4 vertices or no volume.
+    pub fn read_pieces(path: &Path) -> Result<Vec<Self>, SceneError> {
+        let bad = |why: String| SceneError::BadObject(format!("mesh {}: {why}", path.display()));
+        let (mesh, groups) = Self::read_grouped(path)?;
+        let mut pieces = Vec::new();
+        for range in groups {
+            pieces.extend(mesh.with_faces(&mesh.faces[range]).pieces());
+        }
+        let count = pieces.len();
+        let check = |(k, p): (usize, Self)| {
+            p.checked()
+                .map_err(|why| bad(format!("piece {} of {count} {why}", k + 1)))
+        };
+        pieces.into_iter().enumerate().map(check).collect()
+    }
+
+    /// The connected components: triangles that share a vertex are in one piece, and
+    /// vertices equal within [`WELD_TOLERANCE`] (1e-9 m) in each coordinate count as one
+    /// (so files that repeat vertices per triangle or per piece split right). Each piece
+    /// is re-indexed, keeping only its vertices; pieces come in the order of their first
+    /// triangle. Triangles naming a vertex that does not exist are left out. Pieces that
+    /// merely touch (share a vertex) stay one: use [`TriangleMesh::read_pieces`] for
+    /// files that keep them apart by `o`/`g` groups.
+    pub fn pieces(&self) -> Vec<Self> {
+        let n = self.vertices.len();
+        let canon = weld(&self.vertices);
+        let valid: Vec<[usize; 3]> = (self.faces.iter())
+            .filter(|f| f.iter().all(|&i| i < n))
+            .map(|f| f.map(|i| canon[i]))
+            .collect();
+        let mut sets = DisjointSets::new(n);
+        for &[a, b, c] in &valid {
+            sets.union(a, b);
+            sets.union(a, c);
+        }
+        let mut piece_of_root = std::collections::HashMap::new();
+        let mut pieces: Vec<Vec<[usize; 3]>> = Vec::new();
+        for f in valid {
+            let root = sets.find(f[0]);
+            let k = *piece_of_root.entry(root).or_insert_with(|| {
+                pieces.push(Vec::new());
+                pieces.len() - 1
+            });
+            pieces[k].push(f);
+        }
+        pieces.iter().map(|faces| self.with_faces(faces)).collect()
+    }
+
+    /// The mesh of `faces` (indices into `self.vertices`, all valid), re-indexed to
+    /// the vertices they use, in order of first use.
+    fn with_faces(&self, faces: &[[usize; 3]]) -> Self {
+        let mut local = std::collections::HashMap::new();
+        let mut vertices = Vec::new();
+        let faces = (faces.iter())
+            .map(|f| {
+                f.map(|i| {
+                    *local.entry(i).or_insert_with(|| {
+                        vertices.push(self.vertices[i]);
+                        vertices.len() - 1
+                    })
+                })
+            })
+            .collect();
+        Self { vertices, faces }
+    }
+
+    /// The signed enclosed volume \[m³\], Σ a·(b × c) / 6 over the triangles (a, b, c)
+    /// (the divergence theorem): positive when the triangles are wound counter-clockwise
+    /// seen from outside (outward normals), negative when inward; [`TriangleMesh::volume`]
+    /// is its magnitude. Triangles naming a vertex that does not exist count 0.
+    pub fn signed_volume(&self) -> f64 {
+        let v = &self.vertices;
+        let det = |&[a, b, c]: &[usize; 3]| -> f64 {
+            let (Some(a), Some(b), Some(c)) = (v.get(a), v.get(b), v.get(c)) else {
+                return 0.0;
+            };
+            a[0] * (b[1] * c[2] - b[2] * c[1]) - a[1] * (b[0] * c[2] - b[2] * c[0])
+                + a[2] * (b[0] * c[1] - b[1] * c[0])
+        };
+        self.faces.iter().map(det).sum::<f64>() / 6.0
+    }
+
+    /// The convex hull of the vertices (parry3d's `try_convex_hull`), wound with outward
+    /// normals, in the same frame.
+    ///
+    /// # Errors
+    /// [`SceneError::BadObject`] for fewer than 4 vertices, non-finite coordinates, or
+    /// vertices all in a plane (the hull has no volume).
+    pub fn convex_hull(&self) -> Result<Self, SceneError> {
+        let bad = |why: String| SceneError::BadObject(format!("convex hull: {why}"));
+        convex_hull_of(&self.vertices).map_err(bad)
+    }
+
+    /// How convex the mesh is: [`TriangleMesh::volume`] ÷ the volume of
+    /// [`TriangleMesh::convex_hull`], in (0, 1] for a closed mesh (1 when convex).
+    ///
+    /// # Errors
+    /// As [`TriangleMesh::convex_hull`].
+    pub fn convexity(&self) -> Result<f64, SceneError> {
+        let hull = self.convex_hull()?;
+        Ok(self.volume() / hull.volume())
+    }
+
+    /// The mesh as parry3d's vertices and `u32` triangles.
+    ///
+    /// # Errors
+    /// A message for a triangle naming a vertex that does not exist.
+    pub(super) fn to_parry(&self) -> Result<(Vec<ParryVector>, Vec<[u32; 3]>), String> {
+        let n = self.vertices.len();
+        let points = self.vertices.iter().map(|&p| ParryVector::from_array(p));
+        let index = |i: usize| u32::try_from(i).ok().filter(|_| i < n);
+        let faces = (self.faces.iter())
+            .map(|f| {
+                let [a, b, c] = f.map(index);
+                Some([a?, b?, c?])
+            })
+            .collect::<Option<Vec<_>>>()
+            .ok_or("a triangle refers to a vertex that does not exist")?;
+        Ok((points.collect(), faces))
+    }
+
     /// The same mesh with its bounding box centred on the origin.
     pub fn centred(mut self) -> Self {
         let (lo, hi) = bounds(&self.vertices);
@@ -77,6 +217,121 @@ impl TriangleMesh {
         }
         self
     }
+}
+
+/// Vertices closer than this in every coordinate \[m\] are one vertex in
+/// [`TriangleMesh::pieces`].
+pub const WELD_TOLERANCE: f64 = 1e-9;
+
+/// parry3d's 3-vector (f64).
+pub(super) type ParryVector = parry3d_f64::math::Vector;
+
+/// The convex hull of `points` by parry3d, outward-wound, with its volume checked.
+pub(super) fn convex_hull_of(points: &[[f64; 3]]) -> Result<TriangleMesh, String> {
+    if points.len() < 4 {
+        return Err(format!("needs at least 4 vertices, has {}", points.len()));
+    }
+    if points.iter().flatten().any(|v| !v.is_finite()) {
+        return Err("has non-finite coordinates".into());
+    }
+    let input: Vec<ParryVector> = points.iter().map(|&p| ParryVector::from_array(p)).collect();
+    let guarded = std::panic::catch_unwind(|| parry3d_f64::transformation::try_convex_hull(&input));
+    let (vertices, faces) = guarded
+        .map_err(|_| "parry3d's convex hull failed".to_string())?
+        .map_err(|e| format!("{e:?}"))?;
+    let mut hull = TriangleMesh {
+        vertices: vertices.iter().map(|v| v.to_array()).collect(),
+        faces: faces.iter().map(|f| f.map(|i| i as usize)).collect(),
+    };
+    if hull.signed_volume() < 0.0 {
+        hull.faces.iter_mut().for_each(|f| f.swap(1, 2));
+    }
+    let (lo, hi) = bounds(points);
+    let size = (0..3).map(|k| hi[k] - lo[k]).fold(0.0, f64::max);
+    let volume = hull.signed_volume();
+    if hull.vertices.len() < 4 || !(volume > 1e-12 * size.powi(3)) {
+        return Err("the vertices are all in a plane (no volume)".into());
+    }
+    Ok(hull)
+}
+
+/// For each vertex, the index of the first vertex equal to it within [`WELD_TOLERANCE`]
+/// in every coordinate (itself if none), found through a grid of that cell size.
+fn weld(vertices: &[[f64; 3]]) -> Vec<usize> {
+    let cell = |v: &[f64; 3]| v.map(|x| (x / WELD_TOLERANCE).floor() as i64);
+    let mut grid: std::collections::HashMap<[i64; 3], Vec<usize>> = Default::default();
+    let mut canon = Vec::with_capacity(vertices.len());
+    for (i, v) in vertices.iter().enumerate() {
+        let c = cell(v);
+        let near = |j: usize| (0..3).all(|k| (vertices[j][k] - v[k]).abs() <= WELD_TOLERANCE);
+        let mut found = None;
+        'search: for dx in -1..=1i64 {
+            for dy in -1..=1i64 {
+                for dz in -1..=1i64 {
+                    let key = [
+                        c[0].saturating_add(dx),
+                        c[1].saturating_add(dy),
+                        c[2].saturating_add(dz),
+                    ];
+                    if let Some(j) = grid
+                        .get(&key)
+                        .and_then(|l| l.iter().copied().find(|&j| near(j)))
+                    {
+                        found = Some(j);
+                        break 'search;
+                    }
+                }
+            }
+        }
+        canon.push(found.unwrap_or_else(|| {
+            grid.entry(c).or_default().push(i);
+            i
+        }));
+    }
+    canon
+}
+
+/// Union-find over vertex indices (path halving, union by index).
+struct DisjointSets(Vec<usize>);
+
+impl DisjointSets {
+    fn new(n: usize) -> Self {
+        Self((0..n).collect())
+    }
+
+    fn find(&mut self, mut i: usize) -> usize {
+        while self.0[i] != i {
+            self.0[i] = self.0[self.0[i]];
+            i = self.0[i];
+        }
+        i
+    }
+
+    fn union(&mut self, a: usize, b: usize) {
+        let (a, b) = (self.find(a), self.find(b));
+        self.0[a.max(b)] = a.min(b);
+    }
+}
+
+/// The face ranges of an OBJ's `o`/`g` groups, in order (faces before the first group
+/// are a group of their own; empty groups are left out). Counts faces as
+/// [`parse_obj`] makes them (a polygon of n corners is n − 2 triangles).
+fn obj_groups(text: &str) -> Vec<std::ops::Range<usize>> {
+    let mut starts = vec![0];
+    let mut count = 0;
+    for line in text.lines() {
+        let mut fields = line.split_whitespace();
+        match fields.next() {
+            Some("o" | "g") => starts.push(count),
+            Some("f") => count += fields.count().saturating_sub(2),
+            _ => {}
+        }
+    }
+    starts.push(count);
+    (starts.windows(2))
+        .map(|w| w[0]..w[1])
+        .filter(|r| !r.is_empty())
+        .collect()
 }
 
 fn bounds(vertices: &[[f64; 3]]) -> ([f64; 3], [f64; 3]) {

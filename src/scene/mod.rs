@@ -12,6 +12,7 @@
 mod compose;
 mod contacts;
 mod container;
+mod decompose;
 mod floating_hand;
 mod handles;
 mod kinematics;
@@ -20,9 +21,11 @@ mod mesh;
 mod mjcf_object;
 mod object;
 mod pairs;
+mod procedural;
 mod render;
 mod snapshot;
 mod state;
+mod surface;
 mod tessellate;
 mod weightless;
 
@@ -40,21 +43,27 @@ pub use compose::{
 };
 pub use contacts::{ContactDepth, GeomSet, contact_depth};
 pub use container::ContainerSpec;
+pub use decompose::{
+    CONVEX_RATIO, Decomposition, DecompositionSettings, MAX_PARTS, MAX_RESOLUTION, cache_dir,
+    decompose, decompose_in,
+};
 pub use floating_hand::FloatingHand;
 pub use handles::{
     ActuatorId, BodyId, CONTAINER, FINGERTIP_GEOMS, FINGERTIP_SITES, GeomId, Handles, JointId,
     OBJECT, ObjectHandles, PALM_SITE, RobotJoint, SiteId,
 };
 pub use kinematics::{GeomDistance, Kinematics};
-pub use mesh::TriangleMesh;
+pub use mesh::{TriangleMesh, WELD_TOLERANCE};
 pub use object::{
     BUILTIN_OBJECTS, MAX_MASS, MAX_POSITION, ObjectSpec, SHAPE_SPECS, Shape, TABLE_SPOT_XY,
     TABLE_TOP_Z,
 };
 pub use pairs::{GeomPair, PairKind, collides, hand_pairs};
+pub use procedural::{PROCEDURAL_OBJECTS, procedural};
 pub use render::{CAMERAS, Image, MAX_PICTURE, Marker, Renderer};
 pub use snapshot::{STATE_FORMAT, STATE_VERSION, SimulationState, StateFile};
 pub use state::{JointValue, JointValues};
+pub use surface::Surface;
 pub use tessellate::{BANDS, SEGMENTS};
 pub use weightless::weightless;
 
