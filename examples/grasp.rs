@@ -34,7 +34,7 @@ fn main() -> anyhow::Result<()> {
     }
 
     // Validation through the servos only, with the default stages.
-    let grasp = grasp_of(&scene, &synthesis);
+    let grasp = grasp_of(&synthesis);
     let report = validate_grasp(&scene, &grasp, &ValidationSettings::default())?;
     println!("lifted and held: {}", report.success);
     if let Some(lift) = &report.lift {

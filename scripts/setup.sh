@@ -68,3 +68,23 @@ else
   python3 -m venv "$VENV"
   "$VENV/bin/python" -m pip install --quiet --disable-pip-version-check "${PY_PACKAGES[@]}"
 fi
+
+# Third-party household meshes for the object tests (never committed): the
+# pybullet_data folder of PyPI's pybullet 3.2.7 wheel (duck, bunny, mug, teddy,
+# torus, random blobs, lego), extracted into .test-assets (git-ignored);
+# assets/objects/household.txt lists them with the scales their URDFs give.
+ASSETS="$PWD/.test-assets"
+if [ -e "$ASSETS/pybullet_data/duck.obj" ]; then
+  say "pybullet_data meshes present in $ASSETS"
+else
+  say "downloading the pybullet==3.2.7 wheel from PyPI for its pybullet_data meshes"
+  tmp_assets=$(mktemp -d)
+  python3 -m pip download --quiet --no-deps --only-binary=:all: \
+    --platform manylinux2014_x86_64 --python-version 3.11 --implementation cp --abi cp311 \
+    "pybullet==3.2.7" -d "$tmp_assets"
+  mkdir -p "$ASSETS"
+  unzip -q -o -W "$tmp_assets"/pybullet-3.2.7-*.whl 'pybullet_data/*.obj' 'pybullet_data/*.urdf' \
+    'pybullet_data/objects/*' 'pybullet_data/torus/*' 'pybullet_data/lego/*' \
+    'pybullet_data/random_urdfs/00[0-9]/*' -d "$ASSETS"
+  rm -rf "$tmp_assets"
+fi

@@ -19,7 +19,7 @@ fn servos_hold_the_start_posture_for_two_seconds() {
             "{name}: object moved {} m",
             hold.object_displacement
         );
-        let half = scene.object().unwrap().shape.resting_half_height();
+        let half = scene.object().unwrap().resting_half_height();
         let height = hold.object_height_above_table.unwrap();
         assert!(
             (height - half).abs() < 0.002,

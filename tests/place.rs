@@ -21,7 +21,7 @@ fn scene_of(object: &str) -> Scene {
 fn synthesised_grasp(scene: &Scene) -> Grasp {
     let synthesis = synthesize(scene, &SynthesisSettings::default()).unwrap();
     assert!(synthesis.success, "{:?}", synthesis.reason);
-    grasp_of(scene, &synthesis)
+    grasp_of(&synthesis)
 }
 
 fn temp_dir(name: &str) -> PathBuf {

@@ -12,7 +12,7 @@ use dexgrasp::experiments::{
     GraspOptions, run_grasp, run_sweep, run_trials, sweep_markdown, sweep_plot, trials_markdown,
 };
 use dexgrasp::experiments::{PlaceOptions, PlaceRun, TrialTask, progress_bar, run_place};
-use dexgrasp::files::{MAX_JSON_BYTES, MAX_LIST_BYTES, read_text_capped, write_atomic};
+use dexgrasp::files::{MAX_JSON_BYTES, read_text_capped, write_atomic};
 use dexgrasp::ik::{IkResult, IkSettings, IkSolver, JointSelection, TargetSet};
 use dexgrasp::record::{GraspRecord, Verdict, export_dexgraspbench, replay};
 use dexgrasp::scene::{JointValues, Marker, ObjectSpec, Renderer, Scene};
@@ -773,20 +773,12 @@ fn bench_grasp_cmd(
         bail!("--trials = {trials} is outside [1, {MAX_TRIALS}]");
     }
     let specs: Vec<String> = match objects {
-        Some(path) => read_text_capped(path, MAX_LIST_BYTES, "list file")?
-            .lines()
-            .map(str::trim)
-            .filter(|l| !l.is_empty() && !l.starts_with('#'))
-            .map(str::to_string)
-            .collect(),
+        Some(path) => read_object_list(path)?,
         None => vec![object.to_string()],
     };
-    if specs.is_empty() {
-        bail!("the objects file names no object");
-    }
     if specs.len() > MAX_OBJECTS {
         bail!(
-            "the objects file names {} objects; at most {MAX_OBJECTS} are allowed",
+            "the objects file names {} objects; `bench grasp` takes at most {MAX_OBJECTS}",
             specs.len()
         );
     }

@@ -212,7 +212,8 @@ impl DatasetSpec {
 
 /// The object specs of a list: a folder (every `.obj` and `.stl` file in
 /// it, sorted by name, as `mesh:PATH`) or a file of specs, one a line (blank
-/// lines and `#` comments skipped), at most [`MAX_OBJECTS`].
+/// lines and `#` comments skipped; a relative `mesh:` or `mjcf:` path is taken
+/// from the list file's folder), at most [`MAX_OBJECTS`].
 pub fn read_object_list(path: &Path) -> Result<Vec<String>, DatasetError> {
     let specs: Vec<String> = if path.is_dir() {
         let mut meshes: Vec<PathBuf> = std::fs::read_dir(path)
@@ -234,7 +235,7 @@ pub fn read_object_list(path: &Path) -> Result<Vec<String>, DatasetError> {
             .lines()
             .map(str::trim)
             .filter(|l| !l.is_empty() && !l.starts_with('#'))
-            .map(str::to_string)
+            .map(|spec| beside(path, spec))
             .collect()
     };
     if specs.is_empty() || specs.len() > MAX_OBJECTS {
@@ -245,6 +246,18 @@ pub fn read_object_list(path: &Path) -> Result<Vec<String>, DatasetError> {
         )));
     }
     Ok(specs)
+}
+
+/// `spec` with a relative `mesh:` or `mjcf:` path made relative to the folder
+/// of the list file `list` instead of the working directory.
+fn beside(list: &Path, spec: &str) -> String {
+    let folder = list.parent().unwrap_or(Path::new(""));
+    match spec.split_once(':') {
+        Some((kind @ ("mesh" | "mjcf"), path)) if Path::new(path).is_relative() => {
+            format!("{kind}:{}", folder.join(path).display())
+        }
+        _ => spec.to_string(),
+    }
 }
 
 /// What a shard run did.

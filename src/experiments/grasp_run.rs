@@ -11,7 +11,7 @@ use super::ExperimentError;
 use super::files::OutputDir;
 use crate::record::{GraspRecord, Outcome};
 use crate::scene::{Data, Scene};
-use crate::synthesis::{SynthesisResult, SynthesisSettings, preshape, synthesize};
+use crate::synthesis::{SynthesisResult, SynthesisSettings, synthesize};
 use crate::validate::{
     DexGraspBenchReport, Grasp, Stage, TrajectorySample, ValidationReport, ValidationSettings,
     validate_grasp_recorded,
@@ -77,20 +77,11 @@ pub struct GraspOptions {
 
 /// The synthesised grasp as validation takes it: arm at the pre-grasp, hand
 /// closed at the synthesis's answer, opened to the thumb-opposed pre-shape.
-pub fn grasp_of(scene: &Scene, synthesis: &SynthesisResult) -> Grasp {
-    let mut open = scene.start().qpos.clone();
-    preshape(scene, &mut open);
+pub fn grasp_of(synthesis: &SynthesisResult) -> Grasp {
     Grasp {
         arm: synthesis.arm.clone(),
         hand_closed: synthesis.hand.clone(),
-        hand_open: Some(
-            scene
-                .handles()
-                .hand_joints
-                .iter()
-                .map(|j| open[j.qpos_adr])
-                .collect(),
-        ),
+        hand_open: Some(synthesis.hand_open.clone()),
         hand_squeezed: None,
     }
 }
@@ -104,7 +95,7 @@ pub fn run_grasp(
 ) -> Result<GraspRun, ExperimentError> {
     let started = Instant::now();
     let synthesis = synthesize(scene, &options.synthesis)?;
-    let grasp = grasp_of(scene, &synthesis);
+    let grasp = grasp_of(&synthesis);
     let mut frames: Vec<Vec<f64>> = Vec::new();
     let validation = match &options.validation {
         Some(settings) if synthesis.pregrasp.converged => {

@@ -51,7 +51,7 @@ fn runs(scene: &Scene) -> Vec<(&'static str, &'static str, JointSelection, Vec<S
     let centre = Vec3::from(ball);
     let radius = scene
         .object()
-        .map_or(0.05, |o| o.shape.resting_half_height());
+        .map_or(0.05, |o| o.resting_half_height());
     // Fig. 1: a grasp-like configuration's five site poses.
     let mut kin = Kinematics::new(scene);
     let mut q = scene.start().qpos.clone();

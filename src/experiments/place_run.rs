@@ -72,7 +72,7 @@ pub fn run_place(
         return Err(crate::validate::ValidationError::NoContainer.into());
     }
     let synthesis = synthesize(scene, &options.synthesis)?;
-    let grasp = grasp_of(scene, &synthesis);
+    let grasp = grasp_of(&synthesis);
     let mut frames: Vec<Vec<f64>> = Vec::new();
     let place = match synthesis.pregrasp.converged {
         true => {

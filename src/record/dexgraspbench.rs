@@ -10,9 +10,9 @@
 //!   pose, then the hand's joints in the hand model's order, which is the record's
 //!   `joints.hand`), all float64.
 //! - `objects/<object>/`: the object in the folder layout DexGraspBench reads
-//!   (MeshProcess's): `urdf/meshes/convex_piece_000.obj` (the shape as one convex
-//!   piece, [`Shape::triangle_mesh`](crate::scene::Shape::triangle_mesh), in its own
-//!   frame), the same mesh as `mesh/simplified.obj` (for its pictures), and
+//!   (MeshProcess's): `urdf/meshes/convex_piece_NNN.obj` (one per convex part,
+//!   [`Part::triangle_mesh`](crate::scene::Part::triangle_mesh), object frame), the
+//!   surface as `mesh/simplified.obj` (for its pictures), and
 //!   `info/simplified.json` with `scale` 1, `density` 1 and `mass` the mesh's volume
 //!   \[m³\] (DexGraspBench divides the two to find the volume, then sets the density
 //!   that makes its own test mass).
@@ -278,20 +278,25 @@ pub fn export_records(
             Some(o) => o.name.clone(),
             None => {
                 let name = free_name(&object.label, &objects);
-                let shape = object.object()?.shape;
-                let mesh = shape.triangle_mesh();
+                let spec = object.object()?;
+                let mesh = spec.triangle_mesh();
                 let volume = mesh.volume();
-                let obj = mesh.to_obj(&format!(
-                    "{} (object spec `{}`), written by dexgrasp {}; metres, object frame",
-                    name,
-                    object.spec,
-                    env!("CARGO_PKG_VERSION")
-                ));
+                let comment = |what: &str| {
+                    format!(
+                        "{name} {what} (object spec `{}`), written by dexgrasp {}; metres, object frame",
+                        object.spec,
+                        env!("CARGO_PKG_VERSION")
+                    )
+                };
                 let base = format!("objects/{name}");
-                write(
-                    &format!("{base}/urdf/meshes/convex_piece_000.obj"),
-                    obj.as_bytes(),
-                );
+                for (i, part) in spec.parts.iter().enumerate() {
+                    let obj = part.triangle_mesh().to_obj(&comment(&format!("convex part {i}")));
+                    write(
+                        &format!("{base}/urdf/meshes/convex_piece_{i:03}.obj"),
+                        obj.as_bytes(),
+                    );
+                }
+                let obj = mesh.to_obj(&comment("surface"));
                 write(&format!("{base}/mesh/simplified.obj"), obj.as_bytes());
                 let info = serde_json::json!({ "scale": 1.0, "density": 1.0, "mass": volume });
                 write(

@@ -47,6 +47,11 @@ impl GeomSet {
         }
     }
 
+    /// The object's geoms (its parts).
+    pub fn object(model: &MjModel, object: &super::ObjectHandles) -> Self {
+        Self::subtree(model, object.body)
+    }
+
     /// The one geom `geom`.
     pub fn single(model: &MjModel, geom: GeomId) -> Self {
         let n = model.ffi().ngeom as usize;
@@ -148,7 +153,7 @@ mod tests {
         let count = |set: &GeomSet| all.iter().filter(|&&g| set.contains(g)).count();
         assert!(all.iter().all(|&g| !hand.contains(g) || robot.contains(g)));
         assert!(count(&robot) > count(&hand) && count(&hand) > 20);
-        let object = h.object.as_ref().unwrap().geom;
+        let object = h.object.as_ref().unwrap().geoms[0];
         assert!(!robot.contains(object));
         assert!(robot.complement().contains(object));
         let single = GeomSet::single(model, object);
@@ -161,7 +166,7 @@ mod tests {
         let scene = Scene::build(&ObjectSpec::builtin("ball").unwrap()).unwrap();
         let (model, h) = (scene.model(), scene.handles());
         let o = h.object.as_ref().unwrap();
-        let object = GeomSet::single(model, o.geom);
+        let object = GeomSet::object(model, o);
         let rest = object.complement();
         let mut data = scene.start_data();
         // Resting on the table: touching, no overlap to speak of.
@@ -184,7 +189,7 @@ mod tests {
         let scene = Scene::build(&ObjectSpec::builtin("cube").unwrap()).unwrap();
         let (model, h) = (scene.model(), scene.handles());
         let mut data = scene.start_data();
-        let object = GeomSet::single(model, h.object.as_ref().unwrap().geom);
+        let object = GeomSet::object(model, h.object.as_ref().unwrap());
         let bottom = object.lowest_z(model, &data).unwrap();
         assert!(
             (bottom - crate::scene::TABLE_TOP_Z).abs() < 1e-9,

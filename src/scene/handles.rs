@@ -74,8 +74,8 @@ pub struct RobotJoint {
 pub struct ObjectHandles {
     /// The object's body.
     pub body: BodyId,
-    /// Its geom (the first geom of the body).
-    pub geom: GeomId,
+    /// Its collision geoms, one per convex part (`object`, `object_1`, …).
+    pub geoms: Vec<GeomId>,
     /// Address of its free joint's 7 coordinates in `qpos`.
     pub qpos_adr: usize,
     /// Address of its free joint's 6 velocities in `qvel`.
@@ -270,10 +270,17 @@ fn resolve_object(model: &MjModel) -> Option<ObjectHandles> {
     if jnt_adr < 0 || model.jnt_type()[jnt_adr as usize] != MjtJoint::mjJNT_FREE {
         return None;
     }
-    let geom_adr = model.body_geomadr()[body];
-    (geom_adr >= 0).then(|| ObjectHandles {
+    let (adr, num) = (
+        model.body_geomadr()[body].max(0) as usize,
+        model.body_geomnum()[body] as usize,
+    );
+    let geoms: Vec<GeomId> = (adr..adr + num)
+        .filter(|&g| model.geom_contype()[g] != 0 || model.geom_conaffinity()[g] != 0)
+        .map(GeomId)
+        .collect();
+    (!geoms.is_empty()).then(|| ObjectHandles {
         body: BodyId(body),
-        geom: GeomId(geom_adr as usize),
+        geoms,
         qpos_adr: model.jnt_qposadr()[jnt_adr as usize] as usize,
         dof_adr: model.jnt_dofadr()[jnt_adr as usize] as usize,
     })

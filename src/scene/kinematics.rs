@@ -197,6 +197,15 @@ impl Kinematics {
         Some(u.dot(&centre) + local)
     }
 
+    /// The support function of the union of `geoms`, maxᵢ hᵢ(u) \[m\]
+    /// ([`Kinematics::geom_support`]); `None` when one of them has none.
+    pub fn union_support(&self, geoms: &[GeomId], u: &Vec3) -> Option<f64> {
+        geoms
+            .iter()
+            .map(|&g| self.geom_support(g, u))
+            .try_fold(f64::NEG_INFINITY, |h, hg| Some(h.max(hg?)))
+    }
+
     /// Whether `joint` moves `site`: the joint's body is the site's body or one
     /// of its ancestors.
     pub fn joint_moves_site(&self, joint: JointId, site: SiteId) -> bool {
@@ -255,8 +264,8 @@ mod tests {
         let scene = Scene::build(&spec).unwrap();
         let mut kin = Kinematics::new(&scene);
         kin.set_qpos_frames(&scene.start().qpos);
-        let geom = scene.handles().object.as_ref().unwrap().geom;
-        let h = |u: &Vec3| kin.geom_support(geom, u).unwrap();
+        let geoms = &scene.handles().object.as_ref().unwrap().geoms;
+        let h = |u: &Vec3| kin.union_support(geoms, u).unwrap();
         (h(&u) + h(&-u), h(&u) - u.dot(&Vec3::from(centre)))
     }
 

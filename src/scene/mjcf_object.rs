@@ -1,34 +1,36 @@
 //! `mjcf:PATH` objects: one body of a user's MJCF file, read by MuJoCo itself
-//! and turned into our own [`Shape`], mass and friction.
+//! and turned into our own [`Part`]s, mass and friction.
 //!
 //! MuJoCo parses and compiles the file on its own (from the file, so relative
 //! mesh paths, `meshdir` and `<include>` resolve against its folder). The file
-//! must hold exactly one body under the world body, with no bodies inside it,
-//! no joint other than one free joint (dexgrasp adds its own) and exactly one
-//! collision geom (`contype` or `conaffinity` non-zero); purely visual geoms,
-//! geoms on the world body and everything else in the file are ignored. The
-//! collision geom's frame becomes the object's frame: a primitive maps by its
-//! compiled size, a mesh by its compiled vertices, put back in the frame the
-//! geom had in the file (MuJoCo moves mesh vertices to their inertial frame)
-//! and centred on their bounding box as `mesh:PATH` does. The rest of the
-//! pipeline sees an ordinary [`Shape`], so exports stay self-contained.
+//! must hold exactly one body under the world body, with no joint other than
+//! one free joint (dexgrasp adds its own); bodies nested inside it without
+//! joints are rigidly part of it (robosuite's layout). Every collision geom of
+//! the subtree (`contype` or `conaffinity` non-zero) becomes one part, at most
+//! [`MAX_PARTS`]; visual geoms and the rest of the file are ignored. With one
+//! collision geom, the geom's frame becomes the object's frame (a mesh put back
+//! in the frame it had in the file, centred on its bounding box, as `mesh:PATH`
+//! does); with several, the body's frame does and each part keeps its compiled
+//! pose in it. The rest of the pipeline sees ordinary parts, so exports stay
+//! self-contained.
 
 use std::path::Path;
 
 use mujoco_rs::prelude::{MjModel, MjSpec, MjtGeomBase, MjtJoint, MjtObjBase};
 
 use super::mesh::TriangleMesh;
-use super::object::Shape;
+use super::MAX_PARTS;
+use super::object::{Part, Shape};
 use super::{SceneError, logging, one_line};
 
 /// What an `mjcf:PATH` file says about its object.
 #[derive(Debug, Clone, PartialEq)]
 pub(crate) struct MjcfObject {
-    /// The collision geom's shape, in the geom's frame.
-    pub shape: Shape,
-    /// The body's compiled mass \[kg\] (all its geoms, or its `<inertial>`).
+    /// The collision geoms, in the object frame.
+    pub parts: Vec<Part>,
+    /// The subtree's compiled mass \[kg\] (all its geoms, or its `<inertial>`s).
     pub mass: f64,
-    /// The collision geom's sliding friction coefficient.
+    /// The first collision geom's sliding friction coefficient.
     pub friction: f64,
 }
 
@@ -51,20 +53,61 @@ pub(crate) fn read(path: &Path) -> Result<MjcfObject, SceneError> {
 fn object_of(model: &MjModel) -> Result<MjcfObject, String> {
     let body = the_body(model)?;
     let name = body_name(model, body);
-    check_joints(model, body).map_err(|why| format!("{name} {why}"))?;
-    let geom = the_collision_geom(model, body).map_err(|why| format!("{name} {why}"))?;
-    let shape = shape_of(model, geom)?;
-    let mass = model.body_mass()[body];
+    let subtree = subtree(model, body);
+    for &b in &subtree {
+        check_joints(model, b, b == body).map_err(|why| format!("{} {why}", body_name(model, b)))?;
+    }
+    let geoms = collision_geoms(model, &subtree).map_err(|why| format!("{name} {why}"))?;
+    let parts = match geoms[..] {
+        [geom] => vec![Part::centred(shape_of(model, geom, true)?)],
+        _ => posed_parts(model, body, &geoms)?,
+    };
+    let mass = model.body_subtreemass()[body];
     if !(mass.is_finite() && mass > 0.0) {
         return Err(format!(
-            "{name} has mass {mass} kg; give its geom a mass or density, or pass --mass"
+            "{name} has mass {mass} kg; give its geoms a mass or density, or pass --mass"
         ));
     }
     Ok(MjcfObject {
-        shape,
+        parts,
         mass,
-        friction: model.geom_friction()[geom][0],
+        friction: model.geom_friction()[geoms[0]][0],
     })
+}
+
+/// `body` and every body nested in it.
+fn subtree(model: &MjModel, body: usize) -> Vec<usize> {
+    let parents = model.body_parentid();
+    let mut bodies = vec![body];
+    for b in body + 1..model.ffi().nbody as usize {
+        if bodies.contains(&(parents[b] as usize)) {
+            bodies.push(b);
+        }
+    }
+    bodies
+}
+
+/// The geoms as parts posed in `body`'s frame, from the compiled model at its
+/// reference configuration: R_bᵀ(x_g − x_b) and R_bᵀR_g.
+fn posed_parts(model: &MjModel, body: usize, geoms: &[usize]) -> Result<Vec<Part>, String> {
+    let mut data = mujoco_rs::prelude::MjData::new(model);
+    data.forward();
+    let frame = |x: [f64; 3], m: &[f64; 9]| {
+        let r = crate::math::rotation_from_xmat(m);
+        (nalgebra::Vector3::from(x), nalgebra::UnitQuaternion::from_rotation_matrix(&r))
+    };
+    let (xb, rb) = frame(data.xpos()[body], &data.xmat()[body]);
+    geoms
+        .iter()
+        .map(|&g| {
+            let (xg, rg) = frame(data.geom_xpos()[g], &data.geom_xmat()[g]);
+            Ok(Part {
+                shape: shape_of(model, g, false)?,
+                position: (rb.inverse() * (xg - xb)).into(),
+                quaternion: crate::math::wxyz(&(rb.inverse() * rg)),
+            })
+        })
+        .collect()
 }
 
 /// "body `NAME`", or "the body" when it has no name.
@@ -81,12 +124,7 @@ fn the_body(model: &MjModel) -> Result<usize, String> {
     let top: Vec<usize> = (1..nbody).filter(|&b| parents[b] == 0).collect();
     match top[..] {
         [] => Err("holds no body; put the object's geom in one <body> under <worldbody>".into()),
-        [body] if nbody == 2 => Ok(body),
-        [body] => Err(format!(
-            "{} has {} bodies nested inside it; an object is one rigid body",
-            body_name(model, body),
-            nbody - 2
-        )),
+        [body] => Ok(body),
         _ => Err(format!(
             "holds {} bodies under <worldbody>; an mjcf object file holds exactly one",
             top.len()
@@ -94,15 +132,16 @@ fn the_body(model: &MjModel) -> Result<usize, String> {
     }
 }
 
-/// Accepts no joint or one free joint.
-fn check_joints(model: &MjModel, body: usize) -> Result<(), String> {
+/// Accepts no joint, or one free joint on the top body.
+fn check_joints(model: &MjModel, body: usize, top: bool) -> Result<(), String> {
     let (adr, num) = (
         model.body_jntadr()[body].max(0) as usize,
         model.body_jntnum()[body] as usize,
     );
     let types = &model.jnt_type()[adr..adr + num];
     match types {
-        [] | [MjtJoint::mjJNT_FREE] => Ok(()),
+        [] => Ok(()),
+        [MjtJoint::mjJNT_FREE] if top => Ok(()),
         _ => Err(format!(
             "has {} joint(s) ({}); an object may have at most one free joint (dexgrasp adds its own)",
             num,
@@ -124,30 +163,32 @@ fn joint_kind(t: MjtJoint) -> &'static str {
     }
 }
 
-/// The id of the body's only collision geom.
-fn the_collision_geom(model: &MjModel, body: usize) -> Result<usize, String> {
-    let (adr, num) = (
-        model.body_geomadr()[body].max(0) as usize,
-        model.body_geomnum()[body] as usize,
-    );
-    let collides: Vec<usize> = (adr..adr + num)
+/// The collision geoms of the bodies, at least one and at most [`MAX_PARTS`].
+fn collision_geoms(model: &MjModel, bodies: &[usize]) -> Result<Vec<usize>, String> {
+    let geom_body = model.geom_bodyid();
+    let all: Vec<usize> = (0..model.ffi().ngeom as usize)
+        .filter(|&g| bodies.contains(&(geom_body[g] as usize)))
+        .collect();
+    let collides: Vec<usize> = all
+        .iter()
+        .copied()
         .filter(|&g| model.geom_contype()[g] != 0 || model.geom_conaffinity()[g] != 0)
         .collect();
-    match collides[..] {
-        [g] => Ok(g),
-        [] => Err(format!(
-            "has no collision geom (of its {num} geom(s), none has contype or conaffinity set)"
+    match collides.len() {
+        0 => Err(format!(
+            "has no collision geom (of its {} geom(s), none has contype or conaffinity set)",
+            all.len()
         )),
-        _ => Err(format!(
-            "has {} collision geoms; dexgrasp supports one convex geom per object \
-             (mark purely visual geoms contype=\"0\" conaffinity=\"0\")",
-            collides.len()
+        n if n > MAX_PARTS => Err(format!(
+            "has {n} collision geoms, more than {MAX_PARTS} (mark purely visual geoms contype=\"0\" conaffinity=\"0\")"
         )),
+        _ => Ok(collides),
     }
 }
 
-/// The geom as our [`Shape`], in the geom's frame.
-fn shape_of(model: &MjModel, geom: usize) -> Result<Shape, String> {
+/// The geom as our [`Shape`]: in its frame as in the file, a mesh centred
+/// (`as_written`), or in its compiled frame (a mesh's inertial frame).
+fn shape_of(model: &MjModel, geom: usize, as_written: bool) -> Result<Shape, String> {
     let s = model.geom_size()[geom];
     Ok(match model.geom_type()[geom] {
         MjtGeomBase::mjGEOM_SPHERE => Shape::Sphere { radius: s[0] },
@@ -162,7 +203,7 @@ fn shape_of(model: &MjModel, geom: usize) -> Result<Shape, String> {
         },
         MjtGeomBase::mjGEOM_ELLIPSOID => Shape::Ellipsoid { radii: s },
         MjtGeomBase::mjGEOM_MESH => {
-            let mesh = mesh_of(model, model.geom_dataid()[geom])?;
+            let mesh = mesh_of(model, model.geom_dataid()[geom], as_written)?;
             Shape::Mesh {
                 vertices: mesh.vertices,
                 faces: mesh.faces,
@@ -187,12 +228,13 @@ fn geom_kind(t: MjtGeomBase) -> &'static str {
     }
 }
 
-/// The compiled mesh `id`, back in the frame its geom had in the file, centred.
+/// The compiled mesh `id`: back in the frame its geom had in the file and
+/// centred (`as_written`), or as compiled.
 ///
 /// MuJoCo stores a mesh's vertices in the mesh's inertial frame and records the
 /// change as `mesh_pos`, `mesh_quat`: a vertex `v` of the file (scaled) is
 /// `mesh_pos + mesh_quat · v_compiled`.
-fn mesh_of(model: &MjModel, id: i32) -> Result<TriangleMesh, String> {
+fn mesh_of(model: &MjModel, id: i32, as_written: bool) -> Result<TriangleMesh, String> {
     let id = usize::try_from(id).map_err(|_| "its mesh geom has no mesh".to_string())?;
     let (vadr, vnum) = (
         model.mesh_vertadr()[id] as usize,
@@ -202,9 +244,14 @@ fn mesh_of(model: &MjModel, id: i32) -> Result<TriangleMesh, String> {
         model.mesh_faceadr()[id] as usize,
         model.mesh_facenum()[id] as usize,
     );
-    let p = model.mesh_pos()[id];
-    let q = crate::math::unit_quaternion(model.mesh_quat()[id])
-        .ok_or_else(|| "its mesh has a degenerate frame".to_string())?;
+    let (p, q) = match as_written {
+        true => (
+            model.mesh_pos()[id],
+            crate::math::unit_quaternion(model.mesh_quat()[id])
+                .ok_or_else(|| "its mesh has a degenerate frame".to_string())?,
+        ),
+        false => ([0.0; 3], nalgebra::UnitQuaternion::identity()),
+    };
     let vertices = model.mesh_vert()[vadr..vadr + vnum]
         .iter()
         .map(|v| {
@@ -219,7 +266,7 @@ fn mesh_of(model: &MjModel, id: i32) -> Result<TriangleMesh, String> {
     let mesh = TriangleMesh { vertices, faces }
         .checked()
         .map_err(|why| format!("its mesh {why}"))?;
-    Ok(mesh.centred())
+    Ok(if as_written { mesh.centred() } else { mesh })
 }
 
 #[cfg(test)]
@@ -276,7 +323,7 @@ mod tests {
             r#"<body name="ball" pos="0 0 1"><freejoint/><geom type="sphere" size="0.045" mass="0.2" friction="0.7"/></body>"#,
         );
         let o = read(&path).unwrap();
-        assert_eq!(o.shape, Shape::Sphere { radius: 0.045 });
+        assert_eq!(o.parts[0].shape, Shape::Sphere { radius: 0.045 });
         assert!((o.mass - 0.2).abs() < 1e-12);
         assert!((o.friction - 0.7).abs() < 1e-12);
     }
@@ -292,7 +339,7 @@ mod tests {
         );
         let o = read(&path).unwrap();
         assert_eq!(
-            o.shape,
+            o.parts[0].shape,
             Shape::Box {
                 half_extents: [0.03, 0.04, 0.05]
             }
@@ -318,9 +365,9 @@ mod tests {
         let Shape::Capsule {
             radius,
             half_length,
-        } = o.shape
+        } = o.parts[0].shape
         else {
-            panic!("{:?}", o.shape)
+            panic!("{:?}", o.parts)
         };
         assert!((radius - 0.02).abs() < 1e-12 && (half_length - 0.05).abs() < 1e-12);
         let path = dir.mjcf(
@@ -329,7 +376,7 @@ mod tests {
             r#"<body><geom type="cylinder" size="0.03 0.06"/></body>"#,
         );
         assert_eq!(
-            read(&path).unwrap().shape,
+            read(&path).unwrap().parts[0].shape,
             Shape::Cylinder {
                 radius: 0.03,
                 half_height: 0.06
@@ -349,8 +396,8 @@ mod tests {
             r#"<body><geom type="mesh" mesh="slab" mass="0.3"/></body>"#,
         );
         let o = read(&path).unwrap();
-        let Shape::Mesh { vertices, faces } = &o.shape else {
-            panic!("{:?}", o.shape)
+        let Shape::Mesh { vertices, faces } = &o.parts[0].shape else {
+            panic!("{:?}", o.parts)
         };
         assert_eq!(vertices.len(), 8);
         assert!(!faces.is_empty() && faces.iter().flatten().all(|&i| i < 8));
@@ -363,7 +410,7 @@ mod tests {
             }
         }
         assert!((o.mass - 0.3).abs() < 1e-9);
-        assert!((o.shape.resting_half_height() - 0.02).abs() < 1e-6);
+        assert!((o.parts[0].shape.support([0.0, 0.0, -1.0]) - 0.02).abs() < 1e-6);
     }
 
     #[test]
@@ -384,12 +431,40 @@ mod tests {
         )
         .unwrap();
         let o = read(&path).unwrap();
-        let Shape::Mesh { vertices, .. } = &o.shape else {
-            panic!("{:?}", o.shape)
+        let Shape::Mesh { vertices, .. } = &o.parts[0].shape else {
+            panic!("{:?}", o.parts)
         };
         assert_eq!(vertices.len(), 4);
         // A tetrahedron's bounding box is 0.05 m a side, centred.
-        assert!((o.shape.resting_half_height() - 0.025).abs() < 1e-6);
+        assert!((o.parts[0].shape.support([0.0, 0.0, -1.0]) - 0.025).abs() < 1e-6);
+    }
+
+    #[test]
+    fn several_geoms_and_nested_bodies_are_parts_posed_in_the_body() {
+        let dir = TempDir::new("parts");
+        let path = dir.mjcf(
+            "dumbbell",
+            "",
+            r#"<body name="dumbbell" pos="1 2 3" euler="0 0 90"><freejoint/>
+                 <geom type="capsule" size="0.01 0.05" euler="0 90 0" mass="0.05"/>
+                 <body name="end" pos="0.06 0 0"><geom type="sphere" size="0.03" mass="0.1"/></body>
+                 <geom type="sphere" size="0.03" pos="-0.06 0 0" mass="0.1" friction="0.5"/>
+                 <geom type="sphere" size="0.02" pos="0 0.2 0" contype="0" conaffinity="0" mass="0"/>
+               </body>"#,
+        );
+        let o = read(&path).unwrap();
+        assert_eq!(o.parts.len(), 3, "{:?}", o.parts);
+        assert!((o.mass - 0.25).abs() < 1e-9 && (o.friction - 1.0).abs() < 1e-12);
+        // In the body's frame, whatever the body's pose in the file.
+        let ends: Vec<f64> = o.parts[1..].iter().map(|p| p.position[0]).collect();
+        assert!(ends.iter().all(|x| (x.abs() - 0.06).abs() < 1e-9), "{ends:?}");
+        // The capsule lies along the body's x axis: 0.05 + 0.01 out along x.
+        assert!((o.parts[0].support([1.0, 0.0, 0.0]) - 0.06).abs() < 1e-9);
+        let spec = crate::scene::ObjectSpec::parse(&format!("mjcf:{}", path.display())).unwrap();
+        assert_eq!(spec.parts.len(), 3);
+        assert!((spec.support([1.0, 0.0, 0.0]) - 0.09).abs() < 1e-9);
+        let xml = spec.body_mjcf().unwrap();
+        assert!(xml.contains(r#"name="object_2""#), "{xml}");
     }
 
     #[test]
@@ -409,14 +484,9 @@ mod tests {
                 "holds 2 bodies",
             ),
             (
-                "nested",
-                r#"<body><geom size="0.05"/><body><geom size="0.01"/></body></body>"#,
-                "nested",
-            ),
-            (
-                "two_geoms",
-                r#"<body name="pair"><geom size="0.05"/><geom size="0.05" pos="0.1 0 0"/></body>"#,
-                "has 2 collision geoms; dexgrasp supports one convex geom per object",
+                "nested_joint",
+                r#"<body><geom size="0.05"/><body name="lid"><joint type="hinge"/><geom size="0.01"/></body></body>"#,
+                "body `lid` has 1 joint(s) (hinge)",
             ),
             (
                 "visual_only",

@@ -18,6 +18,7 @@ mod handles;
 mod kinematics;
 mod logging;
 mod mesh;
+mod mesh_object;
 mod mjcf_object;
 mod object;
 mod pairs;
@@ -54,9 +55,10 @@ pub use handles::{
 };
 pub use kinematics::{GeomDistance, Kinematics};
 pub use mesh::{TriangleMesh, WELD_TOLERANCE};
+pub use mesh_object::{DecompositionReport, ObjectSurface};
 pub use object::{
-    BUILTIN_OBJECTS, MAX_MASS, MAX_POSITION, ObjectSpec, SHAPE_SPECS, Shape, TABLE_SPOT_XY,
-    TABLE_TOP_Z,
+    BUILTIN_OBJECTS, MAX_EXTENT, MAX_MASS, MAX_POSITION, ObjectSpec, Part,
+    SHAPE_SPECS, Shape, TABLE_SPOT_XY, TABLE_TOP_Z, part_name,
 };
 pub use pairs::{GeomPair, PairKind, collides, hand_pairs};
 pub use procedural::{PROCEDURAL_OBJECTS, procedural};
@@ -532,7 +534,7 @@ mod tests {
             assert_eq!(&m.geom_solref()[g.0][..2], &DEXGRASPBENCH_HAND_SOLREF);
             assert_eq!(&m.geom_solimp()[g.0][..3], &DEXGRASPBENCH_HAND_SOLIMP);
         }
-        assert_eq!(m.geom_priority()[o.geom.0], 0);
+        assert_eq!(m.geom_priority()[o.geoms[0].0], 0);
         // The start holds the hand open at the root pose, the object at its pose.
         let data = scene.start_data();
         let p = data.xpos()[root_body];

@@ -1,12 +1,19 @@
-//! The object to grasp: its shape, mass, friction and pose.
+//! The object to grasp: one rigid body made of convex parts, its mass, friction
+//! and pose.
 //!
 //! An [`ObjectSpec`] is everything the scene needs to put one free-floating rigid
-//! body on the table. Shapes are MuJoCo primitives described by their true
-//! dimensions (radius, half-extents); every shape knows how to write its MJCF geom
-//! and how far it reaches below its centre, so the scene, synthesis and validation
-//! never need per-shape code.
+//! body on the table. Each [`Part`] is a convex [`Shape`] (a MuJoCo primitive by
+//! its true dimensions, or a convex mesh) posed in the object's frame; MuJoCo
+//! collides each part as one geom. A non-convex mesh keeps its original
+//! triangles as the object's [`surface`](ObjectSpec::surface), so that a contact
+//! on a part's hull over empty space can be told from one on the real surface.
+//! Every shape knows how to write its MJCF geom and its support function, so the
+//! scene, synthesis and validation never need per-shape code.
 
-use super::SceneError;
+use std::sync::Arc;
+
+use super::mesh_object::ObjectSurface;
+use super::{MAX_PARTS, SceneError, TriangleMesh};
 
 /// Top of the table, world z in metres.
 pub const TABLE_TOP_Z: f64 = 0.90;
@@ -109,22 +116,6 @@ impl Shape {
         }
     }
 
-    /// Distance \[m\] from the centre to the lowest point, with the object upright
-    /// (identity orientation): the height at which its centre rests on a plane.
-    pub fn resting_half_height(&self) -> f64 {
-        match self {
-            Shape::Sphere { radius } => *radius,
-            Shape::Box { half_extents } => half_extents[2],
-            Shape::Cylinder { half_height, .. } => *half_height,
-            Shape::Capsule {
-                radius,
-                half_length,
-            } => radius + half_length,
-            Shape::Ellipsoid { radii } => radii[2],
-            Shape::Mesh { vertices, .. } => -vertices.iter().map(|v| v[2]).fold(0.0, f64::min),
-        }
-    }
-
     /// The shape scaled by `s` about its centre: every dimension (and every
     /// mesh vertex) times `s`.
     pub fn scaled(&self, s: f64) -> Self {
@@ -158,20 +149,98 @@ impl Shape {
         }
     }
 
-    /// Dimensions, checked: every size must be finite and positive, and at most 1 m.
+    /// Dimensions, checked: every size must be finite and positive.
     fn validate(&self) -> Result<(), SceneError> {
         let sizes = self.sizes();
-        if let Some(big) = sizes.iter().find(|s| **s > MAX_SIZE) {
-            return Err(SceneError::BadObject(format!(
-                "object sizes must be at most {MAX_SIZE} m, got {big}"
-            )));
-        }
         match sizes.iter().find(|s| !(s.is_finite() && **s > 0.0)) {
             Some(bad) => Err(SceneError::BadObject(format!(
                 "object sizes must be finite and positive, got {bad}"
             ))),
             None => Ok(()),
         }
+    }
+}
+
+impl Shape {
+    /// The support function h(u) = max over the shape's points x of u·x \[m\], in
+    /// its own frame, for a unit direction u: r for a sphere, Σ|uᵢ|hᵢ for a box,
+    /// r‖u_xy‖ + h|u_z| for a cylinder, r + l|u_z| for a capsule, ‖(a u_x, b u_y,
+    /// c u_z)‖ for an ellipsoid, the largest u·v over a mesh's vertices.
+    pub fn support(&self, u: [f64; 3]) -> f64 {
+        match self {
+            Shape::Sphere { radius } => *radius,
+            Shape::Box { half_extents: h } => (0..3).map(|k| u[k].abs() * h[k]).sum(),
+            Shape::Cylinder {
+                radius,
+                half_height,
+            } => radius * u[0].hypot(u[1]) + half_height * u[2].abs(),
+            Shape::Capsule {
+                radius,
+                half_length,
+            } => radius + half_length * u[2].abs(),
+            Shape::Ellipsoid { radii: r } => norm3(&[r[0] * u[0], r[1] * u[1], r[2] * u[2]]),
+            Shape::Mesh { vertices, .. } => vertices
+                .iter()
+                .map(|v| v[0] * u[0] + v[1] * u[1] + v[2] * u[2])
+                .fold(f64::NEG_INFINITY, f64::max),
+        }
+    }
+}
+
+/// One convex part of an object: a shape posed in the object's frame.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Part {
+    /// The shape, in the part's own frame.
+    pub shape: Shape,
+    /// The part frame's origin in the object frame \[m\].
+    pub position: [f64; 3],
+    /// The part frame's orientation `(w, x, y, z)` in the object frame (unit).
+    pub quaternion: [f64; 4],
+}
+
+impl Part {
+    /// A part whose frame is the object's.
+    pub fn centred(shape: Shape) -> Self {
+        Self {
+            shape,
+            position: [0.0; 3],
+            quaternion: [1.0, 0.0, 0.0, 0.0],
+        }
+    }
+
+    fn rotation(&self) -> nalgebra::UnitQuaternion<f64> {
+        crate::math::unit_quaternion(self.quaternion).unwrap_or_default()
+    }
+
+    /// The support function in the object frame: u·p + h_shape(Rᵀu) \[m\].
+    pub fn support(&self, u: [f64; 3]) -> f64 {
+        let local = self.rotation().inverse() * nalgebra::Vector3::from(u);
+        let p = self.position;
+        u[0] * p[0] + u[1] * p[1] + u[2] * p[2] + self.shape.support(local.into())
+    }
+
+    /// The farthest distance \[m\] of the part from the object's origin (bound).
+    pub fn bounding_radius(&self) -> f64 {
+        norm3(&self.position) + self.shape.bounding_radius()
+    }
+
+    /// The part scaled by `s` about the object's origin.
+    pub fn scaled(&self, s: f64) -> Self {
+        Self {
+            shape: self.shape.scaled(s),
+            position: self.position.map(|x| x * s),
+            quaternion: self.quaternion,
+        }
+    }
+
+    /// The part as a closed triangle mesh in the object frame.
+    pub fn triangle_mesh(&self) -> super::TriangleMesh {
+        let mut mesh = self.shape.triangle_mesh();
+        let (r, p) = (self.rotation(), nalgebra::Vector3::from(self.position));
+        for v in &mut mesh.vertices {
+            *v = (r * nalgebra::Vector3::from(*v) + p).into();
+        }
+        mesh
     }
 }
 
@@ -187,8 +256,14 @@ pub struct ObjectSpec {
     pub spec: String,
     /// Scale applied to the spec's shape (1: as the spec says).
     pub scale: f64,
-    /// The shape.
-    pub shape: Shape,
+    /// The convex parts, in the object frame (at least one); MuJoCo collides
+    /// each as one geom.
+    pub parts: Vec<Part>,
+    /// The real surface, in the object frame, when the parts only approximate
+    /// it (a decomposed non-convex mesh); `None` when the parts are the surface.
+    pub surface: Option<Arc<ObjectSurface>>,
+    /// How a mesh object was split into its parts; `None` for other objects.
+    pub decomposition: Option<super::mesh_object::DecompositionReport>,
     /// Mass \[kg\].
     pub mass: f64,
     /// Sliding friction coefficient μ.
@@ -199,9 +274,6 @@ pub struct ObjectSpec {
     /// Orientation `(w, x, y, z)` in the world frame.
     pub quaternion: [f64; 4],
 }
-
-/// Largest size (radius, half-extent) accepted \[m\]: the scene is a tabletop.
-const MAX_SIZE: f64 = 1.0;
 
 /// Largest object mass \[kg\].
 pub const MAX_MASS: f64 = 100.0;
@@ -253,43 +325,64 @@ impl ObjectSpec {
                 });
             }
         };
-        Ok(Self {
-            label: name.to_string(),
-            spec: name.to_string(),
+        Ok(Self::of_parts(name, name.to_string(), vec![Part::centred(shape)], None))
+    }
+
+    /// An object of `parts` (and the real `surface`, when the parts only
+    /// approximate it) with the default mass and friction, resting on the table.
+    pub(crate) fn of_parts(
+        label: &str,
+        spec: String,
+        parts: Vec<Part>,
+        surface: Option<Arc<ObjectSurface>>,
+    ) -> Self {
+        Self {
+            label: label.to_string(),
+            spec,
             scale: 1.0,
-            shape,
+            parts,
+            surface,
+            decomposition: None,
             mass: Self::DEFAULT_MASS,
             friction: Self::DEFAULT_FRICTION,
             position: None,
             quaternion: [1.0, 0.0, 0.0, 0.0],
-        })
+        }
     }
 
     /// An object from a spec string: a built-in name (`ball`, `cube`) or a shape
     /// with its dimensions in metres: `sphere:r=R`, `box:hx=X,hy=Y,hz=Z`
     /// (half-extents), `cylinder:r=R,h=H` (H the full height), `capsule:r=R,h=H`
     /// (H the full length of the straight part), `ellipsoid:a=A,b=B,c=C`
-    /// (semi-axes), `mesh:PATH` (OBJ or STL, in metres; MuJoCo collides with
-    /// its convex hull), or `mjcf:PATH` (an MJCF file holding one body with one
-    /// collision geom, read by MuJoCo: primitives map by size, a mesh by its
-    /// vertices; visual geoms and the rest of the file are ignored).
-    /// Mass 0.1 kg and friction 1.0 unless overridden; an `mjcf:` object takes
-    /// the body's compiled mass, the geom's sliding friction and the file's stem
-    /// as its label. Every object rests on the table unless posed: the pose in
-    /// an `mjcf:` file is ignored.
+    /// (semi-axes), `mesh:PATH[,scale=S][,up=AXIS]` (OBJ or STL; see
+    /// [`mesh_object`](super::mesh_object) for pieces and decomposition), or
+    /// `mjcf:PATH` (one body of an MJCF file, its collision geoms the parts; see
+    /// [`mjcf_object`](super::mjcf_object)). Mass 0.1 kg and friction 1.0
+    /// unless overridden; an `mjcf:` object takes the body's compiled mass and
+    /// its geoms' friction. Meshes and `mjcf:` objects are labelled by the file's
+    /// stem. Every object rests on the table unless posed.
     pub fn parse(spec: &str) -> Result<Self, SceneError> {
         if BUILTIN_OBJECTS.contains(&spec) {
             return Self::builtin(spec);
         }
+        if let Some(object) = super::mesh_object::procedural(spec) {
+            return object;
+        }
         let unknown = || SceneError::UnknownObject {
             name: spec.to_string(),
-            valid: format!("{}, {SHAPE_SPECS}", BUILTIN_OBJECTS.join(", ")),
+            valid: format!(
+                "{}, {}, {SHAPE_SPECS}",
+                BUILTIN_OBJECTS.join(", "),
+                super::PROCEDURAL_OBJECTS.join(", ")
+            ),
         };
         let (kind, rest) = spec.split_once(':').ok_or_else(unknown)?;
         if kind == "mjcf" {
             return Self::from_mjcf(std::path::Path::new(rest));
         }
-        let mut spec = spec.to_string();
+        if kind == "mesh" {
+            return super::mesh_object::parse(rest);
+        }
         let shape = match kind {
             "sphere" => {
                 let [r] = params(rest, ["r"])?;
@@ -315,27 +408,11 @@ impl ObjectSpec {
             "ellipsoid" => Shape::Ellipsoid {
                 radii: params(rest, ["a", "b", "c"])?,
             },
-            "mesh" => {
-                spec = format!("mesh:{}", absolute(std::path::Path::new(rest))?);
-                let mesh = super::TriangleMesh::read(std::path::Path::new(rest))?.centred();
-                Shape::Mesh {
-                    vertices: mesh.vertices,
-                    faces: mesh.faces,
-                }
-            }
             _ => return Err(unknown()),
         };
-        shape.validate()?;
-        Ok(Self {
-            label: kind.to_string(),
-            spec,
-            scale: 1.0,
-            shape,
-            mass: Self::DEFAULT_MASS,
-            friction: Self::DEFAULT_FRICTION,
-            position: None,
-            quaternion: [1.0, 0.0, 0.0, 0.0],
-        })
+        let object = Self::of_parts(kind, spec.to_string(), vec![Part::centred(shape)], None);
+        object.validate()?;
+        Ok(object)
     }
 
     /// The object of an MJCF file (`mjcf:PATH`): its shape, compiled mass and
@@ -347,24 +424,10 @@ impl ObjectSpec {
             ));
         }
         let object = super::mjcf_object::read(path)?;
-        object.shape.validate()?;
-        let label = path
-            .file_stem()
-            .map(|s| s.to_string_lossy().into_owned())
-            .filter(|s| !s.is_empty())
-            .unwrap_or_else(|| "mjcf".into());
-        Self {
-            label,
-            spec: format!("mjcf:{}", absolute(path)?),
-            scale: 1.0,
-            shape: object.shape,
-            mass: Self::DEFAULT_MASS,
-            friction: Self::DEFAULT_FRICTION,
-            position: None,
-            quaternion: [1.0, 0.0, 0.0, 0.0],
-        }
-        .with_mass(object.mass)?
-        .with_friction(object.friction)
+        let spec = format!("mjcf:{}", absolute(path)?);
+        let parsed = Self::of_parts(&file_label(path, "mjcf"), spec, object.parts, None);
+        parsed.validate()?;
+        parsed.with_mass(object.mass)?.with_friction(object.friction)
     }
 
     /// Overrides the mass \[kg\]; it must be in (0, [`MAX_MASS`]].
@@ -387,9 +450,12 @@ impl ObjectSpec {
                 "scale = {scale} is outside [{MIN_SCALE}, {MAX_SCALE}]"
             )));
         }
-        let shape = self.shape.scaled(scale);
-        shape.validate()?;
-        self.shape = shape;
+        self.parts = self.parts.iter().map(|p| p.scaled(scale)).collect();
+        self.surface = match self.surface {
+            Some(surface) => Some(Arc::new(surface.scaled(scale)?)),
+            None => None,
+        };
+        self.validate()?;
         self.scale *= scale;
         Ok(self)
     }
@@ -438,7 +504,7 @@ impl ObjectSpec {
         self.position.unwrap_or([
             TABLE_SPOT_XY[0],
             TABLE_SPOT_XY[1],
-            TABLE_TOP_Z + self.shape.resting_half_height(),
+            TABLE_TOP_Z + self.resting_half_height(),
         ])
     }
 
@@ -449,54 +515,166 @@ impl ObjectSpec {
         [p[0], p[1], p[2], q[0], q[1], q[2], q[3]]
     }
 
-    /// The MJCF `<body>` of the object: body, free joint and geom all named
-    /// `object`. Inertia follows from the mass and the shape (uniform density).
-    /// The geom has contact priority, so its contacts take its friction and its
-    /// stiff contact parameters: solref time constant 0.008 s, twice the scene's
-    /// 4 ms step and so the stiffest MuJoCo accepts (its `refsafe` raises any
-    /// smaller value to 2·timestep), and solimp 0.95–0.99.
+    /// The MJCF `<body>` of the object: body and free joint named `object`, one
+    /// geom per part named `object`, `object_1`, `object_2`, … (the mass shared
+    /// by the parts' volumes; inertia follows, uniform density). The geoms have
+    /// contact priority, so their contacts take the object's friction and stiff
+    /// contact parameters: solref time constant 0.008 s, twice the scene's 4 ms
+    /// step and so the stiffest MuJoCo accepts (its `refsafe` raises any smaller
+    /// value to 2·timestep), and solimp 0.95–0.99.
     pub(crate) fn body_mjcf(&self) -> Result<String, SceneError> {
-        self.shape.validate()?;
-        let (kind, size) = self.shape.mjcf_type_size();
-        let p = self.world_position();
-        let shape = match &self.shape {
-            Shape::Mesh { .. } => r#"mesh="object""#.to_string(),
-            _ => format!(r#"size="{size}""#),
+        self.validate()?;
+        let volumes: Vec<f64> = match self.parts.len() {
+            1 => vec![1.0],
+            _ => self.parts.iter().map(|p| p.triangle_mesh().volume()).collect(),
         };
+        let total: f64 = volumes.iter().sum();
+        let geoms: Vec<String> = self
+            .parts
+            .iter()
+            .zip(&volumes)
+            .enumerate()
+            .map(|(i, (part, v))| {
+                let (kind, size) = part.shape.mjcf_type_size();
+                let shape = match &part.shape {
+                    Shape::Mesh { .. } => format!(r#"mesh="{}""#, part_name(i)),
+                    _ => format!(r#"size="{size}""#),
+                };
+                format!(
+                    r#"<geom name="{name}" type="{kind}" {shape} pos="{pos}" quat="{quat}" mass="{mass}" friction="{mu} 0.005 0.0001" condim="6" priority="1" solref="0.008 1" solimp="0.95 0.99 0.001" material="object"/>"#,
+                    name = part_name(i),
+                    pos = fmt_list(&part.position),
+                    quat = fmt_list(&part.quaternion),
+                    mass = self.mass * v / total,
+                    mu = self.friction,
+                )
+            })
+            .collect();
         Ok(format!(
             r#"<body name="object" pos="{pos}" quat="{quat}">
       <freejoint name="object"/>
-      <geom name="object" type="{kind}" {shape} mass="{mass}" friction="{mu} 0.005 0.0001" condim="6" priority="1" solref="0.008 1" solimp="0.95 0.99 0.001" material="object"/>
+      {geoms}
     </body>"#,
-            pos = fmt_list(&p),
+            pos = fmt_list(&self.world_position()),
             quat = fmt_list(&self.quaternion),
-            mass = self.mass,
-            mu = self.friction,
+            geoms = geoms.join("\n      "),
         ))
+    }
+
+    /// The `<asset>` entries the object needs: its parts' meshes, inline (so
+    /// exported scenes stay self-contained), named as their geoms.
+    pub(crate) fn asset_mjcf(&self) -> String {
+        let meshes = self.parts.iter().enumerate().filter_map(|(i, part)| {
+            let Shape::Mesh { vertices, faces } = &part.shape else {
+                return None;
+            };
+            let v: Vec<f64> = vertices.iter().flatten().copied().collect();
+            let f: Vec<String> = faces.iter().flatten().map(|i| i.to_string()).collect();
+            Some(format!(
+                r#"<mesh name="{}" vertex="{}" face="{}"/>"#,
+                part_name(i),
+                fmt_list(&v),
+                f.join(" ")
+            ))
+        });
+        meshes.collect::<Vec<_>>().join("\n    ")
+    }
+
+    /// The support function of the union of the parts, object frame \[m\]:
+    /// h(u) = maxᵢ hᵢ(u).
+    pub fn support(&self, u: [f64; 3]) -> f64 {
+        self.parts
+            .iter()
+            .map(|p| p.support(u))
+            .fold(f64::NEG_INFINITY, f64::max)
+    }
+
+    /// Distance \[m\] from the centre to the lowest point with the object
+    /// upright (identity orientation), h(−z): the height at which its centre
+    /// rests on a plane.
+    pub fn resting_half_height(&self) -> f64 {
+        self.support([0.0, 0.0, -1.0])
+    }
+
+    /// The largest distance \[m\] of the object from its centre (a bound).
+    pub fn bounding_radius(&self) -> f64 {
+        self.parts
+            .iter()
+            .map(Part::bounding_radius)
+            .fold(0.0, f64::max)
+    }
+
+    /// The object's surface as one triangle mesh, object frame: the real
+    /// surface when there is one, else the union of the parts' meshes.
+    pub fn triangle_mesh(&self) -> TriangleMesh {
+        if let Some(surface) = &self.surface {
+            return surface.mesh().clone();
+        }
+        let mut union = TriangleMesh {
+            vertices: Vec::new(),
+            faces: Vec::new(),
+        };
+        for part in &self.parts {
+            let mesh = part.triangle_mesh();
+            let base = union.vertices.len();
+            union.vertices.extend(mesh.vertices);
+            union
+                .faces
+                .extend(mesh.faces.iter().map(|f| f.map(|i| i + base)));
+        }
+        union
+    }
+
+    /// Checks the parts: at least one and at most [`MAX_PARTS`], each shape's
+    /// sizes finite and positive, and the object's bounding box (about its
+    /// centre) at most [`MAX_EXTENT`] along every axis.
+    pub(crate) fn validate(&self) -> Result<(), SceneError> {
+        if self.parts.is_empty() || self.parts.len() > MAX_PARTS {
+            return Err(SceneError::BadObject(format!(
+                "an object has 1 to {MAX_PARTS} convex parts, this one {}",
+                self.parts.len()
+            )));
+        }
+        for part in &self.parts {
+            part.shape.validate()?;
+        }
+        for (k, axis) in ["x", "y", "z"].iter().enumerate() {
+            let mut u = [0.0; 3];
+            u[k] = 1.0;
+            let plus = self.support(u);
+            u[k] = -1.0;
+            let extent = plus + self.support(u);
+            if extent > MAX_EXTENT {
+                return Err(SceneError::BadObject(format!(
+                    "the object is {extent:.3} m along {axis}, more than {MAX_EXTENT} m (scale it down)"
+                )));
+            }
+        }
+        Ok(())
     }
 }
 
-impl ObjectSpec {
-    /// The `<asset>` entries the object needs: its mesh, inline (so exported
-    /// scenes stay self-contained), or nothing.
-    pub(crate) fn asset_mjcf(&self) -> String {
-        match &self.shape {
-            Shape::Mesh { vertices, faces } => {
-                let v: Vec<f64> = vertices.iter().flatten().copied().collect();
-                let f: Vec<String> = faces.iter().flatten().map(|i| i.to_string()).collect();
-                format!(
-                    r#"<mesh name="object" vertex="{}" face="{}"/>"#,
-                    fmt_list(&v),
-                    f.join(" ")
-                )
-            }
-            _ => String::new(),
-        }
+/// Largest extent of an object along any axis \[m\]: it sits on a table.
+pub const MAX_EXTENT: f64 = 1.0;
+
+/// The name of part `i`'s geom (and mesh): `object`, `object_1`, `object_2`, …
+pub fn part_name(i: usize) -> String {
+    match i {
+        0 => super::OBJECT.to_string(),
+        _ => format!("{}_{i}", super::OBJECT),
     }
+}
+
+/// The file's stem as a label, or `fallback`.
+pub(crate) fn file_label(path: &std::path::Path, fallback: &str) -> String {
+    path.file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .filter(|s| !s.is_empty())
+        .unwrap_or_else(|| fallback.into())
 }
 
 /// `path` made absolute (symbolic links resolved), as text.
-fn absolute(path: &std::path::Path) -> Result<String, SceneError> {
+pub(crate) fn absolute(path: &std::path::Path) -> Result<String, SceneError> {
     let full = std::fs::canonicalize(path).map_err(|source| SceneError::Io {
         path: path.display().to_string(),
         source,
@@ -606,7 +784,7 @@ mod tests {
     fn shape_specs_parse_to_mujoco_sizes() {
         let c = ObjectSpec::parse("cylinder:r=0.03,h=0.12").unwrap();
         assert_eq!(
-            c.shape,
+            c.parts[0].shape,
             Shape::Cylinder {
                 radius: 0.03,
                 half_height: 0.06
@@ -615,7 +793,7 @@ mod tests {
         assert!((c.world_position()[2] - 0.96).abs() < 1e-12);
         let k = ObjectSpec::parse("capsule:h=0.06,r=0.025").unwrap();
         assert_eq!(
-            k.shape,
+            k.parts[0].shape,
             Shape::Capsule {
                 radius: 0.025,
                 half_length: 0.03
@@ -637,6 +815,7 @@ mod tests {
             "sphere:r=abc",
             "cone:r=1",
             "sphere:r=5",
+            "sphere:r=0.51",
             "mesh:/nonexistent.obj",
             "mesh:/etc/hostname",
         ] {
@@ -650,8 +829,8 @@ mod tests {
         let o = ObjectSpec::parse(&format!("mjcf:{path}")).unwrap();
         assert_eq!(o.label, "hex_prism");
         assert!((o.mass - 0.12).abs() < 1e-9 && (o.friction - 0.9).abs() < 1e-12);
-        let Shape::Mesh { vertices, .. } = &o.shape else {
-            panic!("{:?}", o.shape)
+        let Shape::Mesh { vertices, .. } = &o.parts[0].shape else {
+            panic!("{:?}", o.parts)
         };
         assert_eq!(vertices.len(), 12);
         // The file's body pose is ignored: the prism stands on the table.
@@ -669,7 +848,7 @@ mod tests {
     #[test]
     fn non_positive_sizes_are_rejected() {
         let mut spec = ObjectSpec::builtin("ball").unwrap();
-        spec.shape = Shape::Sphere { radius: 0.0 };
+        spec.parts[0].shape = Shape::Sphere { radius: 0.0 };
         assert!(spec.body_mjcf().is_err());
     }
 }

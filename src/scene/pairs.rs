@@ -97,12 +97,12 @@ pub fn hand_pairs(model: &MjModel, handles: &Handles) -> Vec<GeomPair> {
             });
         }
     }
-    let object = handles.object.as_ref().map(|o| o.geom);
+    let object: &[GeomId] = handles.object.as_ref().map_or(&[], |o| &o.geoms);
     let others = (0..model.ffi().ngeom as usize)
         .map(GeomId)
         .filter(|g| !hand.contains(g));
     for other in others {
-        let kind = if Some(other) == object {
+        let kind = if object.contains(&other) {
             PairKind::LinkObject
         } else if Some(other) == handles.table {
             PairKind::HandTable
@@ -187,7 +187,7 @@ mod tests {
             Some(PairKind::HandOther)
         );
         assert_eq!(has("ff_tip_geom", "floor"), Some(PairKind::HandOther));
-        let object = h.object.as_ref().unwrap().geom;
+        let object = h.object.as_ref().unwrap().geoms[0];
         let table = h.table.unwrap();
         for (other, kind) in [(object, PairKind::LinkObject), (table, PairKind::HandTable)] {
             let n = pairs.iter().filter(|p| p.other == other).count();

@@ -113,6 +113,12 @@ pub struct SynthesisSettings {
     /// Records written before it existed read as the default.
     #[serde(default = "default_pair_tolerance")]
     pub pair_tolerance: f64,
+    /// Farthest a fingertip's nearest point on the object's convex parts may
+    /// lie from the object's real surface (a decomposed mesh's triangles) in
+    /// a successful grasp \[m\]; default 0.002. Records written before it
+    /// existed read as the default.
+    #[serde(default = "default_surface_tolerance")]
+    pub surface_tolerance: f64,
     /// Iteration budget of the hand optimisation; default 150.
     pub max_iterations: usize,
     /// Search the palm distances from `height` down to 0.09 m, nearest first
@@ -124,6 +130,10 @@ pub struct SynthesisSettings {
 
 fn default_pair_tolerance() -> f64 {
     SynthesisSettings::default().pair_tolerance
+}
+
+fn default_surface_tolerance() -> f64 {
+    SynthesisSettings::default().surface_tolerance
 }
 
 impl Default for SynthesisSettings {
@@ -145,6 +155,7 @@ impl Default for SynthesisSettings {
             penetration_allowance: 0.0005,
             table_clearance: 0.005,
             pair_tolerance: 0.001,
+            surface_tolerance: 0.002,
             max_iterations: 150,
             distance_search: true,
         }
@@ -177,6 +188,7 @@ impl SynthesisSettings {
             ("penetration_allowance", self.penetration_allowance),
             ("table_clearance", self.table_clearance),
             ("pair_tolerance", self.pair_tolerance),
+            ("surface_tolerance", self.surface_tolerance),
         ];
         crate::math::check_settings(&positive, &non_negative)
             .map_err(SynthesisError::BadSettings)?;
@@ -238,6 +250,10 @@ pub enum SynthesisError {
     Quality(#[from] crate::quality::QualityError),
 }
 
+fn full_opening() -> f64 {
+    1.0
+}
+
 /// The outcome of a synthesis: the grasp and an honest account of it.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct SynthesisResult {
@@ -284,6 +300,13 @@ pub struct SynthesisResult {
     /// Hand joint values, in `handles.hand_joints` order.
     #[serde(skip)]
     pub hand: Vec<f64>,
+    /// The open hand at the pre-grasp, from which validation closes to
+    /// [`Self::hand`]: q_grasp + α·(q_preshape − q_grasp), `handles.hand_joints` order.
+    #[serde(skip)]
+    pub hand_open: Vec<f64>,
+    /// That opening α ∈ (0, 1] (1: the full pre-shape; less for flat objects).
+    #[serde(default = "full_opening")]
+    pub opening: f64,
     /// The whole configuration (nq).
     #[serde(skip)]
     pub qpos: Vec<f64>,

@@ -7,8 +7,10 @@ use serde::{Deserialize, Serialize};
 use super::{SynthesisError, SynthesisSettings};
 use crate::quality::{Contact, DirectionSet, FrictionCone, GraspMatrix, evaluate_matrix, q_plus};
 use crate::scene::{
-    FINGERTIP_SITES, GeomDistance, GeomId, GeomPair, Kinematics, PairKind, RobotJoint, Scene,
+    FINGERTIP_SITES, GeomDistance, GeomId, GeomPair, Kinematics, ObjectSurface, PairKind,
+    RobotJoint, Scene,
 };
+use crate::math::Vec3;
 
 /// One fingertip's distance to the object at the answer.
 #[derive(Debug, Clone, Serialize, Deserialize)]
@@ -19,6 +21,10 @@ pub struct FingerContact {
     pub distance: f64,
     /// max(0, −distance) \[m\].
     pub penetration: f64,
+    /// Distance of the fingertip's nearest point on the object's parts to the
+    /// object's real surface \[m\]; `None` when the parts are the surface.
+    #[serde(default)]
+    pub surface_distance: Option<f64>,
 }
 
 /// The force-closure metrics of the fingertip contacts (see [`crate::quality`]).
@@ -78,8 +84,11 @@ const PENALTY_WEIGHT: f64 = 10.0;
 pub(crate) struct HandGeometry {
     pub joints: Vec<RobotJoint>,
     tips: [GeomId; 4],
-    object: GeomId,
+    /// The object's parts.
+    object: Vec<GeomId>,
     pub object_body: crate::scene::BodyId,
+    /// The object's real surface, when its parts are not.
+    surface: Option<std::sync::Arc<ObjectSurface>>,
     /// The hand's collision pairs ([`Handles::hand_pairs`](crate::scene::Handles)).
     pairs: Vec<GeomPair>,
 }
@@ -98,16 +107,34 @@ impl HandGeometry {
         Ok(Self {
             joints: h.hand_joints.clone(),
             tips,
-            object: object.geom,
+            object: object.geoms.clone(),
             object_body: object.body,
+            surface: scene.object().and_then(|o| o.surface.clone()),
             pairs: h.hand_pairs.clone(),
         })
     }
 
-    /// The four fingertip–object distances at the kinematics' configuration.
-    pub fn tip_distances(&self, kin: &mut Kinematics) -> [GeomDistance; 4] {
-        self.tips
-            .map(|t| kin.geom_distance(t, self.object, TIP_RANGE))
+    /// The four fingertip–object distances at the kinematics' configuration,
+    /// each to the nearest part, with that part.
+    pub fn tip_distances(&self, kin: &mut Kinematics) -> [(GeomDistance, GeomId); 4] {
+        self.tips.map(|t| self.nearest_part(kin, t))
+    }
+
+    /// The distance from `geom` to the object's nearest part (exact: a part
+    /// whose bounding sphere is farther than the best distance so far is skipped).
+    fn nearest_part(&self, kin: &mut Kinematics, geom: GeomId) -> (GeomDistance, GeomId) {
+        let first = self.object[0];
+        let mut best = (kin.geom_distance(geom, first, TIP_RANGE), first);
+        for &part in &self.object[1..] {
+            if kin.bounding_gap(geom, part) >= best.0.distance {
+                continue;
+            }
+            let d = kin.geom_distance(geom, part, TIP_RANGE);
+            if d.distance < best.0.distance {
+                best = (d, part);
+            }
+        }
+        best
     }
 
     /// Stacked residuals r and Jacobian ∂r/∂q (hand joints): √β (dᵢ − g) for
@@ -122,8 +149,8 @@ impl HandGeometry {
         let wp = (PENALTY_WEIGHT * settings.beta).sqrt();
         let mut rows: Vec<(f64, f64, GeomDistance, GeomId, GeomId)> = Vec::new();
         let mut deepest = 0.0_f64;
-        for (tip, d) in self.tips.iter().zip(self.tip_distances(kin)) {
-            rows.push((wt * (d.distance - settings.gap), wt, d, *tip, self.object));
+        for (tip, (d, part)) in self.tips.iter().zip(self.tip_distances(kin)) {
+            rows.push((wt * (d.distance - settings.gap), wt, d, *tip, part));
         }
         for p in &self.pairs {
             let threshold = match p.kind {
@@ -183,7 +210,7 @@ impl HandGeometry {
     pub fn contacts(&self, kin: &mut Kinematics) -> Option<Vec<Contact>> {
         self.tip_distances(kin)
             .iter()
-            .map(|d| {
+            .map(|(d, _)| {
                 let inward = -d.separating_direction()?;
                 Contact::new(d.on_second, inward, None).ok()
             })
@@ -243,13 +270,22 @@ impl HandGeometry {
 
     /// Per-finger distances, for the report.
     pub fn fingers(&self, kin: &mut Kinematics) -> Vec<FingerContact> {
+        let (x, q) = kin.body_pose(self.object_body);
+        let to_object = |p: &Vec3| {
+            let q = crate::math::unit_quaternion(q).unwrap_or_default();
+            (q.inverse() * (p - Vec3::from(x))).into()
+        };
         self.tip_distances(kin)
             .iter()
             .zip(FINGERTIP_SITES)
-            .map(|(d, site)| FingerContact {
+            .map(|((d, _), site)| FingerContact {
                 site: site.to_string(),
                 distance: d.distance,
                 penetration: (-d.distance).max(0.0),
+                surface_distance: self
+                    .surface
+                    .as_ref()
+                    .map(|s| s.distance(to_object(&d.on_second))),
             })
             .collect()
     }

@@ -222,7 +222,7 @@ fn candidates(scene: &Scene, approaches: &[Approach]) -> Vec<Candidate> {
         .iter()
         .map(|a| Candidate {
             approach: a.clone(),
-            turned: object.and_then(|o| a.turned_to_narrowest(|u| kin.geom_support(o.geom, u))),
+            turned: object.and_then(|o| a.turned_to_narrowest(|u| kin.union_support(&o.geoms, u))),
         })
         .collect()
 }
@@ -286,12 +286,11 @@ fn synthesize_at(
         base: pre.qpos.clone(),
         directions: DirectionSet::new(settings.q_minus_directions)?,
     };
-    hand.kinematics.set_qpos(&pre.qpos);
-    let pregrasp_clearance = geometry.clearance(&mut hand.kinematics);
     let mut x = DVector::from_iterator(
         geometry.joints.len(),
         geometry.joints.iter().map(|j| pre.qpos[j.qpos_adr]),
     );
+    let preshape = x.clone();
     let mut term = Closure::None;
     let mut lambda = 1e-3;
     let mut history = Vec::new();
@@ -351,12 +350,18 @@ fn synthesize_at(
         }
         history.push(now.loss);
     }
+    let (opening, pregrasp_clearance) = open_hand(&mut hand, &preshape, &x);
     hand.set(&x);
     let quality = geometry.quality(&mut hand.kinematics, settings)?;
     let fingers = geometry.fingers(&mut hand.kinematics);
     let penetrating_pairs = geometry.penetrations(&mut hand.kinematics, scene);
     let deepest = penetrating_pairs.first();
     let max_pair_penetration = deepest.map_or(0.0, |p| p.depth);
+    let off_surface = fingers
+        .iter()
+        .filter_map(|f| Some((f, f.surface_distance?)))
+        .filter(|(_, d)| !(*d <= settings.surface_tolerance))
+        .max_by(|a, b| a.1.total_cmp(&b.1));
     let mut qpos = pre.qpos.clone();
     for (j, v) in geometry.joints.iter().zip(x.iter()) {
         qpos[j.qpos_adr] = *v;
@@ -367,7 +372,8 @@ fn synthesize_at(
         && quality
             .as_ref()
             .is_some_and(|q| q.q_minus.is_some_and(|v| v < 0.0))
-        && max_pair_penetration <= settings.pair_tolerance;
+        && max_pair_penetration <= settings.pair_tolerance
+        && off_surface.is_none();
     let reason = (!success).then(|| {
         if pre.converged && pregrasp_clearance < 0.0 {
             return format!(
@@ -383,6 +389,14 @@ fn synthesize_at(
                 p.kind.label(),
                 p.depth * 1e3,
                 settings.pair_tolerance * 1e3
+            );
+        }
+        if let Some((f, d)) = off_surface.filter(|_| pre.converged && contact_iteration.is_some()) {
+            return format!(
+                "`{}` touches a convex part {:.1} mm off the object's real surface, more than {:.1} mm",
+                f.site,
+                d * 1e3,
+                settings.surface_tolerance * 1e3
             );
         }
         failure_reason(
@@ -418,9 +432,32 @@ fn synthesize_at(
             .collect(),
         arm: h.arm_joints.iter().map(|j| qpos[j.qpos_adr]).collect(),
         hand: h.hand_joints.iter().map(|j| qpos[j.qpos_adr]).collect(),
+        hand_open: (&x + (&preshape - &x) * opening).iter().copied().collect(),
+        opening,
         qpos,
         pregrasp: pre,
     })
+}
+
+/// Openings α tried for the open hand at the pre-grasp, q_open = q_grasp +
+/// α·(q_preshape − q_grasp): the full pre-shape first, then less open hands
+/// for objects so flat that the open fingers would reach into the table.
+const OPENINGS: [f64; 5] = [1.0, 0.8, 0.6, 0.4, 0.2];
+
+/// The widest opening whose hand clears the object and the table (least
+/// link–object and hand–table distance ≥ 0), with that clearance \[m\]; the
+/// full pre-shape and its (negative) clearance when none does.
+fn open_hand(hand: &mut Hand, preshape: &DVector<f64>, grasp: &DVector<f64>) -> (f64, f64) {
+    let mut first = None;
+    for alpha in OPENINGS {
+        hand.set(&(grasp + (preshape - grasp) * alpha));
+        let clearance = hand.geometry.clearance(&mut hand.kinematics);
+        if clearance >= 0.0 {
+            return (alpha, clearance);
+        }
+        first.get_or_insert(clearance);
+    }
+    (OPENINGS[0], first.unwrap_or(f64::NEG_INFINITY))
 }
 
 fn failure_reason(

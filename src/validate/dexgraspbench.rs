@@ -172,7 +172,7 @@ pub fn dexgraspbench_test(
     let hand_object = contact_depth(
         &data,
         &hand,
-        &GeomSet::single(scene.model(), test.object.geom),
+        &GeomSet::object(scene.model(), &test.object),
     )
     .penetration;
     let hand_hand = contact_depth(&data, &hand, &hand).penetration;

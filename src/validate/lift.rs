@@ -103,6 +103,7 @@ pub(super) fn lift_and_hold(
         lift_slip: (top.0 - in_hand.0).norm(),
         hold_slip: watch.slip,
         hold_angle_deg: watch.angle.to_degrees(),
+        surface: None,
     })
 }
 

@@ -23,6 +23,7 @@ mod rest;
 mod servos;
 mod settings;
 mod simulate;
+mod surface;
 mod timeline;
 mod validation;
 
@@ -37,7 +38,7 @@ pub use hold::{HoldReport, hold_start};
 pub use place::{place_object, place_object_recorded};
 pub use report::{
     CarryReport, DisturbanceReport, Failure, LiftReport, PlaceFailure, PlaceReport, Push, Stage,
-    TrajectorySample, ValidationReport,
+    SurfaceCheck, SurfaceContact, TrajectorySample, ValidationReport,
 };
 pub use settings::{ALLEGRO_FLEXION_JOINTS, PlaceSettings, ValidationSettings};
 pub use simulate::{SimulationError, step_checked};

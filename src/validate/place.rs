@@ -68,9 +68,9 @@ pub fn place_object_recorded(
     let model = scene.model();
     let placement = Placement {
         hand_and_object: GeomSet::hand(model, scene.handles())
-            .union(&GeomSet::single(model, validation.object.geom)),
+            .union(&GeomSet::object(model, &validation.object)),
         robot_and_object: GeomSet::robot(model, scene.handles())
-            .union(&GeomSet::single(model, validation.object.geom)),
+            .union(&GeomSet::object(model, &validation.object)),
         container_geoms: GeomSet::subtree(model, container_body),
         validation,
         container,

@@ -62,6 +62,16 @@ pub enum Failure {
         /// Largest rotation relative to the palm \[deg\].
         angle_deg: f64,
     },
+    /// At the end of the hold a hand geom touched one of the object's convex
+    /// parts away from the object's real surface (over empty space).
+    OffSurface {
+        /// The hand geom farthest off.
+        geom: String,
+        /// Its contact's distance to the real surface \[m\].
+        distance: f64,
+        /// The accepted distance \[m\].
+        limit: f64,
+    },
 }
 
 impl std::fmt::Display for Failure {
@@ -102,8 +112,38 @@ impl std::fmt::Display for Failure {
                 "the object slipped in the hand by {:.0} mm and {angle_deg:.0}°",
                 slip * 1e3
             ),
+            Failure::OffSurface {
+                geom,
+                distance,
+                limit,
+            } => write!(
+                f,
+                "`{geom}` touches the object {:.1} mm off its real surface (on a convex part over \
+                 empty space; limit {:.1} mm)",
+                distance * 1e3,
+                limit * 1e3
+            ),
         }
     }
+}
+
+/// One hand–object contact, measured against the object's real surface.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SurfaceContact {
+    /// The hand geom's name.
+    pub geom: String,
+    /// The contact point's distance to the real surface \[m\].
+    pub distance: f64,
+}
+
+/// The hand–object contacts at the end of the hold against the object's real
+/// surface (objects whose convex parts are not their surface).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SurfaceCheck {
+    /// Every contact, in MuJoCo's order.
+    pub contacts: Vec<SurfaceContact>,
+    /// The largest distance \[m\] (0 without contacts).
+    pub max_distance: f64,
 }
 
 /// The lift and the hold.
@@ -128,6 +168,10 @@ pub struct LiftReport {
     /// Largest rotation of the object relative to the palm during the hold,
     /// the angle of (R_palmᵀ R_object)(t₀)ᵀ (R_palmᵀ R_object)(t) \[deg\].
     pub hold_angle_deg: f64,
+    /// The hand–object contacts at the end of the hold against the object's
+    /// real surface; `None` when the object's parts are its surface.
+    #[serde(default)]
+    pub surface: Option<SurfaceCheck>,
 }
 
 /// One push of the disturbance test.

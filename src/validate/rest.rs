@@ -37,12 +37,15 @@ pub(super) fn object_speed(data: &Data, object: &ObjectHandles) -> f64 {
     v + w * object_radius(data, object)
 }
 
-/// ρ = ‖geom_pos‖ + `geom_rbound` \[m\]: the farthest any point of the object's
-/// geom lies from its body's origin.
+/// ρ = maxᵢ ‖geom_posᵢ‖ + `geom_rboundᵢ` \[m\] over the object's geoms: the
+/// farthest any point of the object lies from its body's origin.
 pub(super) fn object_radius(data: &Data, object: &ObjectHandles) -> f64 {
     let model = data.model();
-    let g = object.geom.0;
-    Vec3::from(model.geom_pos()[g]).norm() + model.geom_rbound()[g]
+    object
+        .geoms
+        .iter()
+        .map(|g| Vec3::from(model.geom_pos()[g.0]).norm() + model.geom_rbound()[g.0])
+        .fold(0.0, f64::max)
 }
 
 /// Watches a speed for rest: slower than `speed` for at least `duration` \[s\]

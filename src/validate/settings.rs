@@ -32,6 +32,11 @@ pub struct ValidationSettings {
     /// Deepest hand–object penetration \[m\] accepted at the start of the lift;
     /// default 0.01.
     pub max_penetration: f64,
+    /// Farthest a hand–object contact may lie from the object's real surface at
+    /// the end of the hold \[m\] (a contact on a convex part over empty space is
+    /// not a grasp); default 0.002. Objects whose parts are their surface pass.
+    #[serde(default = "default_max_surface_distance")]
+    pub max_surface_distance: f64,
     /// Height the palm rises \[m\]; default 0.20.
     pub lift_height: f64,
     /// Duration T of the lift \[s\]; default 1.5. Minimum-jerk timing, so the
@@ -89,6 +94,10 @@ pub struct ValidationSettings {
     pub frame_interval: f64,
 }
 
+fn default_max_surface_distance() -> f64 {
+    0.002
+}
+
 impl Default for ValidationSettings {
     fn default() -> Self {
         Self {
@@ -98,6 +107,7 @@ impl Default for ValidationSettings {
             squeeze: 0.1,
             squeeze_joints: ALLEGRO_FLEXION_JOINTS.map(String::from).to_vec(),
             max_penetration: 0.01,
+            max_surface_distance: default_max_surface_distance(),
             lift_height: 0.20,
             lift_duration: 1.5,
             waypoint_spacing: 0.01,
@@ -143,6 +153,7 @@ impl ValidationSettings {
         let non_negative = [
             ("squeeze", self.squeeze),
             ("max_penetration", self.max_penetration),
+            ("max_surface_distance", self.max_surface_distance),
             ("min_object_rise", self.min_object_rise),
             ("max_slip", self.max_slip),
             ("max_slip_angle_deg", self.max_slip_angle_deg),

@@ -1,6 +1,7 @@
 //! The whole validation of one grasp: staged execution, lift and hold,
 //! disturbance test.
 
+use std::sync::Arc;
 use std::time::Instant;
 
 use super::disturbance::{SavedState, disturb};
@@ -9,10 +10,11 @@ use super::lift::{lift_and_hold, plan_lift};
 use super::path::PalmPath;
 use super::report::{Failure, LiftReport, Stage, TrajectorySample, ValidationReport};
 use super::servos::{Servos, configuration};
+use super::surface::check_surface;
 use super::timeline::{FrameCallback, Timeline, minimum_jerk, steps_of};
 use super::{ValidationError, ValidationSettings};
 use crate::scene::{
-    ContactDepth, Data, GeomSet, ObjectHandles, Scene, SimulationState, contact_depth,
+    ContactDepth, Data, GeomSet, ObjectHandles, ObjectSurface, Scene, SimulationState, contact_depth,
 };
 
 /// Robot–world overlap \[m\] above which the pre-grasp counts as a collision
@@ -66,6 +68,8 @@ pub(super) struct Validation<'a> {
     pub(super) open: Vec<f64>,
     closed: &'a [f64],
     pub(super) squeezed: Vec<f64>,
+    /// The object's real surface, when its parts are not.
+    surface: Option<Arc<ObjectSurface>>,
 }
 
 /// How far the staged grasp got.
@@ -123,6 +127,7 @@ impl<'a> Validation<'a> {
             open: grasp.open_shape(h),
             closed: &grasp.hand_closed,
             squeezed: grasp.squeeze_targets(h, settings)?,
+            surface: scene.object().and_then(|o| o.surface.clone()),
         })
     }
 
@@ -201,7 +206,7 @@ impl<'a> Validation<'a> {
         }
         let grasped = SavedState::save(timeline.data());
         let palm_and_object = (scene.handles().palm, &self.object);
-        let lift = lift_and_hold(
+        let mut lift = lift_and_hold(
             &mut timeline,
             &path,
             &self.servos,
@@ -209,6 +214,10 @@ impl<'a> Validation<'a> {
             object_start_z,
             settings,
         )?;
+        lift.surface = self.surface.as_ref().map(|surface| {
+            let hand = GeomSet::hand(scene.model(), scene.handles());
+            check_surface(timeline.data(), &hand, &self.object, surface)
+        });
         Ok(Staged::Lifted(Lifted {
             failure: judge(&lift, settings),
             timeline,
@@ -267,7 +276,7 @@ impl<'a> Validation<'a> {
     fn grip(&self, data: &Data) -> ContactDepth {
         let model = self.scene.model();
         let hand = GeomSet::hand(model, self.scene.handles());
-        contact_depth(data, &hand, &GeomSet::single(model, self.object.geom))
+        contact_depth(data, &hand, &GeomSet::object(model, &self.object))
     }
 }
 
@@ -286,7 +295,16 @@ fn judge(lift: &LiftReport, settings: &ValidationSettings) -> Option<Failure> {
             angle_deg: lift.hold_angle_deg,
         });
     }
-    None
+    let surface = lift.surface.as_ref()?;
+    let farthest = surface
+        .contacts
+        .iter()
+        .max_by(|a, b| a.distance.total_cmp(&b.distance))?;
+    (!(farthest.distance <= settings.max_surface_distance)).then(|| Failure::OffSurface {
+        geom: farthest.geom.clone(),
+        distance: farthest.distance,
+        limit: settings.max_surface_distance,
+    })
 }
 
 /// The report of a start that was rejected before the lift, with the
