@@ -201,9 +201,12 @@ impl Protocol {
 /// Which scene: ours with an object, or a user's MJCF.
 #[derive(Debug, Args)]
 pub struct SceneArgs {
-    /// The object: ball, cube, sphere:r=…, box:hx=…,hy=…,hz=…, cylinder:r=…,h=…,
-    /// capsule:r=…,h=…, ellipsoid:a=…,b=…,c=… (metres), mesh:PATH (OBJ/STL) or
-    /// mjcf:PATH (an MJCF file holding one body with one collision geom).
+    /// The object: ball, cube, our non-convex and thin objects mug, bowl,
+    /// bracket, torus, banana, plate, slab, sphere:r=…, box:hx=…,hy=…,hz=…,
+    /// cylinder:r=…,h=…, capsule:r=…,h=…, ellipsoid:a=…,b=…,c=… (metres),
+    /// mesh:PATH[,scale=S][,up=x|y|z|-x|-y|-z] (OBJ/STL, decomposed into convex
+    /// parts when not convex) or mjcf:PATH (one body of an MJCF file; its
+    /// collision geoms are the parts).
     #[arg(long, default_value = "ball")]
     pub object: String,
     /// Object mass [kg].
