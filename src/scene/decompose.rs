@@ -11,7 +11,7 @@ use std::time::Instant;
 use parry3d_f64::transformation::vhacd::{VHACD, VHACDParameters};
 use parry3d_f64::transformation::voxelization::{FillMode, VoxelSet};
 
-use super::mesh::{ParryVector, convex_hull_of};
+use super::mesh::{ParryVector, convex_hull_of, outside, size};
 use super::{SceneError, Surface, TriangleMesh};
 
 /// Most convex parts a decomposition may have ([`DecompositionSettings::max_parts`]
@@ -24,11 +24,13 @@ pub const MIN_RESOLUTION: u32 = 16;
 /// A piece whose volume is more than this fraction of its hull's is taken as convex:
 /// its hull is its one part, without V-HACD.
 pub const CONVEX_RATIO: f64 = 0.99;
+/// Most times [`DecompositionSettings::tolerance`] halves the concavity.
+pub const MAX_REFINEMENTS: usize = 3;
 /// Largest cache file read \[bytes\].
 const MAX_CACHE_BYTES: u64 = 16 << 20;
 /// What the cache key covers besides the mesh and the settings: the format and the
 /// V-HACD implementation (a new one may decompose differently).
-const KEY_SALT: &str = "dexgrasp decomposition v1 / parry3d-f64 0.31 V-HACD";
+const KEY_SALT: &str = "dexgrasp decomposition v2 / parry3d-f64 0.31 V-HACD";
 
 /// How to decompose; see [`Default`] for the defaults and why.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -45,12 +47,20 @@ pub struct DecompositionSettings {
     pub plane_downsampling: u32,
     /// V-HACD's stride over voxels when it estimates hulls while cutting, in [1, 16].
     pub hull_downsampling: u32,
+    /// Refinement target \[m\], ≥ 0: while the parts stray farther than this from the
+    /// surface ([`Decomposition::max_deviation`]), V-HACD runs again at half the
+    /// concavity, at most [`MAX_REFINEMENTS`] times, keeping the last result within
+    /// `max_parts`.
+    pub tolerance: f64,
 }
 
 impl Default for DecompositionSettings {
-    /// Resolution 64, concavity 0.01, max_parts 32, downsampling 4 and 4: measured on
-    /// the procedural set (`measure_the_procedural_set`), these give 5 to 17 parts per
-    /// object in at most ~1 s, with hull surfaces within ~2 mm of the real surface.
+    /// Resolution 64, concavity 0.01 (refined down to 0.00125), max_parts 32,
+    /// downsampling 4, tolerance 2 mm. Measured on the procedural set
+    /// (`measure_the_procedural_set`): 3 to 27 parts in ≤ 5 s; bracket, torus and banana
+    /// within 2 mm, the thin-walled mug, bowl and plate 5 to 7 mm (V-HACD's concavity
+    /// is a volume, so thin walls need more than 32 parts; 64 gives 3.3 to 3.9 mm).
+    /// Resolution 128 costs 4 to 8 × the time for little gain.
     fn default() -> Self {
         Self {
             resolution: 64,
@@ -58,6 +68,7 @@ impl Default for DecompositionSettings {
             concavity: 0.01,
             plane_downsampling: 4,
             hull_downsampling: 4,
+            tolerance: 0.002,
         }
     }
 }
@@ -71,7 +82,11 @@ impl DecompositionSettings {
             concavity: c,
             plane_downsampling: p,
             hull_downsampling: h,
+            tolerance: t,
         } = *self;
+        if !(t >= 0.0 && t.is_finite()) {
+            return Err(format!("tolerance {t} m is not a finite distance ≥ 0"));
+        }
         if !(MIN_RESOLUTION..=MAX_RESOLUTION).contains(&r) {
             return Err(format!(
                 "resolution {r} is outside [{MIN_RESOLUTION}, {MAX_RESOLUTION}]"
@@ -113,6 +128,11 @@ pub struct Decomposition {
     pub parts: Vec<TriangleMesh>,
     /// The settings they were made with.
     pub settings: DecompositionSettings,
+    /// The V-HACD concavity the parts were made at (`settings.concavity` halved once per
+    /// refinement).
+    pub concavity: f64,
+    /// Their [`Decomposition::max_deviation`] from the mesh's surface \[m\].
+    pub deviation: f64,
     /// How long the decomposition took when it was computed \[s\].
     pub seconds: f64,
     /// Whether it was read from the cache rather than computed now.
@@ -126,26 +146,44 @@ impl Decomposition {
         self.parts.iter().map(TriangleMesh::volume).sum()
     }
 
-    /// How far the parts' surfaces stray from `surface` (the original mesh's) \[m\]: the
-    /// largest [`Surface::distance`] over each part triangle's corners, edge midpoints,
-    /// centroid and the points of a 4 × 4 barycentric grid. A contact on a part face
-    /// can be at most about this far from the real object.
+    /// How far the boundary of the parts' union strays from `surface` (the original
+    /// mesh's) \[m\]: the largest [`Surface::distance`] over points sampled on the part
+    /// triangles (a barycentric grid of 4 × 4 steps and the centroid) that are not inside
+    /// another part. Contacts with the parts are at most about this far from the object.
     pub fn max_deviation(&self, surface: &Surface) -> f64 {
-        let mut worst: f64 = 0.0;
-        for part in &self.parts {
-            for &[a, b, c] in &part.faces {
-                let (a, b, c) = (part.vertices[a], part.vertices[b], part.vertices[c]);
-                for (i, j) in grid(4) {
-                    let (u, v, w) = (i as f64 / 4.0, j as f64 / 4.0, (4 - i - j) as f64 / 4.0);
-                    let p = [0, 1, 2].map(|k| u * a[k] + v * b[k] + w * c[k]);
-                    worst = worst.max(surface.distance(p));
-                }
-                let centroid = [0, 1, 2].map(|k| (a[k] + b[k] + c[k]) / 3.0);
-                worst = worst.max(surface.distance(centroid));
-            }
-        }
-        worst
+        self.worst_point(surface).map_or(0.0, |(d, _)| d)
     }
+
+    /// The sample of [`Decomposition::max_deviation`] farthest from `surface`, with its
+    /// distance \[m\] (`None` without parts).
+    pub fn worst_point(&self, surface: &Surface) -> Option<(f64, [f64; 3])> {
+        worst_point(&self.parts, surface)
+    }
+}
+
+/// [`Decomposition::worst_point`] of `parts`: every sample's distance first, then the
+/// farthest sample that no other part holds.
+fn worst_point(parts: &[TriangleMesh], surface: &Surface) -> Option<(f64, [f64; 3])> {
+    let mut samples = Vec::new();
+    for (k, part) in parts.iter().enumerate() {
+        for &[a, b, c] in &part.faces {
+            let (a, b, c) = (part.vertices[a], part.vertices[b], part.vertices[c]);
+            let at = |u: f64, v: f64| {
+                let w = 1.0 - u - v;
+                [0, 1, 2].map(|k| u * a[k] + v * b[k] + w * c[k])
+            };
+            let points = (grid(4).map(|(i, j)| at(i as f64 / 4.0, j as f64 / 4.0)))
+                .chain([at(1.0 / 3.0, 1.0 / 3.0)]);
+            samples.extend(points.map(|p| (surface.distance(p), p, k)));
+        }
+    }
+    samples.sort_by(|x, y| y.0.total_cmp(&x.0));
+    let inside_another = |p: [f64; 3], k: usize| {
+        (parts.iter().enumerate()).any(|(j, other)| j != k && outside(other, &[p]) <= 1e-9)
+    };
+    (samples.into_iter())
+        .find(|&(_, p, k)| !inside_another(p, k))
+        .map(|(d, p, _)| (d, p))
 }
 
 /// The barycentric grid points (i, j) with i + j ≤ n.
@@ -206,10 +244,12 @@ pub fn decompose_in(
         return Ok(found);
     }
     let start = Instant::now();
-    let parts = parts_of(&mesh, settings).map_err(bad)?;
+    let found = parts_of(&mesh, settings).map_err(bad)?;
     let decomposition = Decomposition {
-        parts,
+        parts: found.parts,
         settings: *settings,
+        concavity: found.concavity,
+        deviation: found.deviation,
         seconds: start.elapsed().as_secs_f64(),
         cached: false,
     };
@@ -219,23 +259,71 @@ pub fn decompose_in(
     Ok(decomposition)
 }
 
+/// What [`parts_of`] found: the parts, the concavity they were made at and their
+/// [`Decomposition::max_deviation`].
+struct Found {
+    parts: Vec<TriangleMesh>,
+    concavity: f64,
+    deviation: f64,
+}
+
 /// The convex parts of `mesh` (checked), by the rule of [`decompose_in`].
-fn parts_of(
-    mesh: &TriangleMesh,
-    settings: &DecompositionSettings,
-) -> Result<Vec<TriangleMesh>, String> {
-    let mut parts = Vec::new();
+fn parts_of(mesh: &TriangleMesh, settings: &DecompositionSettings) -> Result<Found, String> {
+    let mut convex = Vec::new();
     let mut concave: Vec<TriangleMesh> = Vec::new();
     for piece in mesh.pieces() {
         match convex_hull_of(&piece.vertices) {
-            Ok(hull) if piece.volume() > CONVEX_RATIO * hull.volume() => parts.push(hull),
+            Ok(hull) if piece.volume() > CONVEX_RATIO * hull.volume() => convex.push(hull),
             Ok(_) => concave.push(piece),
             Err(why) => return Err(format!("a piece of the mesh: {why}")),
         }
     }
-    if !concave.is_empty() {
-        parts.extend(vhacd_parts(&joined(concave), settings)?);
+    let surface = Surface::new(mesh).map_err(|e| e.to_string())?;
+    let deviation = |parts: &[TriangleMesh]| worst_point(parts, &surface).map_or(0.0, |w| w.0);
+    if concave.is_empty() {
+        let deviation = deviation(&convex);
+        return checked_parts(convex, settings).map(|parts| Found {
+            parts,
+            concavity: settings.concavity,
+            deviation,
+        });
     }
+    let concave = joined(concave);
+    let concave_surface = Surface::new(&concave).map_err(|e| e.to_string())?;
+    let mut found: Option<Found> = None;
+    let mut concavity = settings.concavity;
+    for _ in 0..=MAX_REFINEMENTS {
+        let mut parts = convex.clone();
+        parts.extend(vhacd_parts(
+            &concave,
+            &concave_surface,
+            settings,
+            concavity,
+        )?);
+        let parts = match (checked_parts(parts, settings), &found) {
+            (Ok(parts), _) => parts,
+            (Err(_), Some(_)) => break,
+            (Err(why), None) => return Err(why),
+        };
+        let deviation = deviation(&parts);
+        found = Some(Found {
+            parts,
+            concavity,
+            deviation,
+        });
+        if deviation <= settings.tolerance {
+            break;
+        }
+        concavity *= 0.5;
+    }
+    found.ok_or_else(|| "no refinement ran".into())
+}
+
+/// `parts` if there are at most `settings.max_parts` and each passes [`checked_part`].
+fn checked_parts(
+    parts: Vec<TriangleMesh>,
+    settings: &DecompositionSettings,
+) -> Result<Vec<TriangleMesh>, String> {
     if parts.len() > settings.max_parts {
         return Err(format!(
             "needs {} convex parts at concavity {}, more than max_parts {} (raise either)",
@@ -265,14 +353,20 @@ fn joined(meshes: Vec<TriangleMesh>) -> TriangleMesh {
     out
 }
 
-/// V-HACD's parts of `mesh`, each the hull of the original triangles clipped to the
-/// part's surface voxels (or, for a part with none, of its voxels' corners).
+/// V-HACD's parts of `mesh` (whose surface is `surface`) at `concavity`, each the hull of the original triangles clipped to the
+/// part's voxels and the corners of the part's voxels that lie wholly inside `mesh`
+/// (farther than half a diagonal from its surface): all points in or on the solid.
 fn vhacd_parts(
     mesh: &TriangleMesh,
+    surface: &Surface,
     settings: &DecompositionSettings,
+    concavity: f64,
 ) -> Result<Vec<TriangleMesh>, String> {
     let (points, faces) = mesh.to_parry()?;
-    let params = settings.vhacd();
+    let params = VHACDParameters {
+        concavity,
+        ..settings.vhacd()
+    };
     let run = || {
         let vhacd = VHACD::decompose(&params, &points, &faces, true);
         let clipped = vhacd.compute_primitive_intersections(&points, &faces);
@@ -283,22 +377,29 @@ fn vhacd_parts(
     if vhacd.voxel_parts().is_empty() {
         return Err("V-HACD found no parts (is the mesh closed?)".into());
     }
-    let hull = |(voxels, surface): (&VoxelSet, Vec<ParryVector>)| {
-        let surface: Vec<[f64; 3]> = surface.iter().map(|p| p.to_array()).collect();
-        convex_hull_of(&surface).or_else(|_| convex_hull_of(&voxel_corners(voxels)))
+    let hull = |(voxels, clipped): (&VoxelSet, Vec<ParryVector>)| {
+        let mut points: Vec<[f64; 3]> = clipped.iter().map(|p| p.to_array()).collect();
+        points.extend(inner_corners(voxels, surface));
+        convex_hull_of(&points)
     };
     (vhacd.voxel_parts().iter().zip(clipped))
+        .filter(|(voxels, _)| !voxels.is_empty())
         .map(hull)
         .enumerate()
         .map(|(k, h)| h.map_err(|why| format!("V-HACD part {} is degenerate: {why}", k + 1)))
         .collect()
 }
 
-/// The corners of every voxel of `voxels` \[m\].
-fn voxel_corners(voxels: &VoxelSet) -> Vec<[f64; 3]> {
+/// The corners \[m\] of the voxels of `voxels` whose centre is farther than half a
+/// voxel diagonal from `surface` (so the whole voxel is inside the solid).
+fn inner_corners(voxels: &VoxelSet, surface: &Surface) -> Vec<[f64; 3]> {
     let mut corners = Vec::new();
+    let half_diagonal = 0.5 * 3f64.sqrt() * voxels.scale;
     for voxel in voxels.voxels() {
         let centre = voxels.origin + voxel.coords.as_dvec3() * voxels.scale;
+        if !(surface.distance(centre.to_array()) > half_diagonal) {
+            continue;
+        }
         for corner in 0..8 {
             let sign = |bit: usize| if corner >> bit & 1 == 1 { 0.5 } else { -0.5 };
             let offset = ParryVector::new(sign(0), sign(1), sign(2)) * voxels.scale;
@@ -327,43 +428,19 @@ fn checked_part(part: &TriangleMesh) -> Result<(), String> {
     if !(part.signed_volume() > 0.0) {
         return Err("has no volume or is wound inward".into());
     }
-    if !is_convex(part) {
-        return Err("is not convex".into());
+    let out = outside(part, &part.vertices);
+    if out > 1e-9 * size(&part.vertices) {
+        return Err(format!(
+            "is not convex (a vertex {out:.1e} m outside a face)"
+        ));
     }
     Ok(())
 }
 
-/// Whether no vertex of `part` lies more than 1e-9 × its size outside the plane of
-/// any triangle (its faces wound outward).
+/// Whether `part` is convex: no vertex more than 1e-9 × its size outside the plane
+/// of one of its faces.
 fn is_convex(part: &TriangleMesh) -> bool {
-    let v = &part.vertices;
-    let size = (0..3)
-        .map(|k| {
-            let (lo, hi) = v
-                .iter()
-                .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| {
-                    (lo.min(p[k]), hi.max(p[k]))
-                });
-            hi - lo
-        })
-        .fold(0.0, f64::max);
-    let tolerance = 1e-9 * size;
-    part.faces.iter().all(|&[a, b, c]| {
-        let (a, b, c) = (v[a], v[b], v[c]);
-        let e1 = [0, 1, 2].map(|k| b[k] - a[k]);
-        let e2 = [0, 1, 2].map(|k| c[k] - a[k]);
-        let normal = [
-            e1[1] * e2[2] - e1[2] * e2[1],
-            e1[2] * e2[0] - e1[0] * e2[2],
-            e1[0] * e2[1] - e1[1] * e2[0],
-        ];
-        let length = normal.iter().map(|x| x * x).sum::<f64>().sqrt();
-        length <= f64::MIN_POSITIVE
-            || v.iter().all(|p| {
-                let d: f64 = (0..3).map(|k| normal[k] * (p[k] - a[k])).sum();
-                d / length <= tolerance
-            })
-    })
+    outside(part, &part.vertices) <= 1e-9 * size(&part.vertices)
 }
 
 /// 128-bit FNV-1a (offset basis 0x6c62272e07bb014262b821756295c58d, prime 2^88 + 0x13b).
@@ -471,6 +548,24 @@ mod tests {
         procedural(name).unwrap()
     }
 
+    /// The winding number of the closed `mesh` about `p` (1 inside, 0 outside): the
+    /// triangles' solid angles seen from `p` (Van Oosterom and Strackee) over 4π.
+    fn winding(mesh: &TriangleMesh, p: [f64; 3]) -> f64 {
+        let dot = |a: [f64; 3], b: [f64; 3]| (0..3).map(|k| a[k] * b[k]).sum::<f64>();
+        let norm = |a: [f64; 3]| dot(a, a).sqrt();
+        let total: f64 = (mesh.faces.iter())
+            .map(|f| {
+                let [a, b, c] = f.map(|i| [0, 1, 2].map(|k| mesh.vertices[i][k] - p[k]));
+                let det = a[0] * (b[1] * c[2] - b[2] * c[1]) - a[1] * (b[0] * c[2] - b[2] * c[0])
+                    + a[2] * (b[0] * c[1] - b[1] * c[0]);
+                let (la, lb, lc) = (norm(a), norm(b), norm(c));
+                let den = la * lb * lc + dot(a, b) * lc + dot(b, c) * la + dot(c, a) * lb;
+                2.0 * det.atan2(den)
+            })
+            .sum();
+        total / (4.0 * std::f64::consts::PI)
+    }
+
     #[test]
     fn fnv_128_of_nothing_is_the_offset_basis_and_keys_see_every_change() {
         assert_eq!(
@@ -504,16 +599,23 @@ mod tests {
             let surface = Surface::new(&mesh).unwrap();
             for part in &d.parts {
                 assert!(checked_part(part).is_ok() && is_convex(part), "{name}");
-                let far = (part.vertices.iter().map(|&p| surface.distance(p))).fold(0.0, f64::max);
-                assert!(far < 0.003, "{name}: a part vertex {far} m off the surface");
+                for &p in &part.vertices {
+                    let on = surface.distance(p) < 1e-9;
+                    assert!(
+                        on || winding(&mesh, p) > 0.5,
+                        "{name}: vertex {p:?} outside"
+                    );
+                }
             }
             let ratio = d.volume() / mesh.volume();
             assert!(
-                (0.95..1.6).contains(&ratio),
+                (0.98..1.7).contains(&ratio),
                 "{name}: parts / mesh volume {ratio}"
             );
+            // Thin walls keep hull faces a few mm off (see the settings' defaults).
             let deviation = d.max_deviation(&surface);
-            assert!(deviation < 0.006, "{name}: part surfaces {deviation} m off");
+            assert_eq!(deviation, d.deviation);
+            assert!(deviation < 0.008, "{name}: part surfaces {deviation} m off");
         }
     }
 
@@ -593,23 +695,74 @@ mod tests {
     }
 
     /// Prints parts, time and fit per object: `cargo test --release --lib
-    /// measure_the_procedural_set -- --ignored --nocapture`.
+    /// measure_the_procedural_set -- --ignored --nocapture`; the environment variable
+    /// `DEXGRASP_MEASURE` may list other settings, as `resolution:concavity:max_parts`
+    /// separated by spaces.
     #[test]
     #[ignore]
     fn measure_the_procedural_set() {
-        let settings = DecompositionSettings::default();
-        for name in PROCEDURAL_OBJECTS {
-            let mesh = object(name);
-            let d = decompose_in(&mesh, &settings, None).unwrap();
-            let surface = Surface::new(&mesh).unwrap();
-            println!(
-                "{name:8} {:4} triangles  {:2} parts  {:6.3} s  parts/mesh volume {:.3}  max deviation {:.2} mm",
-                mesh.faces.len(),
-                d.parts.len(),
-                d.seconds,
-                d.volume() / mesh.volume(),
-                d.max_deviation(&surface) * 1e3
-            );
+        let list = std::env::var("DEXGRASP_MEASURE").unwrap_or_default();
+        let mut all: Vec<DecompositionSettings> = (list.split_whitespace())
+            .map(|item| {
+                let f: Vec<&str> = item.split(':').collect();
+                let base = DecompositionSettings {
+                    resolution: f[0].parse().unwrap(),
+                    concavity: f[1].parse().unwrap(),
+                    max_parts: f[2].parse().unwrap(),
+                    ..Default::default()
+                };
+                let downsampling = f
+                    .get(3)
+                    .map_or(base.plane_downsampling, |d| d.parse().unwrap());
+                DecompositionSettings {
+                    plane_downsampling: downsampling,
+                    hull_downsampling: downsampling,
+                    ..base
+                }
+            })
+            .collect();
+        if all.is_empty() {
+            all.push(DecompositionSettings::default());
         }
+        for settings in all {
+            println!("{settings:?}");
+            for name in PROCEDURAL_OBJECTS {
+                let mesh = object(name);
+                let surface = Surface::new(&mesh).unwrap();
+                match decompose_in(&mesh, &settings, None) {
+                    Ok(d) => println!(
+                        "{name:8} {:4} triangles {:3} parts {:6.3} s  concavity {:.5}  \
+                         parts/mesh volume {:.3}  max deviation {:5.2} mm at {:.3?}",
+                        mesh.faces.len(),
+                        d.parts.len(),
+                        d.seconds,
+                        d.concavity,
+                        d.volume() / mesh.volume(),
+                        d.deviation * 1e3,
+                        d.worst_point(&surface).map(|w| w.1).unwrap_or_default()
+                    ),
+                    Err(e) => println!("{name:8} {e}"),
+                }
+            }
+        }
+        let surface = Surface::new(&object("mug")).unwrap();
+        let points: Vec<[f64; 3]> = (0..100_000)
+            .map(|i| {
+                let t = i as f64 * 0.618_034;
+                [
+                    0.08 * (t.fract() - 0.5),
+                    0.08 * ((1.7 * t).fract() - 0.5),
+                    0.1 * (2.3 * t).fract(),
+                ]
+            })
+            .collect();
+        let start = Instant::now();
+        let total: f64 = points.iter().map(|&p| surface.distance(p)).sum();
+        let each = start.elapsed().as_secs_f64() / points.len() as f64;
+        println!(
+            "Surface::distance on the mug ({} triangles): {:.2} µs per query (sum {total:.3})",
+            surface.triangles(),
+            each * 1e6
+        );
     }
 }

@@ -226,7 +226,11 @@ pub const WELD_TOLERANCE: f64 = 1e-9;
 /// parry3d's 3-vector (f64).
 pub(super) type ParryVector = parry3d_f64::math::Vector;
 
-/// The convex hull of `points` by parry3d, outward-wound, with its volume checked.
+/// The convex hull of `points` by parry3d, outward-wound, checked: positive volume,
+/// convex, holding every point (within 1e-9 × the size, plus the snap). parry3d's
+/// quickhull can stop early on many duplicate or coplanar points, so the points are
+/// deduplicated and, if a hull fails the checks, tried again snapped to grids of 1e-8,
+/// 1e-6 and 1e-4 × the size (at most 10 µm for a 10 cm object).
 pub(super) fn convex_hull_of(points: &[[f64; 3]]) -> Result<TriangleMesh, String> {
     if points.len() < 4 {
         return Err(format!("needs at least 4 vertices, has {}", points.len()));
@@ -234,11 +238,41 @@ pub(super) fn convex_hull_of(points: &[[f64; 3]]) -> Result<TriangleMesh, String
     if points.iter().flatten().any(|v| !v.is_finite()) {
         return Err("has non-finite coordinates".into());
     }
+    let extent = size(points);
+    if !(extent > 0.0) {
+        return Err("the vertices are all in one point".into());
+    }
+    let mut why = String::new();
+    for relative in [0.0, 1e-8, 1e-6, 1e-4] {
+        let snap = relative * extent;
+        match parry_hull(&snapped(points, snap)) {
+            Ok(hull) => {
+                let tolerance = 1e-9 * extent + 2.0 * snap;
+                if hull.signed_volume() <= 1e-12 * extent.powi(3) {
+                    return Err("the vertices are all in a plane (no volume)".into());
+                }
+                let out = outside(&hull, points);
+                if out <= tolerance && outside(&hull, &hull.vertices) <= tolerance {
+                    return Ok(hull);
+                }
+                why = format!("parry3d's hull leaves a point {out:.1e} m outside");
+            }
+            Err(e) => why = e,
+        }
+    }
+    Err(why)
+}
+
+/// parry3d's convex hull of `points`, wound outward.
+fn parry_hull(points: &[[f64; 3]]) -> Result<TriangleMesh, String> {
+    if points.len() < 4 {
+        return Err("the vertices are all in a plane (no volume)".into());
+    }
     let input: Vec<ParryVector> = points.iter().map(|&p| ParryVector::from_array(p)).collect();
     let guarded = std::panic::catch_unwind(|| parry3d_f64::transformation::try_convex_hull(&input));
     let (vertices, faces) = guarded
         .map_err(|_| "parry3d's convex hull failed".to_string())?
-        .map_err(|e| format!("{e:?}"))?;
+        .map_err(|e| format!("parry3d's convex hull failed: {e}"))?;
     let mut hull = TriangleMesh {
         vertices: vertices.iter().map(|v| v.to_array()).collect(),
         faces: faces.iter().map(|f| f.map(|i| i as usize)).collect(),
@@ -246,13 +280,63 @@ pub(super) fn convex_hull_of(points: &[[f64; 3]]) -> Result<TriangleMesh, String
     if hull.signed_volume() < 0.0 {
         hull.faces.iter_mut().for_each(|f| f.swap(1, 2));
     }
-    let (lo, hi) = bounds(points);
-    let size = (0..3).map(|k| hi[k] - lo[k]).fold(0.0, f64::max);
-    let volume = hull.signed_volume();
-    if hull.vertices.len() < 4 || !(volume > 1e-12 * size.powi(3)) {
-        return Err("the vertices are all in a plane (no volume)".into());
-    }
     Ok(hull)
+}
+
+/// `points` rounded to a grid of `step` \[m\] (none for 0), duplicates left out, in
+/// order of first appearance.
+fn snapped(points: &[[f64; 3]], step: f64) -> Vec<[f64; 3]> {
+    let round = |p: [f64; 3]| {
+        if step > 0.0 {
+            p.map(|x| (x / step).round() * step)
+        } else {
+            p
+        }
+    };
+    let mut seen = std::collections::HashSet::new();
+    (points.iter())
+        .map(|&p| round(p))
+        .filter(|p| seen.insert(p.map(f64::to_bits)))
+        .collect()
+}
+
+/// The largest distance \[m\] of one of `points` outside the plane of a triangle of
+/// `mesh` (wound outward; triangles of area under 1e-12 × size² skipped): ≤ 0 when
+/// every point is inside a convex mesh.
+pub(super) fn outside(mesh: &TriangleMesh, points: &[[f64; 3]]) -> f64 {
+    let v = &mesh.vertices;
+    let extent = size(v);
+    let mut worst = f64::NEG_INFINITY;
+    for &[a, b, c] in &mesh.faces {
+        let (Some(a), Some(b), Some(c)) = (v.get(a), v.get(b), v.get(c)) else {
+            return f64::INFINITY;
+        };
+        let e1 = [0, 1, 2].map(|k| b[k] - a[k]);
+        let e2 = [0, 1, 2].map(|k| c[k] - a[k]);
+        let normal = [
+            e1[1] * e2[2] - e1[2] * e2[1],
+            e1[2] * e2[0] - e1[0] * e2[2],
+            e1[0] * e2[1] - e1[1] * e2[0],
+        ];
+        let length = normal.iter().map(|x| x * x).sum::<f64>().sqrt();
+        if length <= 2e-12 * extent * extent {
+            continue;
+        }
+        for p in points {
+            let d: f64 = (0..3).map(|k| normal[k] * (p[k] - a[k])).sum();
+            worst = worst.max(d / length);
+        }
+    }
+    worst
+}
+
+/// The longest side of the bounding box of `points` \[m\] (0 for none).
+pub(super) fn size(points: &[[f64; 3]]) -> f64 {
+    if points.is_empty() {
+        return 0.0;
+    }
+    let (lo, hi) = bounds(points);
+    (0..3).map(|k| hi[k] - lo[k]).fold(0.0, f64::max)
 }
 
 /// For each vertex, the index of the first vertex equal to it within [`WELD_TOLERANCE`]
