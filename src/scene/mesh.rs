@@ -587,4 +587,102 @@ mod tests {
         );
         assert!(stl_binary(&[0u8; 10]).is_err());
     }
+
+    /// Two unit cubes' OBJ text, one `o` each, every vertex written per piece; the
+    /// second at `x0` (touching the first at x0 = 1).
+    fn two_cubes(x0: f64) -> String {
+        let mut text = String::new();
+        for (k, x) in [0.0, x0].into_iter().enumerate() {
+            text += &format!("o hull_{k}\n");
+            for c in 0..8 {
+                let (dx, dy, dz) = ((c & 1) as f64, (c >> 1 & 1) as f64, (c >> 2 & 1) as f64);
+                text += &format!("v {} {dy} {dz}\n", x + dx);
+            }
+            for f in [
+                "1 3 4 2", "5 6 8 7", "1 2 6 5", "3 7 8 4", "1 5 7 3", "2 4 8 6",
+            ] {
+                let idx: Vec<String> = (f.split(' '))
+                    .map(|i| (i.parse::<usize>().unwrap() + 8 * k).to_string())
+                    .collect();
+                text += &format!("f {}\n", idx.join(" "));
+            }
+        }
+        text
+    }
+
+    fn write_temp(name: &str, text: &str) -> std::path::PathBuf {
+        let dir = std::env::temp_dir().join(format!("dexgrasp-mesh-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join(name);
+        std::fs::write(&path, text).unwrap();
+        path
+    }
+
+    #[test]
+    fn pieces_are_components_with_repeated_vertices_welded() {
+        let apart = parse_obj(&two_cubes(3.0)).unwrap();
+        let pieces = apart.pieces();
+        assert_eq!(pieces.len(), 2);
+        for p in &pieces {
+            assert_eq!((p.vertices.len(), p.faces.len()), (8, 12));
+            assert!((p.signed_volume() - 1.0).abs() < 1e-12);
+        }
+        // A triangle soup (every triangle with its own vertices, off by < 1e-9 m) is one.
+        let cube = &pieces[0];
+        let mut soup = TriangleMesh {
+            vertices: Vec::new(),
+            faces: Vec::new(),
+        };
+        for (t, f) in cube.faces.iter().enumerate() {
+            for &i in f {
+                let jitter = if t % 2 == 0 { 4e-10 } else { -4e-10 };
+                soup.vertices.push(cube.vertices[i].map(|x| x + jitter));
+            }
+            soup.faces.push([3 * t, 3 * t + 1, 3 * t + 2]);
+        }
+        let welded = soup.pieces();
+        assert_eq!(welded.len(), 1);
+        assert_eq!(welded[0].vertices.len(), 8);
+        // Touching pieces merge by components; `o` groups keep them apart.
+        let touching = two_cubes(1.0);
+        assert_eq!(parse_obj(&touching).unwrap().pieces().len(), 1);
+        let path = write_temp("touching.obj", &touching);
+        let read = TriangleMesh::read_pieces(&path).unwrap();
+        assert_eq!(read.len(), 2);
+        assert!(read.iter().all(|p| p.convexity().unwrap() > 0.999_999));
+        let stray = format!("{TETRA}v 5 0 0\nv 6 0 0\nv 5 1 0\nf 5 6 7\n");
+        let e = TriangleMesh::read_pieces(&write_temp("stray.obj", &stray)).unwrap_err();
+        assert!(e.to_string().contains("piece 2 of 2"), "{e}");
+        std::fs::remove_dir_all(path.parent().unwrap()).ok();
+    }
+
+    #[test]
+    fn hulls_volumes_and_convexity() {
+        let cube = &parse_obj(&two_cubes(3.0)).unwrap().pieces()[0];
+        let hull = cube.convex_hull().unwrap();
+        assert!((hull.signed_volume() - 1.0).abs() < 1e-12);
+        let mut inward = cube.clone();
+        inward.faces.iter_mut().for_each(|f| f.swap(1, 2));
+        assert!((inward.signed_volume() + 1.0).abs() < 1e-12);
+        assert!((inward.volume() - 1.0).abs() < 1e-12);
+        // An L of three unit cubes: its hull (a 2 × 2 × 1 box less a corner prism) is 3.5.
+        let l = "v 0 0 0\nv 2 0 0\nv 2 1 0\nv 1 1 0\nv 1 2 0\nv 0 2 0\nv 0 0 1\nv 2 0 1\nv 2 1 1\nv 1 1 1\nv 1 2 1\nv 0 2 1\nf 1 6 5 4 3 2\nf 7 8 9 10 11 12\nf 1 2 8 7\nf 2 3 9 8\nf 3 4 10 9\nf 4 5 11 10\nf 5 6 12 11\nf 6 1 7 12\n";
+        let l = parse_obj(l).unwrap();
+        assert!((l.signed_volume() - 3.0).abs() < 1e-12);
+        assert!((l.convexity().unwrap() - 3.0 / 3.5).abs() < 1e-12);
+        let flat = TriangleMesh {
+            vertices: vec![[0.0; 3], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [1.0, 1.0, 0.0]],
+            faces: vec![[0, 1, 2]],
+        };
+        let e = flat.convex_hull().unwrap_err().to_string();
+        assert!(e.contains("plane") && !e.contains('\n'), "{e}");
+        let mut nan = cube.clone();
+        nan.vertices[0][0] = f64::NAN;
+        assert!(
+            nan.convex_hull()
+                .unwrap_err()
+                .to_string()
+                .contains("non-finite")
+        );
+    }
 }
