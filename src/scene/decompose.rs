@@ -397,7 +397,8 @@ fn inner_corners(voxels: &VoxelSet, surface: &Surface) -> Vec<[f64; 3]> {
     let half_diagonal = 0.5 * 3f64.sqrt() * voxels.scale;
     for voxel in voxels.voxels() {
         let centre = voxels.origin + voxel.coords.as_dvec3() * voxels.scale;
-        if !(surface.distance(centre.to_array()) > half_diagonal) {
+        let depth = surface.distance(centre.to_array());
+        if depth.is_nan() || depth <= half_diagonal {
             continue;
         }
         for corner in 0..8 {
@@ -425,7 +426,8 @@ fn checked_part(part: &TriangleMesh) -> Result<(), String> {
     if part.faces.iter().flatten().any(|&i| i >= n) {
         return Err("a triangle refers to a vertex that does not exist".into());
     }
-    if !(part.signed_volume() > 0.0) {
+    let volume = part.signed_volume();
+    if volume.is_nan() || volume <= 0.0 {
         return Err("has no volume or is wound inward".into());
     }
     let out = outside(part, &part.vertices);
@@ -435,12 +437,6 @@ fn checked_part(part: &TriangleMesh) -> Result<(), String> {
         ));
     }
     Ok(())
-}
-
-/// Whether `part` is convex: no vertex more than 1e-9 × its size outside the plane
-/// of one of its faces.
-fn is_convex(part: &TriangleMesh) -> bool {
-    outside(part, &part.vertices) <= 1e-9 * size(&part.vertices)
 }
 
 /// 128-bit FNV-1a (offset basis 0x6c62272e07bb014262b821756295c58d, prime 2^88 + 0x13b).
@@ -546,6 +542,11 @@ mod tests {
 
     fn object(name: &str) -> TriangleMesh {
         procedural(name).unwrap()
+    }
+
+    /// Whether no vertex of `part` is more than 1e-9 × its size outside a face's plane.
+    fn is_convex(part: &TriangleMesh) -> bool {
+        outside(part, &part.vertices) <= 1e-9 * size(&part.vertices)
     }
 
     /// The winding number of the closed `mesh` about `p` (1 inside, 0 outside): the

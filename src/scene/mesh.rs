@@ -39,7 +39,7 @@ impl TriangleMesh {
             }
             Some("stl") => {
                 let mesh = parse_stl(&bytes).map_err(bad)?;
-                let all = vec![0..mesh.faces.len()];
+                let all = std::iter::once(0..mesh.faces.len()).collect();
                 (mesh, all)
             }
             _ => return Err(bad("the file must end in .obj or .stl".into())),
@@ -91,7 +91,8 @@ impl TriangleMesh {
         let (mesh, groups) = Self::read_grouped(path)?;
         let mut pieces = Vec::new();
         for range in groups {
-            pieces.extend(mesh.with_faces(&mesh.faces[range]).pieces());
+            let faces = (mesh.faces.get(range)).ok_or_else(|| bad("bad `o`/`g` groups".into()))?;
+            pieces.extend(mesh.with_faces(faces).pieces());
         }
         let count = pieces.len();
         let check = |(k, p): (usize, Self)| {
@@ -239,7 +240,7 @@ pub(super) fn convex_hull_of(points: &[[f64; 3]]) -> Result<TriangleMesh, String
         return Err("has non-finite coordinates".into());
     }
     let extent = size(points);
-    if !(extent > 0.0) {
+    if extent.is_nan() || extent <= 0.0 {
         return Err("the vertices are all in one point".into());
     }
     let mut why = String::new();

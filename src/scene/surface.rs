@@ -56,7 +56,7 @@ impl Surface {
 
     /// How many triangles the surface has.
     pub fn triangles(&self) -> usize {
-        self.mesh.num_triangles() as usize
+        self.mesh.num_triangles()
     }
 }
 
