@@ -2,8 +2,11 @@
 //!
 //! MuJoCo collides with the convex hull of a mesh, so a mug would be a solid
 //! lump; [`decompose`] splits a mesh into convex parts that follow its concavities.
-//! Each part is the convex hull of the pieces of the original triangles that lie in
-//! one of V-HACD's voxel parts, so every part vertex is on the original surface.
+//! Each part is the convex hull of the original triangles clipped to one of V-HACD's
+//! voxel parts and of the corners of its voxels that lie wholly inside the solid, so
+//! every part vertex is on the original surface or inside it; parts overlap by up to
+//! a voxel. Contacts should still be checked against the original surface
+//! ([`Surface::distance`]): a hull face can bridge a concavity.
 
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -218,7 +221,8 @@ pub fn decompose(
 
 /// Splits the closed `mesh` into convex parts: each of its [`TriangleMesh::pieces`]
 /// whose volume is over [`CONVEX_RATIO`] of its hull's is one part (its hull); the rest
-/// go through parry3d's V-HACD together. Deterministic. Looks in `cache` first for a
+/// go through parry3d's V-HACD together, refined as [`DecompositionSettings::tolerance`]
+/// says. Deterministic. Looks in `cache` first for a
 /// file `{key}.json` (key: 128-bit FNV-1a of the vertices, triangles and settings);
 /// computes and writes it (atomically) otherwise. A corrupt cache file is ignored and
 /// rewritten; a cache that cannot be written is skipped.

@@ -44,8 +44,8 @@ pub use compose::{
 pub use contacts::{ContactDepth, GeomSet, contact_depth};
 pub use container::ContainerSpec;
 pub use decompose::{
-    CONVEX_RATIO, Decomposition, DecompositionSettings, MAX_PARTS, MAX_RESOLUTION, cache_dir,
-    decompose, decompose_in,
+    CONVEX_RATIO, Decomposition, DecompositionSettings, MAX_PARTS, MAX_REFINEMENTS, MAX_RESOLUTION,
+    MIN_RESOLUTION, cache_dir, decompose, decompose_in,
 };
 pub use floating_hand::FloatingHand;
 pub use handles::{
