@@ -39,7 +39,7 @@ impl TriangleMesh {
             }
             Some("stl") => {
                 let mesh = parse_stl(&bytes).map_err(bad)?;
-                let all = vec![0..mesh.faces.len()];
+                let all = std::iter::once(0..mesh.faces.len()).collect();
                 (mesh, all)
             }
             _ => return Err(bad("the file must end in .obj or .stl".into())),
@@ -91,7 +91,8 @@ impl TriangleMesh {
         let (mesh, groups) = Self::read_grouped(path)?;
         let mut pieces = Vec::new();
         for range in groups {
-            pieces.extend(mesh.with_faces(&mesh.faces[range]).pieces());
+            let faces = (mesh.faces.get(range)).ok_or_else(|| bad("bad `o`/`g` groups".into()))?;
+            pieces.extend(mesh.with_faces(faces).pieces());
         }
         let count = pieces.len();
         let check = |(k, p): (usize, Self)| {
@@ -226,7 +227,11 @@ pub const WELD_TOLERANCE: f64 = 1e-9;
 /// parry3d's 3-vector (f64).
 pub(super) type ParryVector = parry3d_f64::math::Vector;
 
-/// The convex hull of `points` by parry3d, outward-wound, with its volume checked.
+/// The convex hull of `points` by parry3d, outward-wound, checked: positive volume,
+/// convex, holding every point (within 1e-9 × the size, plus the snap). parry3d's
+/// quickhull can stop early on many duplicate or coplanar points, so the points are
+/// deduplicated and, if a hull fails the checks, tried again snapped to grids of 1e-8,
+/// 1e-6 and 1e-4 × the size (at most 10 µm for a 10 cm object).
 pub(super) fn convex_hull_of(points: &[[f64; 3]]) -> Result<TriangleMesh, String> {
     if points.len() < 4 {
         return Err(format!("needs at least 4 vertices, has {}", points.len()));
@@ -234,11 +239,41 @@ pub(super) fn convex_hull_of(points: &[[f64; 3]]) -> Result<TriangleMesh, String
     if points.iter().flatten().any(|v| !v.is_finite()) {
         return Err("has non-finite coordinates".into());
     }
+    let extent = size(points);
+    if extent.is_nan() || extent <= 0.0 {
+        return Err("the vertices are all in one point".into());
+    }
+    let mut why = String::new();
+    for relative in [0.0, 1e-8, 1e-6, 1e-4] {
+        let snap = relative * extent;
+        match parry_hull(&snapped(points, snap)) {
+            Ok(hull) => {
+                let tolerance = 1e-9 * extent + 2.0 * snap;
+                if hull.signed_volume() <= 1e-12 * extent.powi(3) {
+                    return Err("the vertices are all in a plane (no volume)".into());
+                }
+                let out = outside(&hull, points);
+                if out <= tolerance && outside(&hull, &hull.vertices) <= tolerance {
+                    return Ok(hull);
+                }
+                why = format!("parry3d's hull leaves a point {out:.1e} m outside");
+            }
+            Err(e) => why = e,
+        }
+    }
+    Err(why)
+}
+
+/// parry3d's convex hull of `points`, wound outward.
+fn parry_hull(points: &[[f64; 3]]) -> Result<TriangleMesh, String> {
+    if points.len() < 4 {
+        return Err("the vertices are all in a plane (no volume)".into());
+    }
     let input: Vec<ParryVector> = points.iter().map(|&p| ParryVector::from_array(p)).collect();
     let guarded = std::panic::catch_unwind(|| parry3d_f64::transformation::try_convex_hull(&input));
     let (vertices, faces) = guarded
         .map_err(|_| "parry3d's convex hull failed".to_string())?
-        .map_err(|e| format!("{e:?}"))?;
+        .map_err(|e| format!("parry3d's convex hull failed: {e}"))?;
     let mut hull = TriangleMesh {
         vertices: vertices.iter().map(|v| v.to_array()).collect(),
         faces: faces.iter().map(|f| f.map(|i| i as usize)).collect(),
@@ -246,13 +281,63 @@ pub(super) fn convex_hull_of(points: &[[f64; 3]]) -> Result<TriangleMesh, String
     if hull.signed_volume() < 0.0 {
         hull.faces.iter_mut().for_each(|f| f.swap(1, 2));
     }
-    let (lo, hi) = bounds(points);
-    let size = (0..3).map(|k| hi[k] - lo[k]).fold(0.0, f64::max);
-    let volume = hull.signed_volume();
-    if hull.vertices.len() < 4 || !(volume > 1e-12 * size.powi(3)) {
-        return Err("the vertices are all in a plane (no volume)".into());
-    }
     Ok(hull)
+}
+
+/// `points` rounded to a grid of `step` \[m\] (none for 0), duplicates left out, in
+/// order of first appearance.
+fn snapped(points: &[[f64; 3]], step: f64) -> Vec<[f64; 3]> {
+    let round = |p: [f64; 3]| {
+        if step > 0.0 {
+            p.map(|x| (x / step).round() * step)
+        } else {
+            p
+        }
+    };
+    let mut seen = std::collections::HashSet::new();
+    (points.iter())
+        .map(|&p| round(p))
+        .filter(|p| seen.insert(p.map(f64::to_bits)))
+        .collect()
+}
+
+/// The largest distance \[m\] of one of `points` outside the plane of a triangle of
+/// `mesh` (wound outward; triangles of area under 1e-12 × size² skipped): ≤ 0 when
+/// every point is inside a convex mesh.
+pub(super) fn outside(mesh: &TriangleMesh, points: &[[f64; 3]]) -> f64 {
+    let v = &mesh.vertices;
+    let extent = size(v);
+    let mut worst = f64::NEG_INFINITY;
+    for &[a, b, c] in &mesh.faces {
+        let (Some(a), Some(b), Some(c)) = (v.get(a), v.get(b), v.get(c)) else {
+            return f64::INFINITY;
+        };
+        let e1 = [0, 1, 2].map(|k| b[k] - a[k]);
+        let e2 = [0, 1, 2].map(|k| c[k] - a[k]);
+        let normal = [
+            e1[1] * e2[2] - e1[2] * e2[1],
+            e1[2] * e2[0] - e1[0] * e2[2],
+            e1[0] * e2[1] - e1[1] * e2[0],
+        ];
+        let length = normal.iter().map(|x| x * x).sum::<f64>().sqrt();
+        if length <= 2e-12 * extent * extent {
+            continue;
+        }
+        for p in points {
+            let d: f64 = (0..3).map(|k| normal[k] * (p[k] - a[k])).sum();
+            worst = worst.max(d / length);
+        }
+    }
+    worst
+}
+
+/// The longest side of the bounding box of `points` \[m\] (0 for none).
+pub(super) fn size(points: &[[f64; 3]]) -> f64 {
+    if points.is_empty() {
+        return 0.0;
+    }
+    let (lo, hi) = bounds(points);
+    (0..3).map(|k| hi[k] - lo[k]).fold(0.0, f64::max)
 }
 
 /// For each vertex, the index of the first vertex equal to it within [`WELD_TOLERANCE`]
@@ -502,5 +587,103 @@ mod tests {
                 .is_err()
         );
         assert!(stl_binary(&[0u8; 10]).is_err());
+    }
+
+    /// Two unit cubes' OBJ text, one `o` each, every vertex written per piece; the
+    /// second at `x0` (touching the first at x0 = 1).
+    fn two_cubes(x0: f64) -> String {
+        let mut text = String::new();
+        for (k, x) in [0.0, x0].into_iter().enumerate() {
+            text += &format!("o hull_{k}\n");
+            for c in 0..8 {
+                let (dx, dy, dz) = ((c & 1) as f64, (c >> 1 & 1) as f64, (c >> 2 & 1) as f64);
+                text += &format!("v {} {dy} {dz}\n", x + dx);
+            }
+            for f in [
+                "1 3 4 2", "5 6 8 7", "1 2 6 5", "3 7 8 4", "1 5 7 3", "2 4 8 6",
+            ] {
+                let idx: Vec<String> = (f.split(' '))
+                    .map(|i| (i.parse::<usize>().unwrap() + 8 * k).to_string())
+                    .collect();
+                text += &format!("f {}\n", idx.join(" "));
+            }
+        }
+        text
+    }
+
+    fn write_temp(name: &str, text: &str) -> std::path::PathBuf {
+        let dir = std::env::temp_dir().join(format!("dexgrasp-mesh-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join(name);
+        std::fs::write(&path, text).unwrap();
+        path
+    }
+
+    #[test]
+    fn pieces_are_components_with_repeated_vertices_welded() {
+        let apart = parse_obj(&two_cubes(3.0)).unwrap();
+        let pieces = apart.pieces();
+        assert_eq!(pieces.len(), 2);
+        for p in &pieces {
+            assert_eq!((p.vertices.len(), p.faces.len()), (8, 12));
+            assert!((p.signed_volume() - 1.0).abs() < 1e-12);
+        }
+        // A triangle soup (every triangle with its own vertices, off by < 1e-9 m) is one.
+        let cube = &pieces[0];
+        let mut soup = TriangleMesh {
+            vertices: Vec::new(),
+            faces: Vec::new(),
+        };
+        for (t, f) in cube.faces.iter().enumerate() {
+            for &i in f {
+                let jitter = if t % 2 == 0 { 4e-10 } else { -4e-10 };
+                soup.vertices.push(cube.vertices[i].map(|x| x + jitter));
+            }
+            soup.faces.push([3 * t, 3 * t + 1, 3 * t + 2]);
+        }
+        let welded = soup.pieces();
+        assert_eq!(welded.len(), 1);
+        assert_eq!(welded[0].vertices.len(), 8);
+        // Touching pieces merge by components; `o` groups keep them apart.
+        let touching = two_cubes(1.0);
+        assert_eq!(parse_obj(&touching).unwrap().pieces().len(), 1);
+        let path = write_temp("touching.obj", &touching);
+        let read = TriangleMesh::read_pieces(&path).unwrap();
+        assert_eq!(read.len(), 2);
+        assert!(read.iter().all(|p| p.convexity().unwrap() > 0.999_999));
+        let stray = format!("{TETRA}v 5 0 0\nv 6 0 0\nv 5 1 0\nf 5 6 7\n");
+        let e = TriangleMesh::read_pieces(&write_temp("stray.obj", &stray)).unwrap_err();
+        assert!(e.to_string().contains("piece 2 of 2"), "{e}");
+        std::fs::remove_dir_all(path.parent().unwrap()).ok();
+    }
+
+    #[test]
+    fn hulls_volumes_and_convexity() {
+        let cube = &parse_obj(&two_cubes(3.0)).unwrap().pieces()[0];
+        let hull = cube.convex_hull().unwrap();
+        assert!((hull.signed_volume() - 1.0).abs() < 1e-12);
+        let mut inward = cube.clone();
+        inward.faces.iter_mut().for_each(|f| f.swap(1, 2));
+        assert!((inward.signed_volume() + 1.0).abs() < 1e-12);
+        assert!((inward.volume() - 1.0).abs() < 1e-12);
+        // An L of three unit cubes: its hull (a 2 × 2 × 1 box less a corner prism) is 3.5.
+        let l = "v 0 0 0\nv 2 0 0\nv 2 1 0\nv 1 1 0\nv 1 2 0\nv 0 2 0\nv 0 0 1\nv 2 0 1\nv 2 1 1\nv 1 1 1\nv 1 2 1\nv 0 2 1\nf 1 6 5 4 3 2\nf 7 8 9 10 11 12\nf 1 2 8 7\nf 2 3 9 8\nf 3 4 10 9\nf 4 5 11 10\nf 5 6 12 11\nf 6 1 7 12\n";
+        let l = parse_obj(l).unwrap();
+        assert!((l.signed_volume() - 3.0).abs() < 1e-12);
+        assert!((l.convexity().unwrap() - 3.0 / 3.5).abs() < 1e-12);
+        let flat = TriangleMesh {
+            vertices: vec![[0.0; 3], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [1.0, 1.0, 0.0]],
+            faces: vec![[0, 1, 2]],
+        };
+        let e = flat.convex_hull().unwrap_err().to_string();
+        assert!(e.contains("plane") && !e.contains('\n'), "{e}");
+        let mut nan = cube.clone();
+        nan.vertices[0][0] = f64::NAN;
+        assert!(
+            nan.convex_hull()
+                .unwrap_err()
+                .to_string()
+                .contains("non-finite")
+        );
     }
 }
