@@ -46,16 +46,17 @@ fn an_mjcf_body_of_several_geoms_is_one_object() {
     assert!(run.success, "{:?} {:?}", run.synthesis.reason, run.validation.map(|v| v.failure));
 }
 
-/// The old way, a non-convex mug as the one convex hull MuJoCo would make of
-/// it: fingers may rest on the hull over the mug's opening or the gap of its
-/// handle. The checks see it: some of these grasps are turned down for it,
-/// and no grasp that passes touches the hull more than 2 mm off the mug.
+/// The old way, the L-bracket as the one convex hull MuJoCo would make of it:
+/// fingers may rest on the hull's slanted face, over the empty inside of the
+/// L. The checks see it: some of these grasps are turned down for it (3 of 8
+/// at this commit), and no grasp that passes touches the hull more than 2 mm
+/// off the bracket.
 #[test]
 fn contacts_on_a_hull_over_empty_space_are_caught() {
-    let mug = ObjectSpec::parse("mug").unwrap();
-    let surface = mug.surface.clone().expect("a mesh object keeps its surface");
+    let bracket = ObjectSpec::parse("bracket").unwrap();
+    let surface = bracket.surface.clone().expect("a mesh object keeps its surface");
     let hull = surface.mesh().convex_hull().unwrap();
-    let mut lump = mug.clone();
+    let mut lump = bracket.clone();
     lump.parts = vec![Part::centred(Shape::Mesh {
         vertices: hull.vertices,
         faces: hull.faces,
@@ -82,7 +83,7 @@ fn contacts_on_a_hull_over_empty_space_are_caught() {
     }
     assert!(caught >= 1, "no hull contact over empty space was caught");
     // The object really is the surface's, and the surface is shared, not copied.
-    assert!(Arc::ptr_eq(&surface, mug.surface.as_ref().unwrap()));
+    assert!(Arc::ptr_eq(&surface, bracket.surface.as_ref().unwrap()));
 }
 
 /// The decomposed mug: every part convex and close to the mug, and grasps that
