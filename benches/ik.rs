@@ -30,9 +30,9 @@ fn one_solve(c: &mut Criterion) {
     }
     kin.set_qpos(&bent);
     let tips: Vec<SiteTarget> = h
-        .fingertips
+        .digits
         .iter()
-        .map(|s| SiteTarget::position(*s, "tip", kin.site_position(*s)))
+        .map(|d| SiteTarget::position(d.site, "tip", kin.site_position(d.site)))
         .collect();
     c.bench_function("ik hand fingertip positions", |b| {
         b.iter(|| solver.solve(&tips, JointSelection::Hand, &start).unwrap())

@@ -17,18 +17,45 @@ fn write_model(name: &str, xml: &str) -> PathBuf {
     path
 }
 
-/// A planar two-link arm (links 0.5 m, hinges about z) whose "hand" is a fixed
-/// body at the end carrying the five sites.
+/// A planar two-link arm (links 0.5 m, hinges about z) whose "hand" is a
+/// body at the end carrying the palm site and two one-joint digits.
 const PLANAR: &str = r#"<mujoco><compiler angle="radian"/><worldbody>
   <body name="l1"><joint name="a1" axis="0 0 1" range="-3 3"/><geom type="capsule" fromto="0 0 0 0.5 0 0" size="0.02"/>
     <body name="l2" pos="0.5 0 0"><joint name="a2" axis="0 0 1" range="-3 3"/><geom type="capsule" fromto="0 0 0 0.5 0 0" size="0.02"/>
-      <body name="hand" pos="0.5 0 0"><geom size="0.01"/>
-        <site name="palm"/><site name="ff_tip"/><site name="mf_tip"/><site name="rf_tip"/><site name="th_tip"/>
+      <body name="hand" pos="0.5 0 0"><geom size="0.01"/><site name="palm"/>
+        <body name="fa" pos="0.02 0.02 0"><joint name="a" axis="0 0 1" range="0 1"/><geom name="a_tip" size="0.005"/><site name="a_tip"/></body>
+        <body name="fb" pos="0.02 -0.02 0"><joint name="b" axis="0 0 1" range="-1 0"/><geom name="b_tip" size="0.005"/><site name="b_tip"/></body>
       </body></body></body></worldbody></mujoco>"#;
+
+/// The description of [`PLANAR`]'s two-digit hand.
+const PINCH: &str = r#"name = "pinch"
+[palm]
+site = "palm"
+normal = "+x"
+fingers = "+y"
+[[digit]]
+name = "a"
+site = "a_tip"
+geoms = ["a_tip"]
+joints = ["a"]
+[[digit]]
+name = "b"
+site = "b_tip"
+geoms = ["b_tip"]
+joints = ["b"]
+opposes = true
+[close]
+drive = "position"
+"#;
+
+fn planar(name: &str) -> Scene {
+    let hand = dexgrasp::scene::Hand::parse(PINCH, "pinch.toml").unwrap();
+    Scene::load_with(&write_model(name, PLANAR), &hand).unwrap()
+}
 
 #[test]
 fn planar_chain_matches_the_analytic_answer() {
-    let scene = Scene::load(&write_model("planar", PLANAR)).unwrap();
+    let scene = planar("planar");
     assert_eq!(scene.handles().arm_joints.len(), 2);
     let palm = scene.site("palm").unwrap();
     let (x, y) = (0.6, 0.4);
@@ -50,7 +77,7 @@ fn planar_chain_matches_the_analytic_answer() {
 
 #[test]
 fn unreachable_target_ends_quickly_with_the_best_residual() {
-    let scene = Scene::load(&write_model("far", PLANAR)).unwrap();
+    let scene = planar("far");
     let palm = scene.site("palm").unwrap();
     let target = SiteTarget::position(palm, "palm", Vec3::new(3.0, 0.0, 0.0));
     let mut solver = IkSolver::new(&scene, IkSettings::default()).unwrap();
@@ -192,7 +219,7 @@ fn joint_motion_matches_mj_jac_site() {
             q[j.qpos_adr] = rng.random_range(j.range.0..=j.range.1);
         }
         kin.set_qpos(&q);
-        for site in std::iter::once(h.palm).chain(h.fingertips) {
+        for site in std::iter::once(h.palm).chain(h.digits.iter().map(|d| d.site)) {
             let (jp, jr) = kin.site_jacobian(site);
             let p = kin.site_position(site);
             for j in h.robot_joints() {
@@ -240,7 +267,7 @@ fn five_site_poses_are_solved_within_limits() {
         }
         kin.set_qpos(&q);
         let targets: Vec<SiteTarget> = std::iter::once(h.palm)
-            .chain(h.fingertips)
+            .chain(h.digits.iter().map(|d| d.site))
             .map(|s| {
                 SiteTarget::position(s, "site", kin.site_position(s))
                     .with_orientation(UnitQuaternion::from_rotation_matrix(&kin.site_rotation(s)))

@@ -12,7 +12,7 @@ use std::f64::consts::FRAC_PI_2;
 
 use dexgrasp::ik::{IkSettings, IkSolver, JointSelection, SiteTarget};
 use dexgrasp::math::Vec3;
-use dexgrasp::scene::{FINGERTIP_SITES, JointValues, ObjectSpec, Scene};
+use dexgrasp::scene::{Hand, JointValues, ObjectSpec, Scene};
 use dexgrasp::validate::{
     Failure, Grasp, Stage, ValidationError, ValidationReport, ValidationSettings, validate_grasp,
     validate_grasp_recorded,
@@ -55,12 +55,11 @@ fn ik_grasp(scene: &Scene, c: Vec3, height: f64) -> (Grasp, f64) {
         .unwrap();
     let elevation = 10f64.to_radians();
     let azimuths = [35f64, 0.0, -35.0, 180.0].map(f64::to_radians);
-    let tips: Vec<SiteTarget> = h
-        .fingertips
-        .iter()
-        .zip(FINGERTIP_SITES)
+    let tips: Vec<SiteTarget> = scene
+        .digit_sites()
+        .into_iter()
         .zip(azimuths)
-        .map(|((&site, name), az)| {
+        .map(|((site, name), az)| {
             let d = Vec3::new(
                 az.cos() * elevation.cos(),
                 az.sin() * elevation.cos(),
@@ -301,13 +300,13 @@ fn bad_input_is_an_error_with_a_reason() {
     let mut beyond = good.clone();
     beyond.hand_open.as_mut().unwrap()[0] = 2.0;
     assert!(error(&beyond, &settings).contains("outside its range [-0.47, 0.47]"));
-    let unknown = ValidationSettings {
-        squeeze_joints: vec!["pinky_j1".into()],
-        ..settings.clone()
-    };
-    let message = error(&good, &unknown);
+    let unknown = dexgrasp::scene::ALLEGRO_HAND.replace("th_j3 = 0.1", "pinky_j1 = 0.1");
+    let unknown = Hand::parse(&unknown, "pinky.toml").unwrap();
+    let message = Scene::build_with(&ObjectSpec::builtin("ball").unwrap(), &unknown)
+        .unwrap_err()
+        .to_string();
     assert!(
-        message.contains("`pinky_j1`") && message.contains("ff_j0, ff_j1"),
+        message.contains("squeeze: no actuator `pinky_j1`") && message.contains("ff_j0, ff_j1"),
         "{message}"
     );
     let negative = ValidationSettings {
@@ -324,16 +323,24 @@ fn a_scene_without_an_object_is_an_error() {
     let path = dir.join("arm.xml");
     std::fs::write(
         &path,
-        r#"<mujoco><worldbody><body name="l1"><joint name="a1" axis="0 0 1"/><geom size="0.05"/>
-        <site name="palm"/><site name="ff_tip"/><site name="mf_tip"/><site name="rf_tip"/><site name="th_tip"/>
+        r#"<mujoco><worldbody><body name="l1"><joint name="a1" axis="0 0 1"/><joint name="a2" axis="0 1 0"/>
+        <geom name="g" size="0.05"/><site name="palm"/><site name="a_tip"/><site name="b_tip"/>
         </body></worldbody></mujoco>"#,
     )
     .unwrap();
-    let scene = Scene::load(&path).unwrap();
-    // The one joint carries the sites, so it counts as the hand's.
+    let pinch = r#"name = "pinch"
+palm = { site = "palm", normal = "+x", fingers = "+z" }
+digit = [
+  { name = "a", site = "a_tip", geoms = ["g"], joints = ["a1"] },
+  { name = "b", site = "b_tip", geoms = ["g"], joints = ["a2"], opposes = true },
+]
+close = { drive = "position" }
+"#;
+    let scene = Scene::load_with(&path, &Hand::parse(pinch, "pinch.toml").unwrap()).unwrap();
+    // The joints' body carries the sites, so they count as the hand's.
     let grasp = Grasp {
         arm: Vec::new(),
-        hand_closed: vec![0.0],
+        hand_closed: vec![0.0, 0.0],
         hand_open: None,
         hand_squeezed: None,
     };

@@ -221,10 +221,15 @@ pub struct SceneArgs {
         value_name = "X,Y,Z[,QW,QX,QY,QZ]"
     )]
     pub pose: Option<Vec<f64>>,
-    /// Load this MJCF scene instead of composing ours (it must have the sites
-    /// palm, ff_tip, mf_tip, rf_tip, th_tip).
+    /// Load this MJCF scene instead of composing ours (its hand is described
+    /// by --hand, by default our Allegro's: sites palm, ff_tip, mf_tip, rf_tip,
+    /// th_tip, their *_tip_geom geoms and joints ff_j0 … th_j3).
     #[arg(long, value_name = "FILE.xml", conflicts_with_all = ["object", "mass", "friction", "pose"])]
     pub model: Option<PathBuf>,
+    /// The hand's description (TOML, docs/formats.md "Hand description")
+    /// [default: our Allegro's, assets/hands/allegro.toml].
+    #[arg(long, value_name = "FILE.toml")]
+    pub hand: Option<PathBuf>,
 }
 
 #[derive(Debug, Subcommand)]
@@ -383,8 +388,9 @@ pub struct SynthesisArgs {
     pub palm_offset: f64,
     /// Shift of the palm target across the approach, toward the thumb's side
     /// [m], for approaches from above only (negative: away from the thumb).
-    #[arg(long, default_value_t = SynthesisSettings::default().palm_shift, allow_hyphen_values = true)]
-    pub palm_shift: f64,
+    /// [default: the hand description's palm.shift, -0.04 for our Allegro]
+    #[arg(long, allow_hyphen_values = true)]
+    pub palm_shift: Option<f64>,
     /// Approach: auto (side and top; the nearest palm whose grasp closes wins,
     /// the side on a tie), top (palm down, fingers along +x), side (palm facing
     /// +x, fingers along +y, curling about the vertical), or the palm normal

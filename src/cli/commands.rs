@@ -15,7 +15,7 @@ use dexgrasp::experiments::{PlaceOptions, PlaceRun, TrialTask, progress_bar, run
 use dexgrasp::files::{MAX_JSON_BYTES, MAX_LIST_BYTES, read_text_capped, write_atomic};
 use dexgrasp::ik::{IkResult, IkSettings, IkSolver, JointSelection, TargetSet};
 use dexgrasp::record::{GraspRecord, Verdict, export_dexgraspbench, replay};
-use dexgrasp::scene::{JointValues, Marker, ObjectSpec, Renderer, Scene};
+use dexgrasp::scene::{Hand, JointValues, Marker, ObjectSpec, Renderer, Scene};
 use dexgrasp::validate::ValidationSettings;
 
 use super::args::{
@@ -200,11 +200,15 @@ fn object_spec(args: &SceneArgs) -> anyhow::Result<ObjectSpec> {
     Ok(spec)
 }
 
-/// The scene the arguments describe.
+/// The scene the arguments describe, with the hand of `--hand` (else our Allegro's).
 fn scene(args: &SceneArgs) -> anyhow::Result<Scene> {
+    let hand = match &args.hand {
+        Some(path) => Hand::read(path)?,
+        None => Hand::allegro()?,
+    };
     Ok(match &args.model {
-        Some(path) => Scene::load(path)?,
-        None => Scene::build(&object_spec(args)?)?,
+        Some(path) => Scene::load_with(path, &hand)?,
+        None => Scene::build_with(&object_spec(args)?, &hand)?,
     })
 }
 

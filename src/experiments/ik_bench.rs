@@ -143,13 +143,12 @@ struct Problem {
 
 fn problems(scene: &Scene) -> Vec<Problem> {
     let h = scene.handles();
-    let tips: Vec<(SiteId, String)> = h
-        .fingertips
-        .iter()
-        .zip(crate::scene::FINGERTIP_SITES)
-        .map(|(s, n)| (*s, n.to_string()))
+    let tips: Vec<(SiteId, String)> = scene
+        .digit_sites()
+        .into_iter()
+        .map(|(s, n)| (s, n.to_string()))
         .collect();
-    let palm = (h.palm, crate::scene::PALM_SITE.to_string());
+    let palm = (h.palm, scene.hand().palm_site().to_string());
     vec![
         Problem {
             name: "arm_palm_pose",

@@ -1,9 +1,9 @@
 //! The seed report's three IK experiments (its Figs. 1–3), as named runs.
 //!
-//! - `fig1_five_sites`: palm and four fingertip poses, taken from a grasp-like
-//!   configuration by forward kinematics, solved with all 23 joints from the start
-//!   posture;
-//! - `fig2_equator_oriented`: the four fingertips on the ball's equator, 50°
+//! - `fig1_five_sites`: palm and digit-tip poses (five sites on our Allegro),
+//!   taken from a grasp-like configuration by forward kinematics, solved with
+//!   all joints from the start posture;
+//! - `fig2_equator_oriented`: the digit tips on the ball's equator, 50°
 //!   apart, each with the same downward orientation, all joints. The orientations
 //!   contradict the hand's kinematics, so the orientation residuals stay large
 //!   (as the seed found);
@@ -20,7 +20,7 @@ use serde::Serialize;
 use super::ExperimentError;
 use crate::ik::{IkResult, IkSettings, IkSolver, JointSelection, SiteTarget};
 use crate::math::Vec3;
-use crate::scene::{FINGERTIP_SITES, Kinematics, Marker, PALM_SITE, Renderer, Scene};
+use crate::scene::{Kinematics, Marker, Renderer, Scene};
 
 /// One named run and its result.
 #[derive(Debug, Clone, Serialize)]
@@ -42,9 +42,37 @@ fn palm_down() -> UnitQuaternion<f64> {
     UnitQuaternion::from_scaled_axis(Vec3::y() * std::f64::consts::FRAC_PI_2)
 }
 
+/// The grasp-like hand of Fig. 1: each digit's first joint at its open value,
+/// the others at 0.5 rad, within their ranges.
+fn grasp_like(scene: &Scene, q: &mut [f64]) {
+    let h = scene.handles();
+    for (k, j) in h.hand_joints.iter().enumerate() {
+        let first = h.digits.iter().any(|d| d.joints.first() == Some(&j.id));
+        let v: f64 = if first { h.open[k] } else { 0.5 };
+        q[j.qpos_adr] = v.clamp(j.range.0, j.range.1);
+    }
+}
+
+/// Azimuths of the digits on the equator of Fig. 2 \[deg\]: the other digits
+/// from 25° down in 50° steps, the opposing ones from 75° up.
+fn azimuths(scene: &Scene) -> Vec<f64> {
+    let (mut fingers, mut thumbs) = (0.0, 0.0);
+    let mut next = |opposes: bool| {
+        let (count, start, step) = if opposes {
+            (&mut thumbs, 75.0, 50.0)
+        } else {
+            (&mut fingers, 25.0, -50.0)
+        };
+        *count += 1.0;
+        start + step * (*count - 1.0)
+    };
+    scene.handles().digits.iter().map(|d| next(d.opposes)).collect()
+}
+
 /// The runs' targets and joint selections, built on `scene` (which needs an object).
 fn runs(scene: &Scene) -> Vec<(&'static str, &'static str, JointSelection, Vec<SiteTarget>)> {
     let h = scene.handles();
+    let palm_site = scene.hand().palm_site();
     let ball = scene
         .object()
         .map_or([1.0, -0.2, 0.95], |o| o.world_position());
@@ -59,41 +87,24 @@ fn runs(scene: &Scene) -> Vec<(&'static str, &'static str, JointSelection, Vec<S
     for (j, v) in h.arm_joints.iter().zip(pregrasp) {
         q[j.qpos_adr] = v;
     }
-    for j in &h.hand_joints {
-        let v: f64 = if j.name == "th_j0" {
-            1.2
-        } else if j.name.ends_with("_j0") {
-            0.0
-        } else {
-            0.5
-        };
-        q[j.qpos_adr] = v.clamp(j.range.0, j.range.1);
-    }
+    grasp_like(scene, &mut q);
     kin.set_qpos(&q);
     let pose = |site, name: &str| {
         SiteTarget::position(site, name, kin.site_position(site)).with_orientation(
             UnitQuaternion::from_rotation_matrix(&kin.site_rotation(site)),
         )
     };
-    let five: Vec<SiteTarget> = std::iter::once(pose(h.palm, PALM_SITE))
-        .chain(
-            h.fingertips
-                .iter()
-                .zip(FINGERTIP_SITES)
-                .map(|(s, n)| pose(*s, n)),
-        )
+    let five: Vec<SiteTarget> = std::iter::once(pose(h.palm, palm_site))
+        .chain(scene.digit_sites().into_iter().map(|(s, n)| pose(s, n)))
         .collect();
     // Fig. 2: the equator, 50° apart; thumb on the index side, as on the hand.
     let down = UnitQuaternion::from_scaled_axis(Vec3::x() * std::f64::consts::PI);
-    let azimuths = [25.0f64, -25.0, -75.0, 75.0]; // ff, mf, rf, th [deg]
-    let equator: Vec<SiteTarget> = h
-        .fingertips
-        .iter()
-        .zip(FINGERTIP_SITES)
-        .zip(azimuths)
+    let equator: Vec<SiteTarget> = scene.digit_sites()
+        .into_iter()
+        .zip(azimuths(scene))
         .map(|((s, n), a)| {
             let a = a.to_radians();
-            SiteTarget::position(*s, n, centre + Vec3::new(a.cos(), a.sin(), 0.0) * radius)
+            SiteTarget::position(s, n, centre + Vec3::new(a.cos(), a.sin(), 0.0) * radius)
         })
         .collect();
     let oriented = equator
@@ -102,19 +113,19 @@ fn runs(scene: &Scene) -> Vec<(&'static str, &'static str, JointSelection, Vec<S
         .map(|t| t.with_orientation(down))
         .collect();
     let above = vec![
-        SiteTarget::position(h.palm, PALM_SITE, centre + Vec3::new(0.0, 0.0, 0.14))
+        SiteTarget::position(h.palm, palm_site, centre + Vec3::new(0.0, 0.0, 0.14))
             .with_orientation(palm_down()),
     ];
     vec![
         (
             "fig1_five_sites",
-            "palm + four fingertip poses, all joints (seed Fig. 1)",
+            "palm + digit-tip poses, all joints (seed Fig. 1)",
             JointSelection::All,
             five,
         ),
         (
             "fig2_equator_oriented",
-            "fingertips on the ball's equator 50° apart, downward orientation (seed Fig. 2)",
+            "digit tips on the ball's equator 50° apart, downward orientation (seed Fig. 2)",
             JointSelection::All,
             oriented,
         ),
@@ -181,6 +192,7 @@ mod tests {
     #[test]
     fn seed_figures_behave_as_the_seed_found_but_honestly() {
         let scene = Scene::build(&ObjectSpec::builtin("ball").unwrap()).unwrap();
+        assert_eq!(azimuths(&scene), [25.0, -25.0, -75.0, 75.0]);
         let figures = run_ik_figures(&scene, None).unwrap();
         let by = |n: &str| &figures.iter().find(|f| f.name == n).unwrap().result;
         assert!(by("fig1_five_sites").converged);

@@ -334,9 +334,9 @@ pub fn export_records(
         let fingertips = hand
             .fingertip_sites
             .iter()
-            .zip(&scene.handles().fingertips)
-            .map(|(name, &site)| {
-                let p = kinematics.site_position(site);
+            .zip(&scene.handles().digits)
+            .map(|(name, digit)| {
+                let p = kinematics.site_position(digit.site);
                 (name.to_string(), shifted([p.x, p.y, p.z]))
             })
             .collect();
@@ -383,8 +383,8 @@ pub fn export_records(
             config: HAND_CONFIG.into(),
             root_body: hand.root_body.clone(),
             joints: hand.joints.clone(),
-            palm_site: hand.palm_site.into(),
-            fingertip_sites: hand.fingertip_sites.iter().map(|s| s.to_string()).collect(),
+            palm_site: hand.palm_site.clone(),
+            fingertip_sites: hand.fingertip_sites.clone(),
         },
         objects,
         grasps,

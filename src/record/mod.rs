@@ -2,7 +2,8 @@
 //!
 //! A [`GraspRecord`] (format `dexgrasp-grasp`, version [`RECORD_VERSION`]) holds
 //! what it takes to rebuild the scene and run the grasp again: the object
-//! (spec, pose, mass, friction), the robot model and its joint names in order,
+//! (spec, pose, mass, friction), the robot model, its hand description and its
+//! joint names in order,
 //! the palm and hand-root poses, the arm's joints and the hand's pre-grasp,
 //! grasp and squeeze vectors, the synthesis settings and result, and the
 //! validation's settings and verdict. [`replay`] validates a record again and
@@ -27,12 +28,48 @@ pub use dexgraspbench::{
 pub use replay::{Replay, Verdict, replay};
 
 use crate::math::wxyz;
-use crate::scene::{Kinematics, ObjectSpec, Scene, SceneError, SceneSource};
+use crate::scene::{Hand, Kinematics, ObjectSpec, Scene, SceneError, SceneSource};
 use crate::synthesis::{SynthesisResult, SynthesisSettings};
 use crate::validate::{
     DexGraspBenchReport, Grasp, PlaceReport, PlaceSettings, ValidationError, ValidationReport,
     ValidationSettings, dexgraspbench_test,
 };
+
+/// The hand description a record was made with, whole, so that the record
+/// rebuilds the same hand.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct HandRecord {
+    /// The hand's name.
+    pub name: String,
+    /// [`Hand::hash`] of the description.
+    pub hash: String,
+    /// The description's TOML text.
+    pub description: String,
+}
+
+impl HandRecord {
+    /// The record of `hand`.
+    pub fn of(hand: &Hand) -> Self {
+        Self {
+            name: hand.name().to_string(),
+            hash: hand.hash(),
+            description: hand.text().to_string(),
+        }
+    }
+
+    /// The hand again, its text checked against the hash.
+    pub fn hand(&self) -> Result<Hand, RecordError> {
+        let hand = Hand::parse(&self.description, &format!("the record's hand `{}`", self.name))?;
+        if hand.hash() != self.hash {
+            return Err(RecordError::Mismatch(format!(
+                "the hand description's hash is {}, the record says {}",
+                hand.hash(),
+                self.hash
+            )));
+        }
+        Ok(hand)
+    }
+}
 
 /// The `format` field of a grasp record.
 pub const RECORD_FORMAT: &str = "dexgrasp-grasp";
@@ -186,6 +223,10 @@ pub struct GraspRecord {
     pub scene: SceneSource,
     /// The object, for composed scenes (a loaded scene holds its own).
     pub object: Option<ObjectRecord>,
+    /// The hand description; `None` in records written before it existed
+    /// (our Allegro's).
+    #[serde(default)]
+    pub hand: Option<HandRecord>,
     /// Joint names of the vectors below.
     pub joints: JointNames,
     /// The palm site's pose at the grasp, world frame: `(x, y, z, qw, qx, qy, qz)`.
@@ -209,8 +250,8 @@ pub struct GraspRecord {
 }
 
 impl GraspRecord {
-    /// The record of `grasp`, synthesised by `synthesis` in `scene`. The squeeze
-    /// is the one `validation` applies (the default settings' when `None`).
+    /// The record of `grasp`, synthesised by `synthesis` in `scene`, with the
+    /// squeeze that validation applies.
     pub fn new(
         scene: &Scene,
         settings: &SynthesisSettings,
@@ -219,11 +260,7 @@ impl GraspRecord {
         outcome: Option<Outcome>,
     ) -> Result<Self, RecordError> {
         let h = scene.handles();
-        let squeeze = match &outcome {
-            Some(Outcome::Grasp { settings, .. }) => grasp.squeeze_targets(h, settings),
-            Some(Outcome::Place { settings, .. }) => grasp.squeeze_targets(h, &settings.grasp),
-            None => grasp.squeeze_targets(h, &ValidationSettings::default()),
-        }?;
+        let squeeze = grasp.squeeze_targets(h);
         let mut kinematics = Kinematics::new(scene);
         kinematics.set_qpos_frames(&synthesis.qpos);
         let palm = kinematics.site_position(h.palm);
@@ -238,6 +275,7 @@ impl GraspRecord {
             trial: None,
             scene: scene.source().clone(),
             object: scene.object().map(ObjectRecord::of),
+            hand: Some(HandRecord::of(scene.hand())),
             joints: JointNames::of(h),
             palm_pose: pose7(palm.into(), wxyz(&turn)),
             hand_root_pose: pose7(root, root_turn),
@@ -265,14 +303,17 @@ impl GraspRecord {
     /// recorded object, or loaded from the recorded file); its joints must be
     /// the record's.
     pub fn scene(&self) -> Result<Scene, RecordError> {
+        let hand = self.hand()?;
         let scene = match (&self.scene, &self.object) {
-            (SceneSource::Composed { .. }, Some(object)) => Scene::build(&object.object()?)?,
+            (SceneSource::Composed { .. }, Some(object)) => {
+                Scene::build_with(&object.object()?, &hand)?
+            }
             (SceneSource::Composed { .. }, None) => {
                 return Err(RecordError::Mismatch(
                     "a composed scene needs its `object`".into(),
                 ));
             }
-            (SceneSource::Mjcf { path }, _) => Scene::load(Path::new(path))?,
+            (SceneSource::Mjcf { path }, _) => Scene::load_with(Path::new(path), &hand)?,
             (SceneSource::Floating { .. }, _) => {
                 return Err(RecordError::Mismatch(
                     "a floating-hand scene has no arm to validate a grasp on".into(),
@@ -300,9 +341,17 @@ impl GraspRecord {
                 ));
             }
         };
-        let scene = Scene::floating(&object, &self.hand_root_pose)?;
+        let scene = Scene::floating_with(&object, &self.hand_root_pose, &self.hand()?)?;
         check_joints("hand", &self.joints.hand, &scene.handles().hand_joints)?;
         Ok(scene)
+    }
+
+    /// The record's hand: its description, or our Allegro's when it has none.
+    pub fn hand(&self) -> Result<Hand, RecordError> {
+        match &self.hand {
+            Some(record) => record.hand(),
+            None => Ok(Hand::allegro()?),
+        }
     }
 
     /// The grasp as DexGraspBench's test takes it: no arm, the hand's

@@ -6,6 +6,7 @@
 use mujoco_rs::prelude::{Attach, MjModel, MjSpec, SpecItem};
 
 use super::container::ContainerSpec;
+use super::hand::Hand;
 use super::handles::{Handles, OBJECT};
 use super::object::{ObjectSpec, fmt_list};
 use super::{SceneError, Start};
@@ -203,9 +204,10 @@ fn floating_mjcf(object: &ObjectSpec, root: &[f64; 7]) -> Result<String, SceneEr
 pub(crate) fn compose_floating(
     object: &ObjectSpec,
     root: &[f64; 7],
+    description: &Hand,
 ) -> Result<Composed, SceneError> {
     let mut spec = parse(&floating_mjcf(object, root)?, "floating scene")?;
-    let mut hand = parse(ALLEGRO_MJCF, "allegro_right.xml")?;
+    let mut hand = allegro_spec(description)?;
     for geom in hand.geom_iter_mut() {
         geom.solref_mut()[..2].copy_from_slice(&DEXGRASPBENCH_HAND_SOLREF);
         geom.solimp_mut()[..3].copy_from_slice(&DEXGRASPBENCH_HAND_SOLIMP);
@@ -227,7 +229,14 @@ pub(crate) fn compose_floating(
     geom.solref_mut()[..2].copy_from_slice(&[0.02, 1.0]);
     geom.solimp_mut()
         .copy_from_slice(&[0.9, 0.95, 0.001, 0.5, 2.0]);
-    finish(spec, &[], object)
+    finish(spec, &[], object, description)
+}
+
+/// [`ALLEGRO_MJCF`] parsed and readied for `description` ([`Hand::prepare`]).
+pub(crate) fn allegro_spec(description: &Hand) -> Result<MjSpec, SceneError> {
+    let mut hand = parse(ALLEGRO_MJCF, "allegro_right.xml")?;
+    description.prepare(&mut hand)?;
+    Ok(hand)
 }
 
 /// The composed, compiled scene before it is wrapped in a [`super::Scene`].
@@ -243,20 +252,27 @@ pub(crate) struct Composed {
 pub(crate) fn compose(
     object: &ObjectSpec,
     container: &ContainerSpec,
+    description: &Hand,
 ) -> Result<Composed, SceneError> {
     let mut spec = parse(&world_mjcf(object, container)?, "scene")?;
     let mut arm = parse(SAWYER_MJCF, "sawyer.xml")?;
-    let mut hand = parse(ALLEGRO_MJCF, "allegro_right.xml")?;
+    let mut hand = allegro_spec(description)?;
     attach_at_site(&mut arm, "hand_mount", &mut hand)?;
     attach_at_site(&mut spec, "arm_mount", &mut arm)?;
-    finish(spec, &ARM_START, object)
+    finish(spec, &ARM_START, object, description)
 }
 
-/// Compiles `spec` once to resolve its handles, adds the `start` keyframe (the
-/// arm at `arm`, the hand open, `object` at its pose) and compiles it again.
-fn finish(mut spec: MjSpec, arm: &[f64], object: &ObjectSpec) -> Result<Composed, SceneError> {
+/// Compiles `spec` once to resolve its handles (`hand` checked against it),
+/// adds the `start` keyframe (the arm at `arm`, the hand open, `object` at its
+/// pose) and compiles it again.
+fn finish(
+    mut spec: MjSpec,
+    arm: &[f64],
+    object: &ObjectSpec,
+    hand: &Hand,
+) -> Result<Composed, SceneError> {
     let layout = compile(&mut spec)?;
-    let handles = Handles::resolve(&layout)?;
+    let handles = Handles::resolve(&layout, hand)?;
     let start = Start::posture(&layout, &handles, arm, object)?;
     let key = spec.add_key();
     key.set_name(START_KEY)

@@ -4,15 +4,15 @@
 //!
 //! The file's world holds one body, `palm`, at the origin with the identity
 //! orientation: the hand's root body of [`Handles::hand_root`] (the nearest common
-//! ancestor of the palm site and the fingertip sites). A free joint added above it
+//! ancestor of the palm site and the digits' sites). A free joint added above it
 //! (as DexGraspBench adds one to the attached world body) therefore places the root
 //! body exactly at the free joint's pose, which is what
 //! [`GraspRecord::hand_root_pose`](crate::record::GraspRecord::hand_root_pose) records.
 
 use mujoco_rs::prelude::MjtObjBase;
 
-use super::compose::{ALLEGRO_MJCF, compile, parse};
-use super::{FINGERTIP_SITES, Handles, PALM_SITE, SceneError};
+use super::compose::{ALLEGRO_MJCF, allegro_spec, compile};
+use super::{Hand, Handles, SceneError};
 
 /// The hand model's facts a floating-hand tool needs.
 #[derive(Debug, Clone, PartialEq)]
@@ -25,10 +25,10 @@ pub struct FloatingHand {
     /// free joint at the root, and of the records' `joints.hand`.
     pub joints: Vec<String>,
     /// The palm site's name.
-    pub palm_site: &'static str,
-    /// The fingertip sites' names (index, middle, ring, thumb).
-    pub fingertip_sites: [&'static str; 4],
-    /// The bodies that carry the fingertip geoms, in the order of the sites.
+    pub palm_site: String,
+    /// The digits' contact sites, in the description's order.
+    pub fingertip_sites: Vec<String>,
+    /// The bodies that carry the digits' contact sites, in the order of the sites.
     pub fingertip_bodies: Vec<String>,
     /// Every body of the hand with a collision geom, in model order.
     pub collision_bodies: Vec<String>,
@@ -38,9 +38,10 @@ impl FloatingHand {
     /// Our right Allegro hand. Compiles [`ALLEGRO_MJCF`] alone and checks that its
     /// root body hangs on the world at the origin with the identity orientation.
     pub fn allegro() -> Result<Self, SceneError> {
-        let mut spec = parse(ALLEGRO_MJCF, "allegro_right.xml")?;
+        let hand = Hand::allegro()?;
+        let mut spec = allegro_spec(&hand)?;
         let model = compile(&mut spec)?;
-        let handles = Handles::resolve(&model)?;
+        let handles = Handles::resolve(&model, &hand)?;
         let root = handles.hand_root.0;
         let body_name = |b: usize| {
             model
@@ -55,12 +56,6 @@ impl FloatingHand {
                 body_name(root)
             )));
         }
-        let site_body = |name: &str| {
-            model
-                .name_to_id(MjtObjBase::mjOBJ_SITE, name)
-                .map(|s| body_name(model.site_bodyid()[s] as usize))
-                .ok_or(SceneError::Internal("fingertip site"))
-        };
         let mut collision_bodies: Vec<String> = Vec::new();
         for g in &handles.hand_geoms {
             let name = body_name(model.geom_bodyid()[g.0] as usize);
@@ -72,12 +67,13 @@ impl FloatingHand {
             mjcf: ALLEGRO_MJCF,
             root_body: body_name(root),
             joints: handles.hand_joints.iter().map(|j| j.name.clone()).collect(),
-            palm_site: PALM_SITE,
-            fingertip_sites: FINGERTIP_SITES,
-            fingertip_bodies: FINGERTIP_SITES
+            palm_site: hand.palm_site().to_string(),
+            fingertip_sites: hand.description().digits.iter().map(|d| d.site.clone()).collect(),
+            fingertip_bodies: handles
+                .digits
                 .iter()
-                .map(|s| site_body(s))
-                .collect::<Result<_, _>>()?,
+                .map(|d| body_name(model.site_bodyid()[d.site.0] as usize))
+                .collect(),
             collision_bodies,
         })
     }

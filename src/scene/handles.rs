@@ -6,13 +6,8 @@
 use mujoco_rs::prelude::{MjModel, MjtJoint, MjtObjBase};
 
 use super::SceneError;
+use super::hand::{Digit, Hand, find, resolve_parts};
 
-/// Name of the palm site (centre of the palm's inner face).
-pub const PALM_SITE: &str = "palm";
-/// Names of the fingertip sites: index (ff), middle (mf), ring (rf), thumb (th).
-pub const FINGERTIP_SITES: [&str; 4] = ["ff_tip", "mf_tip", "rf_tip", "th_tip"];
-/// Names of the fingertip collision geoms, in the order of [`FINGERTIP_SITES`].
-pub const FINGERTIP_GEOMS: [&str; 4] = ["ff_tip_geom", "mf_tip_geom", "rf_tip_geom", "th_tip_geom"];
 /// Name of the object's body, free joint and geom.
 pub const OBJECT: &str = "object";
 /// Name of the table's geom.
@@ -87,12 +82,17 @@ pub struct ObjectHandles {
 pub struct Handles {
     /// The palm site.
     pub palm: SiteId,
-    /// Fingertip sites, in the order of [`FINGERTIP_SITES`].
-    pub fingertips: [SiteId; 4],
-    /// Fingertip collision geoms, when the model names them.
-    pub fingertip_geoms: Option<[GeomId; 4]>,
+    /// The hand's digits, in the description's order.
+    pub digits: Vec<Digit>,
+    /// The open pre-shape \[rad or m\], in `hand_joints` order.
+    pub open: Vec<f64>,
+    /// The squeeze: (index in `hand_joints`, target past the grasp) for each
+    /// squeezed joint's servo, in the servo's units.
+    pub squeeze: Vec<(usize, f64)>,
+    /// The hand bodies that may touch the object; `None`: every one.
+    pub touch: Option<Vec<BodyId>>,
     /// The hand's root body: the nearest common ancestor of the palm's and the
-    /// fingertips' bodies (where a floating hand's free joint would sit).
+    /// digit sites' bodies (where a floating hand's free joint would sit).
     pub hand_root: BodyId,
     /// Arm joints: the 1-dof joints on the kinematic chain from the world to the palm's body.
     pub arm_joints: Vec<RobotJoint>,
@@ -102,7 +102,7 @@ pub struct Handles {
     pub object: Option<ObjectHandles>,
     /// The container body, when present.
     pub container: Option<BodyId>,
-    /// Collidable geoms of the hand (its subtree), fingertips included.
+    /// Collidable geoms of the hand (its subtree), digit geoms included.
     pub hand_geoms: Vec<GeomId>,
     /// The table's geom (named `table`), when present.
     pub table: Option<GeomId>,
@@ -112,29 +112,32 @@ pub struct Handles {
 }
 
 impl Handles {
-    /// Resolves all handles. The palm and fingertip sites are required; the
-    /// error names every missing one.
-    pub fn resolve(model: &MjModel) -> Result<Self, SceneError> {
-        let site = |name: &str| model.name_to_id(MjtObjBase::mjOBJ_SITE, name).map(SiteId);
-        let missing: Vec<&str> = std::iter::once(PALM_SITE)
-            .chain(FINGERTIP_SITES)
-            .filter(|n| site(n).is_none())
-            .collect();
-        if !missing.is_empty() {
-            return Err(SceneError::MissingSites {
-                missing: missing.join(", "),
-            });
-        }
-        let palm = site(PALM_SITE).ok_or(SceneError::Internal("palm site"))?;
-        let mut fingertips = [SiteId(0); 4];
-        for (slot, name) in fingertips.iter_mut().zip(FINGERTIP_SITES) {
-            *slot = site(name).ok_or(SceneError::Internal("fingertip site"))?;
-        }
-        let fingertip_geoms =
-            resolve_all(model, MjtObjBase::mjOBJ_GEOM, &FINGERTIP_GEOMS).map(|ids| ids.map(GeomId));
+    /// Resolves all handles, the `hand`'s names checked against the model:
+    /// its palm site, each digit's site, geoms and joints (hand joints: hinges
+    /// and slides below the hand's root), the open pre-shape's joints, the
+    /// squeeze's actuators and the touch links. Each error is one line naming
+    /// what is missing and the valid names.
+    pub fn resolve(model: &MjModel, hand: &Hand) -> Result<Self, SceneError> {
+        let err = |reason: String| SceneError::Hand {
+            hand: hand.name().to_string(),
+            reason,
+        };
+        let site = |name: &str, what: &str| {
+            find(model, MjtObjBase::mjOBJ_SITE, name, what).map_err(err)
+        };
+        let palm = SiteId(site(hand.palm_site(), "palm")?);
+        let tips = hand
+            .description()
+            .digits
+            .iter()
+            .map(|d| site(&d.site, &format!("digit `{}`", d.name)))
+            .collect::<Result<Vec<_>, _>>()?;
         let palm_body = model.site_bodyid()[palm.0] as usize;
-        let hand_root = hand_root(model, palm_body, &fingertips);
+        let hand_root = hand_root(model, palm_body, &tips);
         let (arm_joints, hand_joints) = split_joints(model, hand_root);
+        let parts = resolve_parts(model, hand, &hand_joints, |b| {
+            is_in_subtree(model, b, hand_root)
+        })?;
         let hand_geoms = (0..model.ffi().ngeom as usize)
             .filter(|&g| {
                 let collides = model.geom_contype()[g] != 0 || model.geom_conaffinity()[g] != 0;
@@ -147,8 +150,10 @@ impl Handles {
             table: model.name_to_id(MjtObjBase::mjOBJ_GEOM, TABLE).map(GeomId),
             palm,
             hand_root: BodyId(hand_root),
-            fingertips,
-            fingertip_geoms,
+            digits: parts.digits,
+            open: parts.open,
+            squeeze: parts.squeeze,
+            touch: parts.touch,
             arm_joints,
             hand_joints,
             object: resolve_object(model),
@@ -172,18 +177,6 @@ impl Handles {
     }
 }
 
-fn resolve_all<const N: usize>(
-    model: &MjModel,
-    kind: MjtObjBase,
-    names: &[&str; N],
-) -> Option<[usize; N]> {
-    let mut ids = [0; N];
-    for (slot, name) in ids.iter_mut().zip(names) {
-        *slot = model.name_to_id(kind, name)?;
-    }
-    Some(ids)
-}
-
 /// Ancestors of `body`, from `body` itself up to (excluding) the world.
 fn ancestors(model: &MjModel, body: usize) -> Vec<usize> {
     let parent = model.body_parentid();
@@ -197,12 +190,12 @@ fn ancestors(model: &MjModel, body: usize) -> Vec<usize> {
 }
 
 /// The hand's root body: the deepest common ancestor of the palm site's body and
-/// the fingertip sites' bodies (the palm body itself for an Allegro hand).
-fn hand_root(model: &MjModel, palm_body: usize, tips: &[SiteId; 4]) -> usize {
+/// the digit sites' bodies (the palm body itself for an Allegro hand).
+fn hand_root(model: &MjModel, palm_body: usize, tips: &[usize]) -> usize {
     let palm_chain = ancestors(model, palm_body);
     let tip_chains: Vec<Vec<usize>> = tips
         .iter()
-        .map(|t| ancestors(model, model.site_bodyid()[t.0] as usize))
+        .map(|&t| ancestors(model, model.site_bodyid()[t] as usize))
         .collect();
     palm_chain
         .iter()

@@ -7,12 +7,14 @@
 //!
 //! Scenes come from two places: [`Scene::build`] composes ours (Sawyer +
 //! Allegro + table + container + one object), and [`Scene::load`] reads a
-//! user's MJCF, which must name the palm and fingertip sites.
+//! user's MJCF. Either way a [`Hand`] description says which of the model's
+//! sites, geoms, joints and actuators make the hand; our Allegro's is the default.
 
 mod compose;
 mod contacts;
 mod container;
 mod floating_hand;
+mod hand;
 mod handles;
 mod kinematics;
 mod logging;
@@ -41,9 +43,13 @@ pub use compose::{
 pub use contacts::{ContactDepth, GeomSet, contact_depth};
 pub use container::ContainerSpec;
 pub use floating_hand::FloatingHand;
+pub use hand::{
+    ALLEGRO_HAND, Axis, CloseSpec, Digit, DigitSpec, Drive, Hand, HandDescription, MAX_DIGITS,
+    MAX_HAND_BYTES, MAX_SHIFT, MIN_DIGITS, PALM_BODY_SITE, PalmSpec,
+};
 pub use handles::{
-    ActuatorId, BodyId, CONTAINER, FINGERTIP_GEOMS, FINGERTIP_SITES, GeomId, Handles, JointId,
-    OBJECT, ObjectHandles, PALM_SITE, RobotJoint, SiteId,
+    ActuatorId, BodyId, CONTAINER, GeomId, Handles, JointId, OBJECT, ObjectHandles, RobotJoint,
+    SiteId,
 };
 pub use kinematics::{GeomDistance, Kinematics};
 pub use mesh::TriangleMesh;
@@ -78,13 +84,13 @@ pub enum SceneError {
     /// MuJoCo could not parse, attach or compile a model.
     #[error("model: {0}")]
     Model(String),
-    /// A model lacks sites that dexgrasp needs.
-    #[error(
-        "the model lacks the site(s) {missing} (it needs `palm`, `ff_tip`, `mf_tip`, `rf_tip`, `th_tip`)"
-    )]
-    MissingSites {
-        /// Comma-separated names.
-        missing: String,
+    /// A hand description that does not parse, or does not fit the model.
+    #[error("hand `{hand}`: {reason}")]
+    Hand {
+        /// The description's name (or file, when it does not parse).
+        hand: String,
+        /// What is wrong, naming the valid choices.
+        reason: String,
     },
     /// A model whose arm does not have the expected number of joints.
     #[error("expected {expected} arm joints on the chain to the palm, found {found}")]
@@ -208,6 +214,7 @@ impl Start {
 pub struct Scene {
     model: Arc<MjModel>,
     handles: Handles,
+    hand: Hand,
     start: Start,
     mjcf: String,
     object: Option<ObjectSpec>,
@@ -244,12 +251,19 @@ impl Scene {
     /// Composes our scene: the Sawyer with the Allegro hand on its pedestal, the
     /// table, the default container and `object`.
     pub fn build(object: &ObjectSpec) -> Result<Self, SceneError> {
+        Self::build_with(object, &Hand::allegro()?)
+    }
+
+    /// [`Scene::build`] with `hand` describing our Allegro model (a pre-shape,
+    /// squeeze or palm shift of one's own); its names are checked against it.
+    pub fn build_with(object: &ObjectSpec, hand: &Hand) -> Result<Self, SceneError> {
         logging::route_mujoco_messages();
         let container = ContainerSpec::default();
-        let composed = compose::compose(object, &container)?;
+        let composed = compose::compose(object, &container, hand)?;
         Ok(Self {
             model: Arc::new(composed.model),
             handles: composed.handles,
+            hand: hand.clone(),
             start: composed.start,
             mjcf: composed.mjcf,
             object: Some(object.clone()),
@@ -277,6 +291,15 @@ impl Scene {
     /// [`SceneError::BadObject`] for a bad object or a non-finite or zero
     /// quaternion, [`SceneError::Model`] when MuJoCo rejects the composition.
     pub fn floating(object: &ObjectSpec, hand_root_pose: &[f64; 7]) -> Result<Self, SceneError> {
+        Self::floating_with(object, hand_root_pose, &Hand::allegro()?)
+    }
+
+    /// [`Scene::floating`] with `hand` describing our Allegro model.
+    pub fn floating_with(
+        object: &ObjectSpec,
+        hand_root_pose: &[f64; 7],
+        hand: &Hand,
+    ) -> Result<Self, SceneError> {
         logging::route_mujoco_messages();
         let [x, y, z, qw, qx, qy, qz] = *hand_root_pose;
         let quaternion = [qw, qx, qy, qz];
@@ -290,10 +313,11 @@ impl Scene {
             })?;
         let [qw, qx, qy, qz] = math::wxyz(&unit);
         let object = object.clone().with_mass(DEXGRASPBENCH_OBJECT_MASS)?;
-        let composed = compose::compose_floating(&object, &[x, y, z, qw, qx, qy, qz])?;
+        let composed = compose::compose_floating(&object, &[x, y, z, qw, qx, qy, qz], hand)?;
         Ok(Self {
             model: Arc::new(composed.model),
             handles: composed.handles,
+            hand: hand.clone(),
             start: composed.start,
             mjcf: composed.mjcf,
             object: Some(object),
@@ -304,23 +328,30 @@ impl Scene {
         })
     }
 
-    /// Loads a user's scene from an MJCF file. It must have the sites `palm`,
-    /// `ff_tip`, `mf_tip`, `rf_tip` and `th_tip`; the start state is its keyframe
-    /// `start` if it has one, else `qpos0`. A `container` body as dexgrasp
-    /// exports it becomes the scene's [`Scene::container`].
+    /// Loads a user's scene from an MJCF file whose hand is our Allegro's
+    /// ([`Scene::load_with`] and [`Hand::allegro`]).
+    pub fn load(path: &Path) -> Result<Self, SceneError> {
+        Self::load_with(path, &Hand::allegro()?)
+    }
+
+    /// Loads a user's scene from an MJCF file, its hand described by `hand`;
+    /// the start state is its keyframe `start` if it has one, else `qpos0`. A
+    /// `container` body as dexgrasp exports it becomes the scene's
+    /// [`Scene::container`].
     ///
     /// # Errors
     /// [`SceneError::File`] for a file over [`MAX_MODEL_BYTES`](crate::files::MAX_MODEL_BYTES)
     /// (64 MiB) or a folder, [`SceneError::Model`] when MuJoCo rejects it,
     /// [`SceneError::BadTimestep`] for a timestep outside [[`MIN_TIMESTEP`],
-    /// [`MAX_TIMESTEP`]], [`SceneError::MissingSites`] without the five sites.
-    pub fn load(path: &Path) -> Result<Self, SceneError> {
+    /// [`MAX_TIMESTEP`]], [`SceneError::Hand`] when the hand does not fit it.
+    pub fn load_with(path: &Path, hand: &Hand) -> Result<Self, SceneError> {
         logging::route_mujoco_messages();
         let text =
             crate::files::read_text_capped(path, crate::files::MAX_MODEL_BYTES, "model file")?;
         let mut spec = MjSpec::from_xml_string(&text).map_err(|e| {
             SceneError::Model(format!("{}: {}", path.display(), one_line(&e.to_string())))
         })?;
+        hand.prepare(&mut spec)?;
         let model = compose::compile(&mut spec)?;
         let timestep = model.opt().timestep;
         if !(MIN_TIMESTEP..=MAX_TIMESTEP).contains(&timestep) {
@@ -331,13 +362,14 @@ impl Scene {
                 max: MAX_TIMESTEP,
             });
         }
-        let handles = Handles::resolve(&model)?;
+        let handles = Handles::resolve(&model, hand)?;
         let start = Start::of_model(&model, &handles);
         let mjcf = compose::save_mjcf(&spec)?;
         Ok(Self {
             container: ContainerSpec::from_model(&model),
             model: Arc::new(model),
             handles,
+            hand: hand.clone(),
             start,
             mjcf,
             object: None,
@@ -363,6 +395,18 @@ impl Scene {
     /// The named handles.
     pub fn handles(&self) -> &Handles {
         &self.handles
+    }
+
+    /// The hand's description.
+    pub fn hand(&self) -> &Hand {
+        &self.hand
+    }
+
+    /// Each digit's contact site and its name, in the description's order.
+    pub fn digit_sites(&self) -> Vec<(SiteId, &str)> {
+        let specs = &self.hand.description().digits;
+        let digits = &self.handles.digits;
+        digits.iter().zip(specs).map(|(d, s)| (d.site, s.site.as_str())).collect()
     }
 
     /// The start state.
@@ -463,7 +507,8 @@ mod tests {
             h.robot_joints()
                 .all(|j| j.actuator.is_some() && j.range.0 < j.range.1)
         );
-        assert!(h.fingertip_geoms.is_some());
+        assert_eq!(h.digits.len(), 4);
+        assert!(h.digits.iter().all(|d| d.geoms.len() == 1 && d.joints.len() == 4));
         assert!(h.object.is_some());
         assert!(h.container.is_some());
         assert_eq!(h.arm_joints[0].name, "right_j0");
@@ -499,7 +544,7 @@ mod tests {
         assert_ne!(opt.disableflags & MjtDisableBit::mjDSBL_GRAVITY as i32, 0);
         assert!(h.arm_joints.is_empty() && h.container.is_none() && h.table.is_none());
         assert_eq!(h.hand_joints.len(), 16);
-        assert!(h.fingertip_geoms.is_some());
+        assert_eq!(h.digits.len(), 4);
         // The hand's root is on a free joint, welded to the mocap body.
         let root_body = h.hand_root.0;
         let joint = m.body_jntadr()[root_body] as usize;
@@ -601,7 +646,10 @@ mod tests {
         let path = dir.join("m.xml");
         std::fs::write(&path, r#"<mujoco><worldbody><body><site name="palm"/><geom size="0.1"/></body></worldbody></mujoco>"#).unwrap();
         let err = Scene::load(&path).unwrap_err().to_string();
-        assert!(err.contains("ff_tip, mf_tip, rf_tip, th_tip"), "{err}");
+        assert!(
+            err.starts_with("hand `allegro_right`: digit `ff`: no site `ff_tip` in the model (valid: palm)"),
+            "{err}"
+        );
         std::fs::write(&path, "<mujoco><worldbody>").unwrap();
         let err = Scene::load(&path).unwrap_err().to_string();
         assert!(err.starts_with("model:") && !err.contains('\n'), "{err}");

@@ -3,17 +3,17 @@
 //! 1. **Pre-grasp** ([`pregrasp`]): the arm's IK puts the palm site at the
 //!    object centre plus the starting distance H along the approach, palm
 //!    facing the object (raised when the open hand would reach into the
-//!    table), shifted back along the fingers and, from above, 4 cm across
-//!    them away from the thumb ([`SynthesisSettings::palm_shift`]), hand in
-//!    a thumb-opposed pre-shape.
+//!    table), shifted back along the fingers and, from above, across them
+//!    by the hand's `palm.shift` ([`SynthesisSettings::palm_shift`]; our
+//!    Allegro's is 4 cm away from the thumb), hand in its open pre-shape.
 //! 2. **Hand optimisation** ([`synthesize`]) over the hand's joints q, arm fixed:
 //!    - before contact, L(q) = β Σᵢ (dᵢ(q) − g)², dᵢ the signed distance from
-//!      fingertip geom i to the object geom (`mj_geomDistance`, exact for every
+//!      digit i's nearest contact geom to the object geom (`mj_geomDistance`, exact for every
 //!      convex shape) and g a small target gap; its gradient is analytic,
 //!      ∂dᵢ/∂q = nᵢᵀ Jᵢ(q), nᵢ the unit separating direction at the nearest
 //!      points and Jᵢ the translational Jacobian of the fingertip's nearest point.
 //!      Solved by damped Gauss–Newton (Levenberg–Marquardt) within the joint limits;
-//!    - after all four fingertips touch (|dᵢ − g| ≤ touch tolerance), the
+//!    - after every digit touches (|dᵢ − g| ≤ touch tolerance), the
 //!      force-closure term from [`crate::quality`] is added: γ·Q+ until Q+ falls
 //!      below its threshold (its gradient by finite differences over the hand
 //!      joints: a min-norm value with no closed form; the distance term's stays
@@ -75,14 +75,15 @@ pub struct SynthesisSettings {
     /// −0.06: the palm sits back toward the wrist so the object lies under the
     /// fingers and the thumb. Must be finite.
     pub palm_offset: f64,
-    /// Shift w of the palm target across the approach, along the palm's
-    /// local y axis b = f × a (finger direction × palm normal: the thumb's
-    /// side of the hand; from above with the fingers along +x, b = +y) \[m\],
-    /// for approaches within 45° of the vertical only; default −0.04, 4 cm
-    /// away from the thumb, so that the thumb presses opposite the middle of
-    /// the finger row. Must be finite. The trials at five shifts, from above
-    /// and from the side, are in `docs/benchmarks.md`, "Synthesis".
-    pub palm_shift: f64,
+    /// Shift w of the palm target across the approach, along b = f × a
+    /// (finger direction × palm normal; for our Allegro the thumb's side;
+    /// from above with the fingers along +x, b = +y) \[m\], for approaches
+    /// within 45° of the vertical only; default `None`: the hand
+    /// description's `palm.shift` (our Allegro's −0.04, 4 cm away from the
+    /// thumb, so that the thumb presses opposite the middle of the finger
+    /// row). Within ±[`MAX_PALM_SHIFT`]. The trials at five shifts are in
+    /// `docs/benchmarks.md`, "Synthesis".
+    pub palm_shift: Option<f64>,
     /// Friction coefficient μ of the metrics' cones; default 0.5 (half the simulated
     /// fingertip–object friction of 1.0, for margin).
     pub mu: f64,
@@ -132,7 +133,7 @@ impl Default for SynthesisSettings {
             height: 0.14,
             approaches: vec![Approach::side(), Approach::top()],
             palm_offset: -0.06,
-            palm_shift: -0.04,
+            palm_shift: None,
             mu: 0.5,
             cone_edges: 8,
             q_minus_directions: 20,
@@ -187,13 +188,10 @@ impl SynthesisSettings {
                 self.palm_offset,
                 (-MAX_PALM_SHIFT, MAX_PALM_SHIFT),
             ),
-            (
-                "palm_shift",
-                self.palm_shift,
-                (-MAX_PALM_SHIFT, MAX_PALM_SHIFT),
-            ),
             ("mu", self.mu, (0.0, crate::quality::MAX_MU)),
         ];
+        let shift = self.palm_shift.map(|w| ("palm_shift", w, (-MAX_PALM_SHIFT, MAX_PALM_SHIFT)));
+        let ranges = ranges.into_iter().chain(shift);
         for (name, value, range) in ranges {
             crate::math::check_range(name, value, range, "")
                 .map_err(SynthesisError::BadSettings)?;
@@ -241,7 +239,7 @@ pub enum SynthesisError {
 /// The outcome of a synthesis: the grasp and an honest account of it.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct SynthesisResult {
-    /// Every fingertip touches, Q− ≤ −margin (force closure by the sufficient
+    /// Every digit touches, Q− ≤ −margin (force closure by the sufficient
     /// condition, with margin) and no hand pair overlaps by more than
     /// `pair_tolerance`.
     pub success: bool,
@@ -270,7 +268,7 @@ pub struct SynthesisResult {
     pub iterations: usize,
     /// Loss after each iteration.
     pub loss_history: Vec<f64>,
-    /// Iteration at which all fingertips first touched.
+    /// Iteration at which all digits first touched.
     pub contact_iteration: Option<usize>,
     /// Wall-clock time of the synthesis (pre-grasp included) \[ms\].
     pub synthesis_ms: f64,

@@ -1,5 +1,6 @@
 //! The hand's objective: distance residuals with analytic Jacobians, penalties,
-//! and the force-closure metrics of the fingertip contacts.
+//! and the force-closure metrics of the digits' contacts (one per digit, any
+//! number of digits).
 
 use nalgebra::{DMatrix, DVector};
 use serde::{Deserialize, Serialize};
@@ -7,15 +8,15 @@ use serde::{Deserialize, Serialize};
 use super::{SynthesisError, SynthesisSettings};
 use crate::quality::{Contact, DirectionSet, FrictionCone, GraspMatrix, evaluate_matrix, q_plus};
 use crate::scene::{
-    FINGERTIP_SITES, GeomDistance, GeomId, GeomPair, Kinematics, PairKind, RobotJoint, Scene,
+    BodyId, GeomDistance, GeomId, GeomPair, Kinematics, PairKind, RobotJoint, Scene,
 };
 
-/// One fingertip's distance to the object at the answer.
+/// One digit's distance to the object at the answer.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct FingerContact {
-    /// The fingertip site's name.
+    /// The digit's contact site's name.
     pub site: String,
-    /// Signed distance from the fingertip geom to the object \[m\].
+    /// Signed distance from the digit's nearest contact geom to the object \[m\].
     pub distance: f64,
     /// max(0, −distance) \[m\].
     pub penetration: f64,
@@ -57,7 +58,7 @@ pub struct PairPenetration {
 
 /// The stacked residuals of [`HandGeometry::residuals`] at one configuration.
 pub(crate) struct Residuals {
-    /// r: 4 fingertip rows, then one per penalised pair.
+    /// r: one row per digit, then one per penalised pair.
     pub r: DVector<f64>,
     /// ∂r/∂q over the hand joints (rows × hand joints).
     pub jac: DMatrix<f64>,
@@ -77,7 +78,10 @@ const PENALTY_WEIGHT: f64 = 10.0;
 /// Everything the objective needs about the scene, resolved once.
 pub(crate) struct HandGeometry {
     pub joints: Vec<RobotJoint>,
-    tips: [GeomId; 4],
+    /// Each digit's contact geoms, and its site's name.
+    digits: Vec<(Vec<GeomId>, String)>,
+    /// Hand geoms on links that may not touch the object.
+    untouchable: Vec<GeomId>,
     object: GeomId,
     pub object_body: crate::scene::BodyId,
     /// The hand's collision pairs ([`Handles::hand_pairs`](crate::scene::Handles)).
@@ -87,33 +91,57 @@ pub(crate) struct HandGeometry {
 impl HandGeometry {
     pub fn new(scene: &Scene) -> Result<Self, SynthesisError> {
         let h = scene.handles();
-        let tips = h.fingertip_geoms.ok_or_else(|| {
-            SynthesisError::Scene(
-                "fingertip geoms `ff_tip_geom`, `mf_tip_geom`, `rf_tip_geom`, `th_tip_geom`".into(),
-            )
-        })?;
+        let model = scene.model();
+        let digits = h
+            .digits
+            .iter()
+            .zip(scene.digit_sites())
+            .map(|(d, (_, site))| (d.geoms.clone(), site.to_string()))
+            .collect();
+        let may_touch = |g: &GeomId| {
+            let body = BodyId(model.geom_bodyid()[g.0] as usize);
+            h.touch.as_ref().is_none_or(|bodies| bodies.contains(&body))
+        };
+        let untouchable = h.hand_geoms.iter().copied().filter(|g| !may_touch(g)).collect();
         let object = h.object.as_ref().ok_or_else(|| {
             SynthesisError::Scene("an object (a body `object` with a free joint)".into())
         })?;
         Ok(Self {
             joints: h.hand_joints.clone(),
-            tips,
+            digits,
+            untouchable,
             object: object.geom,
             object_body: object.body,
             pairs: h.hand_pairs.clone(),
         })
     }
 
-    /// The four fingertip–object distances at the kinematics' configuration.
-    pub fn tip_distances(&self, kin: &mut Kinematics) -> [GeomDistance; 4] {
-        self.tips
-            .map(|t| kin.geom_distance(t, self.object, TIP_RANGE))
+    /// The number of digits (the first rows of the residuals).
+    pub fn digit_count(&self) -> usize {
+        self.digits.len()
+    }
+
+    /// Each digit's nearest contact geom and its distance to the object at the
+    /// kinematics' configuration.
+    fn tip_distances(&self, kin: &mut Kinematics) -> Vec<(GeomId, GeomDistance)> {
+        self.digits
+            .iter()
+            .map(|(geoms, _)| {
+                geoms
+                    .iter()
+                    .map(|&g| (g, kin.geom_distance(g, self.object, TIP_RANGE)))
+                    .min_by(|a, b| a.1.distance.total_cmp(&b.1.distance))
+            })
+            .collect::<Option<_>>()
+            .unwrap_or_default()
     }
 
     /// Stacked residuals r and Jacobian ∂r/∂q (hand joints): √β (dᵢ − g) for
-    /// the fingertips, then one row √(10β)·min(0, d − t) per hand pair whose
-    /// distance d is below its threshold t: t = −allowance for hand–hand and
-    /// hand–object pairs, t = table clearance for hand–table pairs. Pairs whose
+    /// the digits (dᵢ from each digit's nearest contact geom), then one row
+    /// √(10β)·min(0, d − t) per hand pair whose distance d is below its
+    /// threshold t: t = −allowance for hand–hand and hand–object pairs, t =
+    /// table clearance for hand–table pairs and for hand–object pairs of links
+    /// that may not touch (the description's `touch`). Pairs whose
     /// bounding spheres are at least t apart are skipped unqueried. Each row's
     /// gradient is analytic, ∂d/∂q = sᵀ(J_a(p_a) − J_b(p_b))
     /// ([`Kinematics::distance_gradient`]).
@@ -122,12 +150,15 @@ impl HandGeometry {
         let wp = (PENALTY_WEIGHT * settings.beta).sqrt();
         let mut rows: Vec<(f64, f64, GeomDistance, GeomId, GeomId)> = Vec::new();
         let mut deepest = 0.0_f64;
-        for (tip, d) in self.tips.iter().zip(self.tip_distances(kin)) {
-            rows.push((wt * (d.distance - settings.gap), wt, d, *tip, self.object));
+        for (tip, d) in self.tip_distances(kin) {
+            rows.push((wt * (d.distance - settings.gap), wt, d, tip, self.object));
         }
         for p in &self.pairs {
             let threshold = match p.kind {
                 PairKind::HandTable => settings.table_clearance,
+                PairKind::LinkObject if self.untouchable.contains(&p.hand) => {
+                    settings.table_clearance
+                }
                 _ => -settings.penetration_allowance,
             };
             if kin.bounding_gap(p.hand, p.other) >= threshold {
@@ -178,12 +209,12 @@ impl HandGeometry {
         found
     }
 
-    /// The fingertip contacts as the quality module sees them: position on the
+    /// The digits' contacts as the quality module sees them: position on the
     /// object's surface, normal pointing into the object.
     pub fn contacts(&self, kin: &mut Kinematics) -> Option<Vec<Contact>> {
         self.tip_distances(kin)
             .iter()
-            .map(|d| {
+            .map(|(_, d)| {
                 let inward = -d.separating_direction()?;
                 Contact::new(d.on_second, inward, None).ok()
             })
@@ -241,13 +272,13 @@ impl HandGeometry {
             .fold(PENALTY_RANGE, f64::min)
     }
 
-    /// Per-finger distances, for the report.
+    /// Per-digit distances, for the report.
     pub fn fingers(&self, kin: &mut Kinematics) -> Vec<FingerContact> {
         self.tip_distances(kin)
             .iter()
-            .zip(FINGERTIP_SITES)
-            .map(|(d, site)| FingerContact {
-                site: site.to_string(),
+            .zip(&self.digits)
+            .map(|((_, d), (_, site))| FingerContact {
+                site: site.clone(),
                 distance: d.distance,
                 penetration: (-d.distance).max(0.0),
             })
@@ -270,13 +301,15 @@ mod tests {
         let geometry = HandGeometry::new(&scene).unwrap();
         let mut q = pregrasp(&scene, &Approach::top(), &settings).unwrap().qpos;
         preshape(&scene, &mut q);
-        for j in &geometry.joints {
-            if j.name.ends_with("_j1") || j.name.ends_with("_j2") {
-                q[j.qpos_adr] = 0.4;
+        let h = scene.handles();
+        for digit in &h.digits {
+            for id in &digit.joints[1..3] {
+                q[joint(&scene, *id).qpos_adr] = 0.4;
             }
         }
         let mut kin = Kinematics::new(&scene);
-        assert_jacobian_matches_differences(&geometry, &mut kin, &q, &settings, Some(4));
+        let digits = geometry.digit_count();
+        assert_jacobian_matches_differences(&geometry, &mut kin, &q, &settings, Some(digits));
     }
 
     /// Each column of the residuals' Jacobian at `q` against central
@@ -316,17 +349,20 @@ mod tests {
         }
     }
 
-    /// The start posture with the index and middle fingers flexed (j1 = 1.2)
-    /// and turned into each other (ff_j0 = −0.3, mf_j0 = 0.3).
+    /// The hand joint `id`.
+    fn joint(scene: &Scene, id: crate::scene::JointId) -> &RobotJoint {
+        let joints = &scene.handles().hand_joints;
+        joints.iter().find(|j| j.id == id).unwrap()
+    }
+
+    /// The start posture with the first two digits flexed (second joint 1.2)
+    /// and turned into each other (first joints −0.3 and 0.3).
     fn fingers_pushed_together(scene: &Scene) -> Vec<f64> {
         let mut q = scene.start().qpos.clone();
-        for j in &scene.handles().hand_joints {
-            q[j.qpos_adr] = match j.name.as_str() {
-                "ff_j0" => -0.3,
-                "mf_j0" => 0.3,
-                "ff_j1" | "mf_j1" => 1.2,
-                _ => continue,
-            };
+        let digits = &scene.handles().digits;
+        for (digit, turn) in digits.iter().zip([-0.3, 0.3]) {
+            q[joint(scene, digit.joints[0]).qpos_adr] = turn;
+            q[joint(scene, digit.joints[1]).qpos_adr] = 1.2;
         }
         q
     }
@@ -373,7 +409,7 @@ mod tests {
         assert_eq!(tips.bodies, ["ff_distal", "mf_distal"]);
         let mut data = scene.start_data();
         scene.reset(&mut data, &q);
-        let [ff, mf] = [0, 1].map(|i| scene.handles().fingertip_geoms.unwrap()[i].0);
+        let [ff, mf] = [0, 1].map(|i| scene.handles().digits[i].geoms[0].0);
         let segment = |g: usize| {
             let (c, m) = (Vec3::from(data.geom_xpos()[g]), data.geom_xmat()[g]);
             let axis = Vec3::new(m[2], m[5], m[8]) * scene.model().geom_size()[g][1];

@@ -8,7 +8,7 @@ use serde::{Deserialize, Serialize};
 use super::{SynthesisError, SynthesisSettings};
 use crate::ik::{IkSettings, IkSolver, JointSelection, SiteTarget};
 use crate::math::Vec3;
-use crate::scene::{Kinematics, PALM_SITE, Scene};
+use crate::scene::{Kinematics, PalmSpec, Scene};
 
 /// Where the palm comes from: its inner-face normal points along `direction`
 /// (toward the object) and the fingers along `fingers` (made orthogonal to it).
@@ -149,17 +149,23 @@ pub struct PreGrasp {
     pub qpos: Vec<f64>,
 }
 
-/// The thumb-opposed pre-shape: thumb rotated under the palm (th_j0 = 1.2,
-/// th_j1 = 0.3), fingers straight. Joints are found by name; others keep `qpos`.
+/// Puts the hand joints of `qpos` in the hand's open pre-shape (its
+/// description's `open`, the other hand joints at 0 within their ranges; our
+/// Allegro's: the thumb rotated under the palm, the fingers straight).
 pub fn preshape(scene: &Scene, qpos: &mut [f64]) {
-    for j in &scene.handles().hand_joints {
-        let v = match j.name.as_str() {
-            "th_j0" => 1.2,
-            "th_j1" => 0.3,
-            _ => 0.0,
-        };
-        qpos[j.qpos_adr] = f64::clamp(v, j.range.0, j.range.1);
+    let h = scene.handles();
+    for (j, &v) in h.hand_joints.iter().zip(&h.open) {
+        qpos[j.qpos_adr] = v;
     }
+}
+
+/// The palm site's orientation for the approach frame `frame` (local x = palm
+/// normal, z = fingers, y = z × x): R = F Lᵀ, L the frame of the palm's own
+/// normal and finger axes, so that R maps them onto the approach's.
+fn site_orientation(palm: &PalmSpec, frame: UnitQuaternion<f64>) -> UnitQuaternion<f64> {
+    let (n, f) = (palm.normal.vector(), palm.fingers.vector());
+    let local = Rotation3::from_matrix_unchecked(Matrix3::from_columns(&[n, f.cross(&n), f]));
+    frame * UnitQuaternion::from_rotation_matrix(&local).inverse()
 }
 
 /// Clearance \[m\] above the table to which a pre-grasp that would reach into
@@ -186,31 +192,28 @@ const TABLE_RANGE: f64 = 0.05;
 /// p = c − H·a + s·f + w·b \[m\], with a the palm normal (the approach
 /// direction), f the finger direction, b = f × a the palm's local y axis (the
 /// thumb's side: the thumb's base sits 1.9 cm along b from the palm's centre
-/// line), H = `settings.height`, s = `settings.palm_offset` and w =
-/// `settings.palm_shift` for an approach within 45° of the vertical, 0 for one
-/// from the side (see [`SynthesisSettings::palm_shift`](super::SynthesisSettings::palm_shift)).
+/// line), H = `settings.height`, s = `settings.palm_offset` and w = `shift`
+/// for an approach within 45° of the vertical, 0 for one from the side (see
+/// [`SynthesisSettings::palm_shift`](super::SynthesisSettings::palm_shift)).
 fn palm_target(
     centre: &Vec3,
     orientation: &UnitQuaternion<f64>,
     settings: &SynthesisSettings,
+    shift: f64,
 ) -> Vec3 {
     let (normal, side, fingers) = (
         orientation * Vec3::x(),
         orientation * Vec3::y(),
         orientation * Vec3::z(),
     );
-    let shift = if near_vertical(&normal) {
-        settings.palm_shift
-    } else {
-        0.0
-    };
+    let shift = if near_vertical(&normal) { shift } else { 0.0 };
     centre - normal * settings.height + fingers * settings.palm_offset + side * shift
 }
 
 /// Solves the arm for the palm pose at the object: target
 /// p = c − H·a + s·f + w·b (c the object centre, a the palm normal, f the
 /// finger direction, b the palm's local y axis, s the palm offset, w the palm
-/// shift from above; see `palm_target`). When the open hand there reaches into the
+/// shift from above, the settings' or else the hand's; see `palm_target`). When the open hand there reaches into the
 /// table (least hand–table distance d₀ < 0: a side approach at the centre
 /// height of an object on the table puts the hand's lower edge and the open
 /// thumb into it), the target moves by (1 cm − d₀)·u/u_z along u = ẑ − a_z·a,
@@ -237,7 +240,10 @@ pub fn pregrasp(
     );
     let orientation = approach.palm_orientation()?;
     let normal = orientation * Vec3::x();
-    let target = palm_target(&centre, &orientation, settings);
+    let shift = settings
+        .palm_shift
+        .unwrap_or(scene.hand().description().palm.shift);
+    let target = palm_target(&centre, &orientation, settings, shift);
     let first = reach(scene, target, orientation)?;
     let clearance = table_distance(scene, &first.qpos);
     if !first.converged || clearance >= 0.0 || near_vertical(&normal) {
@@ -254,8 +260,9 @@ fn reach(
     target: Vec3,
     orientation: UnitQuaternion<f64>,
 ) -> Result<PreGrasp, SynthesisError> {
-    let palm =
-        SiteTarget::position(scene.handles().palm, PALM_SITE, target).with_orientation(orientation);
+    let hand = scene.hand();
+    let palm = SiteTarget::position(scene.handles().palm, hand.palm_site(), target)
+        .with_orientation(site_orientation(&hand.description().palm, orientation));
     let mut solver = IkSolver::new(scene, IkSettings::default())?;
     let mut initial = scene.start().qpos.clone();
     preshape(scene, &mut initial);
@@ -303,6 +310,18 @@ mod tests {
     }
 
     #[test]
+    fn the_palm_site_turns_its_own_axes_onto_the_approach() {
+        use crate::scene::Axis;
+        let frame = Approach::side().palm_orientation().unwrap();
+        let mut palm = crate::scene::Hand::allegro().unwrap().description().palm.clone();
+        assert!(site_orientation(&palm, frame).angle_to(&frame) < 1e-12);
+        (palm.normal, palm.fingers) = (Axis::MinusY, Axis::PlusX);
+        let r = site_orientation(&palm, frame);
+        assert!((r * -Vec3::y() - Vec3::x()).norm() < 1e-12);
+        assert!((r * Vec3::x() - Vec3::y()).norm() < 1e-12);
+    }
+
+    #[test]
     fn side_approach_faces_along_x_with_the_thumb_side_down() {
         let q = Approach::side().palm_orientation().unwrap();
         assert!((q * Vec3::x() - Vec3::x()).norm() < 1e-12);
@@ -340,11 +359,11 @@ mod tests {
         let settings = SynthesisSettings {
             height: 0.1,
             palm_offset: -0.06,
-            palm_shift: -0.02,
             ..SynthesisSettings::default()
         };
         let c = Vec3::new(1.0, -0.2, 0.95);
-        let target = |a: &Approach| palm_target(&c, &a.palm_orientation().unwrap(), &settings);
+        let target =
+            |a: &Approach| palm_target(&c, &a.palm_orientation().unwrap(), &settings, -0.02);
         // From above (fingers +x, thumb side +y): back along x, up by H, 2 cm toward −y.
         let top = target(&Approach::top());
         assert!(

@@ -8,7 +8,6 @@ use super::ValidationError;
 use super::grasp::Grasp;
 use super::lift::object_rotation;
 use super::servos::{Servos, configuration};
-use super::settings::ValidationSettings;
 use super::simulate::step_checked;
 use super::timeline::steps_of;
 use crate::math::Vec3;
@@ -138,7 +137,7 @@ pub struct DexGraspBenchReport {
 /// Runs DexGraspBench's disturbance test on `grasp` in `scene`, a floating
 /// scene ([`Scene::floating`], the hand root at the grasp's pose). `grasp.arm`
 /// must be empty; its pre-grasp is [`Grasp::open_shape`], its squeeze
-/// [`Grasp::squeeze_targets`] (our default squeeze when it has none).
+/// [`Grasp::squeeze_targets`] (the hand's squeeze when it has none).
 ///
 /// A pre-grasp penetration over [`DEXGRASPBENCH_MAX_PENETRATION`] fails outright.
 /// Then for −x, +x, −y, +y, −z, +z: reset to the pre-grasp, close linearly to
@@ -163,7 +162,7 @@ pub fn dexgraspbench_test(
         object: h.object.clone().ok_or(ValidationError::NoObject)?,
         servos: Servos::resolve(h)?,
         pregrasp: grasp.open_shape(h),
-        squeeze: grasp.squeeze_targets(h, &ValidationSettings::default())?,
+        squeeze: grasp.squeeze_targets(h),
         grasp: &grasp.hand_closed,
     };
     let mut data = scene.start_data();

@@ -3,8 +3,8 @@
 
 use serde::{Deserialize, Serialize};
 
+use super::ValidationError;
 use super::servos::squeezed;
-use super::{ValidationError, ValidationSettings};
 use crate::scene::{Handles, RobotJoint};
 
 /// A grasp: where the arm puts the hand, and how the hand closes.
@@ -18,8 +18,8 @@ pub struct Grasp {
     /// to 0 (clamped to its range), as in the scene's start state.
     pub hand_open: Option<Vec<f64>>,
     /// The hand's servo targets during the squeeze \[rad\], same order; `None`
-    /// presses the settings' squeeze joints on by the settings' squeeze past
-    /// [`Self::hand_closed`] ([`super::ValidationSettings::squeeze`]).
+    /// presses the hand's squeezed servos on past [`Self::hand_closed`] by
+    /// their amounts ([`Handles::squeeze`]).
     #[serde(default)]
     pub hand_squeezed: Option<Vec<f64>>,
 }
@@ -40,17 +40,12 @@ impl Grasp {
     }
 
     /// The squeeze's servo targets \[rad\]: [`Self::hand_squeezed`], or the
-    /// settings' squeeze applied to [`Self::hand_closed`] (each squeeze joint
-    /// pressed on by `settings.squeeze`, clamped to its range). An unknown
-    /// squeeze joint is an error naming the hand's joints.
-    pub fn squeeze_targets(
-        &self,
-        handles: &Handles,
-        settings: &ValidationSettings,
-    ) -> Result<Vec<f64>, ValidationError> {
+    /// hand's squeeze applied to [`Self::hand_closed`] (each squeezed servo
+    /// pressed on by its amount, clamped to its joint's range).
+    pub fn squeeze_targets(&self, handles: &Handles) -> Vec<f64> {
         match &self.hand_squeezed {
-            Some(targets) => Ok(targets.clone()),
-            None => squeezed(handles, &self.hand_closed, settings),
+            Some(targets) => targets.clone(),
+            None => squeezed(handles, &self.hand_closed),
         }
     }
 

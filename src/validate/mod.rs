@@ -39,7 +39,7 @@ pub use report::{
     CarryReport, DisturbanceReport, Failure, LiftReport, PlaceFailure, PlaceReport, Push, Stage,
     TrajectorySample, ValidationReport,
 };
-pub use settings::{ALLEGRO_FLEXION_JOINTS, PlaceSettings, ValidationSettings};
+pub use settings::{PlaceSettings, ValidationSettings};
 pub use simulate::{SimulationError, step_checked};
 pub use timeline::FrameCallback;
 pub use validation::{validate_grasp, validate_grasp_recorded};

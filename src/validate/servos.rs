@@ -1,6 +1,6 @@
 //! The robot's position servos, and the configurations validation drives them to.
 
-use super::{ValidationError, ValidationSettings};
+use super::ValidationError;
 use crate::scene::{Handles, RobotJoint, Scene};
 
 /// Where each robot joint's servo target sits in `ctrl`.
@@ -65,35 +65,15 @@ pub(super) fn configuration(scene: &Scene, arm: &[f64], hand: &[f64]) -> Vec<f64
     qpos
 }
 
-/// The squeeze targets: `closed` with [`ValidationSettings::squeeze`] added to
-/// each of the squeeze joints, clamped to their ranges \[rad\]. An unknown joint
-/// name is an error that lists the hand's joints.
-pub(super) fn squeezed(
-    handles: &Handles,
-    closed: &[f64],
-    settings: &ValidationSettings,
-) -> Result<Vec<f64>, ValidationError> {
+/// The squeeze targets: `closed` with each of the hand's squeezed servos
+/// ([`Handles::squeeze`]) pressed on by its amount, clamped to its joint's range.
+pub(super) fn squeezed(handles: &Handles, closed: &[f64]) -> Vec<f64> {
     let mut target = closed.to_vec();
-    for name in &settings.squeeze_joints {
-        let k = handles
-            .hand_joints
-            .iter()
-            .position(|j| &j.name == name)
-            .ok_or_else(|| {
-                let valid: Vec<&str> = handles
-                    .hand_joints
-                    .iter()
-                    .map(|j| j.name.as_str())
-                    .collect();
-                ValidationError::BadSettings(format!(
-                    "squeeze joint `{name}` is not a hand joint (valid: {})",
-                    valid.join(", ")
-                ))
-            })?;
+    for &(k, delta) in &handles.squeeze {
         let (lo, hi) = handles.hand_joints[k].range;
-        target[k] = (closed[k] + settings.squeeze).clamp(lo, hi);
+        target[k] = (closed[k] + delta).clamp(lo, hi);
     }
-    Ok(target)
+    target
 }
 
 #[cfg(test)]
@@ -102,24 +82,20 @@ mod tests {
     use crate::scene::ObjectSpec;
 
     #[test]
-    fn the_squeeze_presses_only_the_named_joints_within_their_ranges() {
+    fn the_squeeze_presses_only_the_hands_squeezed_joints_within_their_ranges() {
         let scene = Scene::build(&ObjectSpec::builtin("ball").unwrap()).unwrap();
         let h = scene.handles();
+        assert_eq!(h.squeeze.len(), 11);
         let mut closed = vec![0.5; h.hand_joints.len()];
-        let ff_j3 = h
-            .hand_joints
-            .iter()
-            .position(|j| j.name == "ff_j3")
-            .unwrap();
-        closed[ff_j3] = h.hand_joints[ff_j3].range.1 - 0.01;
-        let settings = ValidationSettings::default();
-        let target = squeezed(h, &closed, &settings).unwrap();
+        let (near_limit, _) = h.squeeze[2];
+        closed[near_limit] = h.hand_joints[near_limit].range.1 - 0.01;
+        let target = squeezed(h, &closed);
         for (k, j) in h.hand_joints.iter().enumerate() {
-            let pressed = settings.squeeze_joints.contains(&j.name);
-            let expected = match (pressed, k == ff_j3) {
-                (true, true) => j.range.1,
-                (true, false) => 0.5 + settings.squeeze,
-                (false, _) => 0.5,
+            let pressed = h.squeeze.iter().find(|(i, _)| *i == k).map(|(_, d)| *d);
+            let expected = match (pressed, k == near_limit) {
+                (Some(_), true) => j.range.1,
+                (Some(d), false) => 0.5 + d,
+                (None, _) => 0.5,
             };
             assert!((target[k] - expected).abs() < 1e-12, "{}", j.name);
         }

@@ -4,31 +4,17 @@ use serde::{Deserialize, Serialize};
 
 use super::ValidationError;
 
-/// The Allegro hand's flexion joints: the three of each finger and the thumb's
-/// last two. The default joints that [`ValidationSettings::squeeze`] presses.
-pub const ALLEGRO_FLEXION_JOINTS: [&str; 11] = [
-    "ff_j1", "ff_j2", "ff_j3", "mf_j1", "mf_j2", "mf_j3", "rf_j1", "rf_j2", "rf_j3", "th_j2",
-    "th_j3",
-];
-
 /// Settings of [`super::validate_grasp`]. Durations are simulated time \[s\] and
-/// are rounded to whole time steps; lengths in metres, angles in degrees.
+/// are rounded to whole time steps; lengths in metres, angles in degrees. How
+/// far the squeeze presses is the hand's (its description's `squeeze`).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ValidationSettings {
     /// Closing the hand from its open pre-shape to the grasp \[s\]; default 0.5.
     pub close_duration: f64,
-    /// Pressing past the grasp by [`Self::squeeze`] \[s\]; default 0.3.
+    /// Pressing past the grasp by the hand's squeeze \[s\]; default 0.3.
     pub squeeze_duration: f64,
     /// Holding still after the squeeze, before the lift \[s\]; default 0.2.
     pub settle_duration: f64,
-    /// Extra flexion Δq \[rad\] commanded past the grasp on [`Self::squeeze_joints`],
-    /// so that the servos press: a joint stopped at contact pushes with kp·Δq, with
-    /// the Allegro's kp = 5 N·m/rad 0.5 N·m at the default (inside its ±0.7 N·m
-    /// limit, so the press still grows with Δq); default 0.1 (others measured in
-    /// `docs/benchmarks.md`).
-    pub squeeze: f64,
-    /// The hand joints the squeeze presses; default [`ALLEGRO_FLEXION_JOINTS`].
-    pub squeeze_joints: Vec<String>,
     /// Deepest hand–object penetration \[m\] accepted at the start of the lift;
     /// default 0.01.
     pub max_penetration: f64,
@@ -95,8 +81,6 @@ impl Default for ValidationSettings {
             close_duration: 0.5,
             squeeze_duration: 0.3,
             settle_duration: 0.2,
-            squeeze: 0.1,
-            squeeze_joints: ALLEGRO_FLEXION_JOINTS.map(String::from).to_vec(),
             max_penetration: 0.01,
             lift_height: 0.20,
             lift_duration: 1.5,
@@ -122,7 +106,7 @@ impl Default for ValidationSettings {
 
 impl ValidationSettings {
     /// Checks every setting: durations, lengths and intervals finite and
-    /// positive (the squeeze and the thresholds may be 0).
+    /// positive (the thresholds may be 0).
     pub fn validate(&self) -> Result<(), ValidationError> {
         let positive = [
             ("close_duration", self.close_duration),
@@ -141,7 +125,6 @@ impl ValidationSettings {
             ("frame_interval", self.frame_interval),
         ];
         let non_negative = [
-            ("squeeze", self.squeeze),
             ("max_penetration", self.max_penetration),
             ("min_object_rise", self.min_object_rise),
             ("max_slip", self.max_slip),
@@ -266,10 +249,10 @@ mod tests {
         let err = bad.validate().unwrap_err().to_string();
         assert!(err.contains("hold_duration"), "{err}");
         let bad = ValidationSettings {
-            squeeze: -0.1,
+            max_slip: -0.1,
             ..ValidationSettings::default()
         };
-        assert!(bad.validate().unwrap_err().to_string().contains("squeeze"));
+        assert!(bad.validate().unwrap_err().to_string().contains("max_slip"));
     }
 
     #[test]

@@ -122,7 +122,7 @@ impl<'a> Validation<'a> {
             arm: &grasp.arm,
             open: grasp.open_shape(h),
             closed: &grasp.hand_closed,
-            squeezed: grasp.squeeze_targets(h, settings)?,
+            squeezed: grasp.squeeze_targets(h),
         })
     }
 
