@@ -166,6 +166,11 @@ pub enum Command {
         #[command(subcommand)]
         what: ExportCommand,
     },
+    /// Hand descriptions (docs/hands.md).
+    Hand {
+        #[command(subcommand)]
+        what: HandCommand,
+    },
     /// Run the demo: every built-in object, hold in physics, pictures, report.md.
     Demo {
         /// Output folder.
@@ -357,6 +362,21 @@ pub enum BenchCommand {
         /// Print JSON.
         #[arg(long)]
         json: bool,
+    },
+}
+
+#[derive(Debug, Subcommand)]
+pub enum HandCommand {
+    /// Draft a hand description for an MJCF hand: the digits, the opposing
+    /// digit, the palm axes, an opening pre-shape and the squeeze, each guess
+    /// with its reason. Prints the TOML, or writes it with --out.
+    Describe {
+        /// The hand's MJCF file.
+        #[arg(value_name = "HAND.xml")]
+        model: PathBuf,
+        /// Write the description here (atomically) and print only the guesses.
+        #[arg(long, value_name = "FILE.toml")]
+        out: Option<PathBuf>,
     },
 }
 

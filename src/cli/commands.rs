@@ -19,7 +19,7 @@ use dexgrasp::scene::{Hand, JointValues, Marker, ObjectSpec, Renderer, Scene};
 use dexgrasp::validate::ValidationSettings;
 
 use super::args::{
-    BenchCommand, Command, DatasetCommand, ExportCommand, Protocol, RunArgs, SceneArgs,
+    BenchCommand, Command, DatasetCommand, ExportCommand, HandCommand, Protocol, RunArgs, SceneArgs,
     SynthesisArgs,
 };
 use dexgrasp::synthesis::{Approach, SynthesisSettings};
@@ -155,6 +155,9 @@ pub fn dispatch(command: Command) -> anyhow::Result<()> {
         Command::Export {
             what: ExportCommand::Dexgraspbench { records, out, json },
         } => export_dexgraspbench_cmd(&records, &out, json),
+        Command::Hand {
+            what: HandCommand::Describe { model, out },
+        } => hand_describe_cmd(&model, out.as_deref()),
         Command::Dataset { what } => match what {
             DatasetCommand::Run {
                 object,
@@ -198,6 +201,22 @@ fn object_spec(args: &SceneArgs) -> anyhow::Result<ObjectSpec> {
         spec = spec.with_pose(position, quaternion)?;
     }
     Ok(spec)
+}
+
+/// Drafts a hand description: prints it, or writes it to `out` and prints the guesses.
+fn hand_describe_cmd(model: &std::path::Path, out: Option<&std::path::Path>) -> anyhow::Result<()> {
+    let draft = dexgrasp::scene::describe_hand(model)?;
+    match out {
+        None => print!("{}", draft.text),
+        Some(path) => {
+            dexgrasp::files::write_atomic(path, |w| w.write_all(draft.text.as_bytes()))?;
+            for guess in &draft.guesses {
+                println!("guess: {guess}");
+            }
+            println!("wrote {}", path.display());
+        }
+    }
+    Ok(())
 }
 
 /// The scene the arguments describe, with the hand of `--hand` (else our Allegro's).

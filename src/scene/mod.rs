@@ -13,6 +13,7 @@
 mod compose;
 mod contacts;
 mod container;
+mod describe;
 mod floating_hand;
 mod hand;
 mod handles;
@@ -42,6 +43,7 @@ pub use compose::{
 };
 pub use contacts::{ContactDepth, GeomSet, contact_depth};
 pub use container::ContainerSpec;
+pub use describe::{HandDraft, describe_hand};
 pub use floating_hand::FloatingHand;
 pub use hand::{
     ALLEGRO_HAND, Axis, CloseSpec, Digit, DigitSpec, Drive, Hand, HandDescription, MAX_DIGITS,
@@ -654,5 +656,41 @@ mod tests {
         let err = Scene::load(&path).unwrap_err().to_string();
         assert!(err.starts_with("model:") && !err.contains('\n'), "{err}");
         std::fs::remove_dir_all(&dir).ok();
+    }
+
+    #[test]
+    fn a_hand_that_does_not_fit_the_model_is_one_line_naming_the_choices() {
+        let ball = ObjectSpec::builtin("ball").unwrap();
+        let cases = [
+            ("\"ff_tip_geom\"", "\"ff_nail\"", "digit `ff`: no geom `ff_nail` in the model (valid: "),
+            ("\"mf_j2\"", "\"mf_j9\"", "digit `mf`: `mf_j9` is not a hinge or slide joint of the hand (valid: ff_j0, "),
+            ("site = \"palm\"", "site = \"wrist\"", "palm: no site `wrist` in the model (valid: "),
+            ("th_j3 = 0.1", "th_j3x = 0.1", "squeeze: no actuator `th_j3x` in the model (valid: "),
+            ("th_j1 = 0.3", "right_j1 = 0.3", "open: `right_j1` is not a hinge or slide joint of the hand"),
+            ("drive = \"position\"", "drive = \"position\"\n[other]", "unknown field `other`"),
+        ];
+        for (from, to, expected) in cases {
+            let text = ALLEGRO_HAND.replacen(from, to, 1);
+            let e = Hand::parse(&text, "bad.toml")
+                .and_then(|hand| Scene::build_with(&ball, &hand))
+                .unwrap_err()
+                .to_string();
+            assert!(e.contains(expected) && !e.contains('\n'), "{expected}: {e}");
+        }
+        let touch = ALLEGRO_HAND.replacen("\n[palm]", "touch = [\"ff_distal\", \"table\"]\n[palm]", 1);
+        let touch = Hand::parse(&touch, "touch.toml").unwrap();
+        let e = Scene::build_with(&ball, &touch).unwrap_err().to_string();
+        assert!(e.contains("touch: body `table` is not a link of the hand"), "{e}");
+    }
+
+    #[test]
+    fn a_palm_given_as_a_body_gets_a_site_at_its_origin() {
+        let text = ALLEGRO_HAND.replacen("site = \"palm\"", "body = \"palm\"", 1);
+        let hand = Hand::parse(&text, "body.toml").unwrap();
+        let scene = Scene::build_with(&ObjectSpec::builtin("ball").unwrap(), &hand).unwrap();
+        let site = scene.site(PALM_BODY_SITE).unwrap();
+        assert_eq!(scene.handles().palm, site);
+        let (m, h) = (scene.model(), scene.handles());
+        assert_eq!(m.site_bodyid()[site.0] as usize, h.hand_root.0);
     }
 }

@@ -1,0 +1,403 @@
+//! Drafting a hand description for an MJCF hand dexgrasp has never seen
+//! (`dexgrasp hand describe`): the hand's subtree, one chain per digit, the
+//! opposing digit and the palm axes from the geometry, an opening pre-shape,
+//! the squeeze; each guess with the reason for it.
+
+use std::f64::consts::FRAC_1_SQRT_2;
+use std::path::Path;
+
+use mujoco_rs::prelude::{MjData, MjModel, MjSpec, MjtJoint, MjtObjBase};
+
+use super::SceneError;
+use super::hand::{Axis, MAX_DIGITS, MIN_DIGITS};
+use crate::math::{Vec3, rotation_from_xmat};
+
+/// Squeeze drafted for a hinge's servo \[rad\] (our Allegro's).
+const HINGE_SQUEEZE: f64 = 0.1;
+/// Squeeze drafted for a slide's servo \[m\].
+const SLIDE_SQUEEZE: f64 = 0.005;
+
+/// A drafted description: its TOML text (each guess as a comment line
+/// `# guess: …` at the top) and the guesses.
+#[derive(Debug, Clone, PartialEq)]
+pub struct HandDraft {
+    /// The description, as TOML.
+    pub text: String,
+    /// One line per guess, saying why.
+    pub guesses: Vec<String>,
+}
+
+/// One digit as found: its chain's joints, tip geom and site.
+struct Chain {
+    name: String,
+    joints: Vec<usize>,
+    geom: usize,
+    site: Option<usize>,
+    opposes: bool,
+}
+
+/// Drafts a description of the hand in the MJCF file `path` (see the module
+/// docs and `docs/hands.md`). Errors: the file unreadable, MuJoCo rejecting
+/// it, no palm with 2 to 5 jointed chains ending in collision geoms.
+pub fn describe_hand(path: &Path) -> Result<HandDraft, SceneError> {
+    let text = crate::files::read_text_capped(path, crate::files::MAX_MODEL_BYTES, "model file")?;
+    let mut spec = MjSpec::from_xml_string(&text).map_err(|e| {
+        SceneError::Model(format!("{}: {}", path.display(), super::one_line(&e.to_string())))
+    })?;
+    let model = super::compose::compile(&mut spec)?;
+    let stem = path.file_stem().map_or("hand".into(), |s| s.to_string_lossy().to_string());
+    draft(&model, &stem)
+}
+
+fn name(model: &MjModel, kind: MjtObjBase, id: usize) -> String {
+    model
+        .id_to_name(kind, id)
+        .map_or_else(|| format!("{kind:?} {id}"), str::to_string)
+}
+
+fn children(model: &MjModel) -> Vec<Vec<usize>> {
+    let mut kids = vec![Vec::new(); model.ffi().nbody as usize];
+    for b in 1..kids.len() {
+        kids[model.body_parentid()[b] as usize].push(b);
+    }
+    kids
+}
+
+fn subtree(kids: &[Vec<usize>], root: usize) -> Vec<usize> {
+    let mut out = vec![root];
+    let mut i = 0;
+    while i < out.len() {
+        out.extend(&kids[out[i]]);
+        i += 1;
+    }
+    out
+}
+
+/// Hinge and slide joints of `body`, in model order.
+fn body_joints(model: &MjModel, body: usize) -> Vec<usize> {
+    (0..model.ffi().njnt as usize)
+        .filter(|&j| model.jnt_bodyid()[j] as usize == body)
+        .filter(|&j| matches!(model.jnt_type()[j], MjtJoint::mjJNT_HINGE | MjtJoint::mjJNT_SLIDE))
+        .collect()
+}
+
+/// The palm: down from the world while one child subtree alone holds joints;
+/// the first body with two or more jointed children.
+fn find_palm(model: &MjModel, kids: &[Vec<usize>]) -> Result<usize, SceneError> {
+    let jointed = |b: usize| subtree(kids, b).iter().any(|&c| !body_joints(model, c).is_empty());
+    let mut body = 0;
+    loop {
+        let next: Vec<usize> = kids[body].iter().copied().filter(|&c| jointed(c)).collect();
+        match next.len() {
+            1 => body = next[0],
+            0 if body == 0 => {
+                return Err(SceneError::Model("no hand: the model has no hinge or slide joints".into()));
+            }
+            0 => return Err(SceneError::Model(format!(
+                "no hand: below body `{}` no two jointed chains branch",
+                name(model, MjtObjBase::mjOBJ_BODY, body)
+            ))),
+            _ => return Ok(body),
+        }
+        if body == 0 {
+            return Ok(body);
+        }
+    }
+}
+
+/// The open pre-shape: each joint at 0, or at its range's end nearest 0 when
+/// 0 is outside the range.
+fn open_value(model: &MjModel, j: usize) -> f64 {
+    let r = model.jnt_range()[j];
+    if model.jnt_limited()[j] { 0.0f64.clamp(r[0], r[1]) } else { 0.0 }
+}
+
+/// The closed end: the range's end farther from the open value (open + 1 when unlimited).
+fn closed_value(model: &MjModel, j: usize) -> f64 {
+    let (open, r) = (open_value(model, j), model.jnt_range()[j]);
+    match model.jnt_limited()[j] {
+        true if (r[1] - open) >= (open - r[0]) => r[1],
+        true => r[0],
+        false => open + 1.0,
+    }
+}
+
+/// Forward kinematics with the hand joints of `joints` at `value(j)`.
+fn pose<'m>(model: &'m MjModel, joints: &[usize], value: impl Fn(usize) -> f64) -> MjData<&'m MjModel> {
+    let mut data = MjData::new(model);
+    for &j in joints {
+        data.qpos_mut()[model.jnt_qposadr()[j] as usize] = value(j);
+    }
+    data.forward_kinematics();
+    data
+}
+
+fn collides(model: &MjModel, g: usize) -> bool {
+    model.geom_contype()[g] != 0 || model.geom_conaffinity()[g] != 0
+}
+
+/// A digit's chain under the palm child `top`: its farthest collision geom
+/// from the palm, the joints on the path to it, a site on the tip's body.
+fn chain(model: &MjModel, kids: &[Vec<usize>], data: &MjData<&MjModel>, palm: usize, top: usize) -> Option<Chain> {
+    let p0 = Vec3::from(data.xpos()[palm]);
+    let bodies = subtree(kids, top);
+    let geom = (0..model.ffi().ngeom as usize)
+        .filter(|&g| collides(model, g) && bodies.contains(&(model.geom_bodyid()[g] as usize)))
+        .max_by(|&a, &b| {
+            let d = |g: usize| (Vec3::from(data.geom_xpos()[g]) - p0).norm();
+            d(a).total_cmp(&d(b))
+        })?;
+    let tip_body = model.geom_bodyid()[geom] as usize;
+    let mut path = vec![tip_body];
+    while *path.last()? != top {
+        path.push(model.body_parentid()[*path.last()?] as usize);
+    }
+    path.reverse();
+    let joints: Vec<usize> = path.iter().flat_map(|&b| body_joints(model, b)).collect();
+    let g = Vec3::from(data.geom_xpos()[geom]);
+    let site = (0..model.ffi().nsite as usize)
+        .filter(|&s| model.site_bodyid()[s] as usize == tip_body)
+        .min_by(|&a, &b| {
+            let d = |s: usize| (Vec3::from(data.site_xpos()[s]) - g).norm();
+            d(a).total_cmp(&d(b))
+        });
+    let body_name = name(model, MjtObjBase::mjOBJ_BODY, tip_body);
+    let short = body_name.split('_').next().unwrap_or(&body_name).to_string();
+    (!joints.is_empty()).then_some(Chain { name: short, joints, geom, site, opposes: false })
+}
+
+/// Drafts the description of the hand in `model`; `stem` names it.
+fn draft(model: &MjModel, stem: &str) -> Result<HandDraft, SceneError> {
+    let kids = children(model);
+    let palm = find_palm(model, &kids)?;
+    let palm_name = name(model, MjtObjBase::mjOBJ_BODY, palm);
+    let hand_joints: Vec<usize> = subtree(&kids, palm).iter().flat_map(|&b| body_joints(model, b)).collect();
+    let open = pose(model, &hand_joints, |j| open_value(model, j));
+    let mut guesses = vec![format!(
+        "palm body `{palm_name}`: the first body below which two or more jointed chains branch"
+    )];
+    let mut digits: Vec<Chain> = Vec::new();
+    for &top in &kids[palm] {
+        match chain(model, &kids, &open, palm, top) {
+            Some(c) => digits.push(c),
+            None => guesses.push(format!(
+                "body `{}` is not a digit: no joint on the way to a collision geom",
+                name(model, MjtObjBase::mjOBJ_BODY, top)
+            )),
+        }
+    }
+    if !(MIN_DIGITS..=MAX_DIGITS).contains(&digits.len()) {
+        return Err(SceneError::Model(format!(
+            "palm `{palm_name}` has {} digit chains ending in collision geoms; a hand has {MIN_DIGITS} to {MAX_DIGITS}",
+            digits.len()
+        )));
+    }
+    unique_names(&mut digits);
+    let turn = rotation_from_xmat(&open.xmat()[palm]).inverse();
+    let p0 = Vec3::from(open.xpos()[palm]);
+    let local = |data: &MjData<&MjModel>, g: usize| turn * (Vec3::from(data.geom_xpos()[g]) - p0);
+    let dirs: Vec<Vec3> = digits.iter().map(|d| local(&open, d.geom).normalize()).collect();
+    let opposing = opposing_digit(&dirs);
+    digits[opposing].opposes = true;
+    guesses.push(format!(
+        "digit `{}` opposes the others: its tip's direction from the palm is the most opposite to the mean of theirs",
+        digits[opposing].name
+    ));
+    let others = |v: &dyn Fn(usize) -> Vec3| -> Vec3 {
+        (0..digits.len()).filter(|&i| i != opposing).map(v).sum()
+    };
+    let finger_dir = others(&|i| dirs[i]);
+    let fingers = Axis::nearest(&finger_dir);
+    let closed = pose(model, &hand_joints, |j| closed_value(model, j));
+    let curl = others(&|i| local(&closed, digits[i].geom) - local(&open, digits[i].geom));
+    let across = curl - fingers.vector() * fingers.vector().dot(&curl);
+    if across.norm() < 1e-9 {
+        return Err(SceneError::Model("the fingers do not curl: no palm normal can be found".into()));
+    }
+    let normal = Axis::nearest(&across);
+    guesses.push(format!(
+        "palm axes: fingers `{}` (the mean direction of the other digits' tips), normal `{}` (where they curl to, from open to closed)",
+        fingers.label(),
+        normal.label()
+    ));
+    let palm_site = (0..model.ffi().nsite as usize).find(|&s| model.site_bodyid()[s] as usize == palm);
+    let mut text = String::new();
+    text += &format!("name = \"{stem}\"\n\n[palm]\n");
+    match palm_site {
+        Some(s) => {
+            let n = name(model, MjtObjBase::mjOBJ_SITE, s);
+            guesses.push(format!("palm site `{n}`: the palm body's site"));
+            text += &format!("site = \"{n}\"\n");
+        }
+        None => {
+            guesses.push(format!("palm.body `{palm_name}`: the palm body has no site; one is added at its origin"));
+            text += &format!("body = \"{palm_name}\"\n");
+        }
+    }
+    text += &format!("normal = \"{}\"\nfingers = \"{}\"\n", normal.label(), fingers.label());
+    guesses.push("palm.shift = 0: no shift across the palm (tune it to centre the opposing digit on the others)".into());
+    text += "shift = 0.0\n";
+    for d in &digits {
+        text += &digit_toml(model, d, &mut guesses);
+    }
+    text += &open_toml(model, &hand_joints, &mut guesses);
+    text += &close_toml(model, &digits, &open, &turn, (normal, fingers), &mut guesses);
+    let header: String = guesses.iter().map(|g| format!("# guess: {g}\n")).collect();
+    Ok(HandDraft { text: header + "\n" + &text, guesses })
+}
+
+/// Digit names from their tip bodies' prefixes; `digit_k` where they repeat.
+fn unique_names(digits: &mut [Chain]) {
+    let names: Vec<String> = digits.iter().map(|d| d.name.clone()).collect();
+    for (k, d) in digits.iter_mut().enumerate() {
+        if names.iter().filter(|n| **n == d.name).count() > 1 || d.name.is_empty() {
+            d.name = format!("digit_{k}");
+        }
+    }
+}
+
+/// The digit whose direction is the most opposite the mean of the others'.
+fn opposing_digit(dirs: &[Vec3]) -> usize {
+    let total: Vec3 = dirs.iter().sum();
+    let score = |i: usize| dirs[i].dot(&((total - dirs[i]) / (dirs.len() - 1) as f64));
+    (0..dirs.len()).min_by(|&a, &b| score(a).total_cmp(&score(b))).unwrap_or(0)
+}
+
+fn quoted(names: impl Iterator<Item = String>) -> String {
+    names.map(|n| format!("\"{n}\"")).collect::<Vec<_>>().join(", ")
+}
+
+fn digit_toml(model: &MjModel, d: &Chain, guesses: &mut Vec<String>) -> String {
+    let geom = name(model, MjtObjBase::mjOBJ_GEOM, d.geom);
+    let site = match d.site {
+        Some(s) => name(model, MjtObjBase::mjOBJ_SITE, s),
+        None => {
+            guesses.push(format!(
+                "digit `{}`: its tip body has no site; add one named `{}_tip` at the tip to the model",
+                d.name, d.name
+            ));
+            format!("{}_tip", d.name)
+        }
+    };
+    guesses.push(format!(
+        "digit `{}`: tip geom `{geom}` (the chain's collision geom farthest from the palm), site `{site}` (nearest it on its body), {} joints on the way",
+        d.name,
+        d.joints.len()
+    ));
+    let joints = quoted(d.joints.iter().map(|&j| name(model, MjtObjBase::mjOBJ_JOINT, j)));
+    let opposes = if d.opposes { "opposes = true\n" } else { "" };
+    format!(
+        "\n[[digit]]\nname = \"{}\"\nsite = \"{site}\"\ngeoms = [\"{geom}\"]\njoints = [{joints}]\n{opposes}",
+        d.name
+    )
+}
+
+fn open_toml(model: &MjModel, joints: &[usize], guesses: &mut Vec<String>) -> String {
+    let mut text = "\n[open]\n".to_string();
+    for &j in joints {
+        let v = open_value(model, j);
+        if v != 0.0 {
+            text += &format!("{} = {v}\n", name(model, MjtObjBase::mjOBJ_JOINT, j));
+        }
+    }
+    guesses.push("open: every hand joint at 0, or at its range's end nearest 0 when 0 is outside it".into());
+    text
+}
+
+/// The actuator (joint transmission) of joint `j`, if any.
+fn actuator_of(model: &MjModel, j: usize) -> Option<usize> {
+    (0..model.ffi().nu as usize).find(|&a| {
+        model.actuator_trntype()[a] == mujoco_rs::prelude::MjtTrn::mjTRN_JOINT
+            && model.actuator_trnid()[a][0] as usize == j
+    })
+}
+
+/// `[close]` and `[squeeze]`: position drive, and each digit hinge whose
+/// axis at the open pose lies within 45° of the flexion axis normal × fingers
+/// (or each slide along the normal) squeezed by [`HINGE_SQUEEZE`] or
+/// [`SLIDE_SQUEEZE`] toward its closed end.
+fn close_toml(
+    model: &MjModel,
+    digits: &[Chain],
+    open: &MjData<&MjModel>,
+    turn: &nalgebra::Rotation3<f64>,
+    (normal, fingers): (Axis, Axis),
+    guesses: &mut Vec<String>,
+) -> String {
+    let mut squeeze = String::new();
+    let mut missing = Vec::new();
+    let flexion = normal.vector().cross(&fingers.vector());
+    for &j in digits.iter().flat_map(|d| &d.joints) {
+        let Some(a) = actuator_of(model, j) else {
+            missing.push(name(model, MjtObjBase::mjOBJ_JOINT, j));
+            continue;
+        };
+        let axis = turn * Vec3::from(open.xaxis()[j]);
+        let (size, reference) = match model.jnt_type()[j] {
+            MjtJoint::mjJNT_SLIDE => (SLIDE_SQUEEZE, normal.vector()),
+            _ => (HINGE_SQUEEZE, flexion),
+        };
+        if axis.dot(&reference).abs() >= FRAC_1_SQRT_2 {
+            let toward = (closed_value(model, j) - open_value(model, j)).signum();
+            let actuator = name(model, MjtObjBase::mjOBJ_ACTUATOR, a);
+            squeeze += &format!("{actuator} = {}\n", size * toward);
+        }
+    }
+    guesses.push(format!(
+        "squeeze: {HINGE_SQUEEZE} rad toward the closed end on the servos of the hinges about the flexion axis (normal × fingers, within 45° at the open pose), {SLIDE_SQUEEZE} m on slides along the normal"
+    ));
+    if missing.is_empty() {
+        guesses.push("close.drive = position: every digit joint has an actuator of its own".into());
+    } else {
+        guesses.push(format!(
+            "close.drive = position, but joints {} have no actuator of their own: validation needs one position servo per joint",
+            missing.join(", ")
+        ));
+    }
+    format!("\n[close]\ndrive = \"position\"\n\n[squeeze]\n{squeeze}")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scene::{Hand, ObjectSpec, Scene};
+
+    fn allegro_draft() -> HandDraft {
+        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/models/allegro_right.xml");
+        describe_hand(&path).unwrap()
+    }
+
+    #[test]
+    fn the_allegro_drafted_from_its_model_has_our_digits_thumb_and_palm_axes() {
+        let draft = allegro_draft();
+        let drafted = Hand::parse(&draft.text, "draft.toml").unwrap();
+        let ours = Hand::allegro().unwrap();
+        let (d, o) = (drafted.description(), ours.description());
+        assert_eq!(d.digits, o.digits);
+        assert_eq!((d.palm.site.as_deref(), d.palm.normal, d.palm.fingers), (Some("palm"), o.palm.normal, o.palm.fingers));
+        assert_eq!(d.close, o.close);
+        // The fingers' flexion joints are squeezed as ours are.
+        let fingers = |m: &std::collections::BTreeMap<String, f64>| -> Vec<String> {
+            m.keys().filter(|k| !k.starts_with("th")).cloned().collect()
+        };
+        assert_eq!(fingers(&d.squeeze), fingers(&o.squeeze));
+        assert!(draft.guesses.len() >= 8 && draft.text.starts_with("# guess: palm body `palm`"));
+        // The draft fits the composed scene.
+        Scene::build_with(&ObjectSpec::builtin("ball").unwrap(), &drafted).unwrap();
+    }
+
+    #[test]
+    fn a_model_without_two_jointed_chains_is_one_line() {
+        let dir = std::env::temp_dir().join(format!("dexgrasp-describe-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("stick.xml");
+        std::fs::write(
+            &path,
+            r#"<mujoco><worldbody><body name="a"><joint name="j"/><geom size="0.1"/></body></worldbody></mujoco>"#,
+        )
+        .unwrap();
+        let e = describe_hand(&path).unwrap_err().to_string();
+        assert!(e.contains("no two jointed chains branch") && !e.contains('\n'), "{e}");
+        std::fs::remove_dir_all(&dir).ok();
+    }
+}
