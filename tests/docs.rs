@@ -255,6 +255,11 @@ fn formats_commands_run() {
 }
 
 #[test]
+fn hands_commands_run() {
+    run_commands_of("docs/hands.md");
+}
+
+#[test]
 fn benchmarks_commands_run() {
     run_commands_of("docs/benchmarks.md");
 }

@@ -116,3 +116,36 @@ fn bad_records_are_refused() {
     let err = GraspRecord::read(std::path::Path::new("/dev/zero")).unwrap_err();
     assert!(err.to_string().contains("larger than"), "{err}");
 }
+
+/// A record carries its hand description whole: the scene it rebuilds has
+/// that hand; a description that does not match its hash is refused; a record
+/// without one (written before it existed) has our Allegro.
+#[test]
+fn a_record_rebuilds_its_hand() {
+    use dexgrasp::record::HandRecord;
+    use dexgrasp::scene::{ALLEGRO_HAND, Hand};
+    let dir = temp_dir("hand");
+    let ball = ObjectSpec::builtin("ball").unwrap();
+    run_trials(
+        "ball",
+        &ball,
+        1,
+        0,
+        &TrialTask::Grasp(GraspOptions::default()),
+        Some(&dir),
+    )
+    .unwrap();
+    let (_, mut record) = records_in(&dir).remove(0);
+    let allegro = Hand::allegro().unwrap();
+    assert_eq!(record.hand, Some(HandRecord::of(&allegro)));
+    assert_eq!(record.hand.as_ref().unwrap().description, ALLEGRO_HAND);
+    let shifted =
+        Hand::parse(&ALLEGRO_HAND.replace("shift = -0.04", "shift = -0.03"), "x").unwrap();
+    record.hand = Some(HandRecord::of(&shifted));
+    assert_eq!(record.scene().unwrap().hand().text(), shifted.text());
+    record.hand.as_mut().unwrap().hash = allegro.hash();
+    let err = record.scene().unwrap_err().to_string();
+    assert!(err.contains("hash"), "{err}");
+    record.hand = None;
+    assert_eq!(record.scene().unwrap().hand(), &allegro);
+}

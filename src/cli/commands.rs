@@ -19,8 +19,8 @@ use dexgrasp::scene::{Hand, JointValues, Marker, ObjectSpec, Renderer, Scene};
 use dexgrasp::validate::ValidationSettings;
 
 use super::args::{
-    BenchCommand, Command, DatasetCommand, ExportCommand, HandCommand, Protocol, RunArgs, SceneArgs,
-    SynthesisArgs,
+    BenchCommand, Command, DatasetCommand, ExportCommand, HandCommand, Protocol, RunArgs,
+    SceneArgs, SynthesisArgs,
 };
 use dexgrasp::synthesis::{Approach, SynthesisSettings};
 
@@ -250,6 +250,8 @@ fn scene_cmd(
         "arm_joints": h.arm_joints.iter().map(|j| &j.name).collect::<Vec<_>>(),
         "hand_joints": h.hand_joints.iter().map(|j| &j.name).collect::<Vec<_>>(),
         "palm": data.site_xpos()[h.palm.0],
+        "hand": scene.hand().name(),
+        "digits": scene.hand().description().digits.iter().map(|d| &d.name).collect::<Vec<_>>(),
         "object_position": object,
         "container": h.container.is_some(),
         "cameras": scene.camera_names(),

@@ -66,7 +66,12 @@ fn azimuths(scene: &Scene) -> Vec<f64> {
         *count += 1.0;
         start + step * (*count - 1.0)
     };
-    scene.handles().digits.iter().map(|d| next(d.opposes)).collect()
+    scene
+        .handles()
+        .digits
+        .iter()
+        .map(|d| next(d.opposes))
+        .collect()
 }
 
 /// The runs' targets and joint selections, built on `scene` (which needs an object).
@@ -99,7 +104,8 @@ fn runs(scene: &Scene) -> Vec<(&'static str, &'static str, JointSelection, Vec<S
         .collect();
     // Fig. 2: the equator, 50° apart; thumb on the index side, as on the hand.
     let down = UnitQuaternion::from_scaled_axis(Vec3::x() * std::f64::consts::PI);
-    let equator: Vec<SiteTarget> = scene.digit_sites()
+    let equator: Vec<SiteTarget> = scene
+        .digit_sites()
         .into_iter()
         .zip(azimuths(scene))
         .map(|((s, n), a)| {

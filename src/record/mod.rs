@@ -59,7 +59,10 @@ impl HandRecord {
 
     /// The hand again, its text checked against the hash.
     pub fn hand(&self) -> Result<Hand, RecordError> {
-        let hand = Hand::parse(&self.description, &format!("the record's hand `{}`", self.name))?;
+        let hand = Hand::parse(
+            &self.description,
+            &format!("the record's hand `{}`", self.name),
+        )?;
         if hand.hash() != self.hash {
             return Err(RecordError::Mismatch(format!(
                 "the hand description's hash is {}, the record says {}",

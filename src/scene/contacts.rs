@@ -142,7 +142,12 @@ mod tests {
         let (model, h) = (scene.model(), scene.handles());
         let hand = GeomSet::hand(model, h);
         let robot = GeomSet::robot(model, h);
-        assert!(h.digits.iter().flat_map(|d| &d.geoms).all(|&g| hand.contains(g)));
+        assert!(
+            h.digits
+                .iter()
+                .flat_map(|d| &d.geoms)
+                .all(|&g| hand.contains(g))
+        );
         let all: Vec<GeomId> = (0..model.ffi().ngeom as usize).map(GeomId).collect();
         let count = |set: &GeomSet| all.iter().filter(|&&g| set.contains(g)).count();
         assert!(all.iter().all(|&g| !hand.contains(g) || robot.contains(g)));

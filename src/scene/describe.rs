@@ -42,10 +42,16 @@ struct Chain {
 pub fn describe_hand(path: &Path) -> Result<HandDraft, SceneError> {
     let text = crate::files::read_text_capped(path, crate::files::MAX_MODEL_BYTES, "model file")?;
     let mut spec = MjSpec::from_xml_string(&text).map_err(|e| {
-        SceneError::Model(format!("{}: {}", path.display(), super::one_line(&e.to_string())))
+        SceneError::Model(format!(
+            "{}: {}",
+            path.display(),
+            super::one_line(&e.to_string())
+        ))
     })?;
     let model = super::compose::compile(&mut spec)?;
-    let stem = path.file_stem().map_or("hand".into(), |s| s.to_string_lossy().to_string());
+    let stem = path
+        .file_stem()
+        .map_or("hand".into(), |s| s.to_string_lossy().to_string());
     draft(&model, &stem)
 }
 
@@ -77,26 +83,39 @@ fn subtree(kids: &[Vec<usize>], root: usize) -> Vec<usize> {
 fn body_joints(model: &MjModel, body: usize) -> Vec<usize> {
     (0..model.ffi().njnt as usize)
         .filter(|&j| model.jnt_bodyid()[j] as usize == body)
-        .filter(|&j| matches!(model.jnt_type()[j], MjtJoint::mjJNT_HINGE | MjtJoint::mjJNT_SLIDE))
+        .filter(|&j| {
+            matches!(
+                model.jnt_type()[j],
+                MjtJoint::mjJNT_HINGE | MjtJoint::mjJNT_SLIDE
+            )
+        })
         .collect()
 }
 
 /// The palm: down from the world while one child subtree alone holds joints;
 /// the first body with two or more jointed children.
 fn find_palm(model: &MjModel, kids: &[Vec<usize>]) -> Result<usize, SceneError> {
-    let jointed = |b: usize| subtree(kids, b).iter().any(|&c| !body_joints(model, c).is_empty());
+    let jointed = |b: usize| {
+        subtree(kids, b)
+            .iter()
+            .any(|&c| !body_joints(model, c).is_empty())
+    };
     let mut body = 0;
     loop {
         let next: Vec<usize> = kids[body].iter().copied().filter(|&c| jointed(c)).collect();
         match next.len() {
             1 => body = next[0],
             0 if body == 0 => {
-                return Err(SceneError::Model("no hand: the model has no hinge or slide joints".into()));
+                return Err(SceneError::Model(
+                    "no hand: the model has no hinge or slide joints".into(),
+                ));
             }
-            0 => return Err(SceneError::Model(format!(
-                "no hand: below body `{}` no two jointed chains branch",
-                name(model, MjtObjBase::mjOBJ_BODY, body)
-            ))),
+            0 => {
+                return Err(SceneError::Model(format!(
+                    "no hand: below body `{}` no two jointed chains branch",
+                    name(model, MjtObjBase::mjOBJ_BODY, body)
+                )));
+            }
             _ => return Ok(body),
         }
         if body == 0 {
@@ -109,7 +128,11 @@ fn find_palm(model: &MjModel, kids: &[Vec<usize>]) -> Result<usize, SceneError> 
 /// 0 is outside the range.
 fn open_value(model: &MjModel, j: usize) -> f64 {
     let r = model.jnt_range()[j];
-    if model.jnt_limited()[j] { 0.0f64.clamp(r[0], r[1]) } else { 0.0 }
+    if model.jnt_limited()[j] {
+        0.0f64.clamp(r[0], r[1])
+    } else {
+        0.0
+    }
 }
 
 /// The closed end: the range's end farther from the open value (open + 1 when unlimited).
@@ -123,7 +146,11 @@ fn closed_value(model: &MjModel, j: usize) -> f64 {
 }
 
 /// Forward kinematics with the hand joints of `joints` at `value(j)`.
-fn pose<'m>(model: &'m MjModel, joints: &[usize], value: impl Fn(usize) -> f64) -> MjData<&'m MjModel> {
+fn pose<'m>(
+    model: &'m MjModel,
+    joints: &[usize],
+    value: impl Fn(usize) -> f64,
+) -> MjData<&'m MjModel> {
     let mut data = MjData::new(model);
     for &j in joints {
         data.qpos_mut()[model.jnt_qposadr()[j] as usize] = value(j);
@@ -138,7 +165,13 @@ fn collides(model: &MjModel, g: usize) -> bool {
 
 /// A digit's chain under the palm child `top`: its farthest collision geom
 /// from the palm, the joints on the path to it, a site on the tip's body.
-fn chain(model: &MjModel, kids: &[Vec<usize>], data: &MjData<&MjModel>, palm: usize, top: usize) -> Option<Chain> {
+fn chain(
+    model: &MjModel,
+    kids: &[Vec<usize>],
+    data: &MjData<&MjModel>,
+    palm: usize,
+    top: usize,
+) -> Option<Chain> {
     let p0 = Vec3::from(data.xpos()[palm]);
     let bodies = subtree(kids, top);
     let geom = (0..model.ffi().ngeom as usize)
@@ -162,8 +195,18 @@ fn chain(model: &MjModel, kids: &[Vec<usize>], data: &MjData<&MjModel>, palm: us
             d(a).total_cmp(&d(b))
         });
     let body_name = name(model, MjtObjBase::mjOBJ_BODY, tip_body);
-    let short = body_name.split('_').next().unwrap_or(&body_name).to_string();
-    (!joints.is_empty()).then_some(Chain { name: short, joints, geom, site, opposes: false })
+    let short = body_name
+        .split('_')
+        .next()
+        .unwrap_or(&body_name)
+        .to_string();
+    (!joints.is_empty()).then_some(Chain {
+        name: short,
+        joints,
+        geom,
+        site,
+        opposes: false,
+    })
 }
 
 /// Drafts the description of the hand in `model`; `stem` names it.
@@ -171,7 +214,10 @@ fn draft(model: &MjModel, stem: &str) -> Result<HandDraft, SceneError> {
     let kids = children(model);
     let palm = find_palm(model, &kids)?;
     let palm_name = name(model, MjtObjBase::mjOBJ_BODY, palm);
-    let hand_joints: Vec<usize> = subtree(&kids, palm).iter().flat_map(|&b| body_joints(model, b)).collect();
+    let hand_joints: Vec<usize> = subtree(&kids, palm)
+        .iter()
+        .flat_map(|&b| body_joints(model, b))
+        .collect();
     let open = pose(model, &hand_joints, |j| open_value(model, j));
     let mut guesses = vec![format!(
         "palm body `{palm_name}`: the first body below which two or more jointed chains branch"
@@ -196,7 +242,10 @@ fn draft(model: &MjModel, stem: &str) -> Result<HandDraft, SceneError> {
     let turn = rotation_from_xmat(&open.xmat()[palm]).inverse();
     let p0 = Vec3::from(open.xpos()[palm]);
     let local = |data: &MjData<&MjModel>, g: usize| turn * (Vec3::from(data.geom_xpos()[g]) - p0);
-    let dirs: Vec<Vec3> = digits.iter().map(|d| local(&open, d.geom).normalize()).collect();
+    let dirs: Vec<Vec3> = digits
+        .iter()
+        .map(|d| local(&open, d.geom).normalize())
+        .collect();
     let opposing = opposing_digit(&dirs);
     digits[opposing].opposes = true;
     guesses.push(format!(
@@ -212,7 +261,9 @@ fn draft(model: &MjModel, stem: &str) -> Result<HandDraft, SceneError> {
     let curl = others(&|i| local(&closed, digits[i].geom) - local(&open, digits[i].geom));
     let across = curl - fingers.vector() * fingers.vector().dot(&curl);
     if across.norm() < 1e-9 {
-        return Err(SceneError::Model("the fingers do not curl: no palm normal can be found".into()));
+        return Err(SceneError::Model(
+            "the fingers do not curl: no palm normal can be found".into(),
+        ));
     }
     let normal = Axis::nearest(&across);
     guesses.push(format!(
@@ -220,7 +271,8 @@ fn draft(model: &MjModel, stem: &str) -> Result<HandDraft, SceneError> {
         fingers.label(),
         normal.label()
     ));
-    let palm_site = (0..model.ffi().nsite as usize).find(|&s| model.site_bodyid()[s] as usize == palm);
+    let palm_site =
+        (0..model.ffi().nsite as usize).find(|&s| model.site_bodyid()[s] as usize == palm);
     let mut text = String::new();
     text += &format!("name = \"{stem}\"\n\n[palm]\n");
     match palm_site {
@@ -230,20 +282,36 @@ fn draft(model: &MjModel, stem: &str) -> Result<HandDraft, SceneError> {
             text += &format!("site = \"{n}\"\n");
         }
         None => {
-            guesses.push(format!("palm.body `{palm_name}`: the palm body has no site; one is added at its origin"));
+            guesses.push(format!(
+                "palm.body `{palm_name}`: the palm body has no site; one is added at its origin"
+            ));
             text += &format!("body = \"{palm_name}\"\n");
         }
     }
-    text += &format!("normal = \"{}\"\nfingers = \"{}\"\n", normal.label(), fingers.label());
+    text += &format!(
+        "normal = \"{}\"\nfingers = \"{}\"\n",
+        normal.label(),
+        fingers.label()
+    );
     guesses.push("palm.shift = 0: no shift across the palm (tune it to centre the opposing digit on the others)".into());
     text += "shift = 0.0\n";
     for d in &digits {
         text += &digit_toml(model, d, &mut guesses);
     }
     text += &open_toml(model, &hand_joints, &mut guesses);
-    text += &close_toml(model, &digits, &open, &turn, (normal, fingers), &mut guesses);
+    text += &close_toml(
+        model,
+        &digits,
+        &open,
+        &turn,
+        (normal, fingers),
+        &mut guesses,
+    );
     let header: String = guesses.iter().map(|g| format!("# guess: {g}\n")).collect();
-    Ok(HandDraft { text: header + "\n" + &text, guesses })
+    Ok(HandDraft {
+        text: header + "\n" + &text,
+        guesses,
+    })
 }
 
 /// Digit names from their tip bodies' prefixes; `digit_k` where they repeat.
@@ -260,11 +328,16 @@ fn unique_names(digits: &mut [Chain]) {
 fn opposing_digit(dirs: &[Vec3]) -> usize {
     let total: Vec3 = dirs.iter().sum();
     let score = |i: usize| dirs[i].dot(&((total - dirs[i]) / (dirs.len() - 1) as f64));
-    (0..dirs.len()).min_by(|&a, &b| score(a).total_cmp(&score(b))).unwrap_or(0)
+    (0..dirs.len())
+        .min_by(|&a, &b| score(a).total_cmp(&score(b)))
+        .unwrap_or(0)
 }
 
 fn quoted(names: impl Iterator<Item = String>) -> String {
-    names.map(|n| format!("\"{n}\"")).collect::<Vec<_>>().join(", ")
+    names
+        .map(|n| format!("\"{n}\""))
+        .collect::<Vec<_>>()
+        .join(", ")
 }
 
 fn digit_toml(model: &MjModel, d: &Chain, guesses: &mut Vec<String>) -> String {
@@ -284,7 +357,11 @@ fn digit_toml(model: &MjModel, d: &Chain, guesses: &mut Vec<String>) -> String {
         d.name,
         d.joints.len()
     ));
-    let joints = quoted(d.joints.iter().map(|&j| name(model, MjtObjBase::mjOBJ_JOINT, j)));
+    let joints = quoted(
+        d.joints
+            .iter()
+            .map(|&j| name(model, MjtObjBase::mjOBJ_JOINT, j)),
+    );
     let opposes = if d.opposes { "opposes = true\n" } else { "" };
     format!(
         "\n[[digit]]\nname = \"{}\"\nsite = \"{site}\"\ngeoms = [\"{geom}\"]\njoints = [{joints}]\n{opposes}",
@@ -300,7 +377,9 @@ fn open_toml(model: &MjModel, joints: &[usize], guesses: &mut Vec<String>) -> St
             text += &format!("{} = {v}\n", name(model, MjtObjBase::mjOBJ_JOINT, j));
         }
     }
-    guesses.push("open: every hand joint at 0, or at its range's end nearest 0 when 0 is outside it".into());
+    guesses.push(
+        "open: every hand joint at 0, or at its range's end nearest 0 when 0 is outside it".into(),
+    );
     text
 }
 
@@ -374,7 +453,10 @@ mod tests {
         let ours = Hand::allegro().unwrap();
         let (d, o) = (drafted.description(), ours.description());
         assert_eq!(d.digits, o.digits);
-        assert_eq!((d.palm.site.as_deref(), d.palm.normal, d.palm.fingers), (Some("palm"), o.palm.normal, o.palm.fingers));
+        assert_eq!(
+            (d.palm.site.as_deref(), d.palm.normal, d.palm.fingers),
+            (Some("palm"), o.palm.normal, o.palm.fingers)
+        );
         assert_eq!(d.close, o.close);
         // The fingers' flexion joints are squeezed as ours are.
         let fingers = |m: &std::collections::BTreeMap<String, f64>| -> Vec<String> {
@@ -397,7 +479,10 @@ mod tests {
         )
         .unwrap();
         let e = describe_hand(&path).unwrap_err().to_string();
-        assert!(e.contains("no two jointed chains branch") && !e.contains('\n'), "{e}");
+        assert!(
+            e.contains("no two jointed chains branch") && !e.contains('\n'),
+            "{e}"
+        );
         std::fs::remove_dir_all(&dir).ok();
     }
 }

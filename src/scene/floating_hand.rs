@@ -68,7 +68,12 @@ impl FloatingHand {
             root_body: body_name(root),
             joints: handles.hand_joints.iter().map(|j| j.name.clone()).collect(),
             palm_site: hand.palm_site().to_string(),
-            fingertip_sites: hand.description().digits.iter().map(|d| d.site.clone()).collect(),
+            fingertip_sites: hand
+                .description()
+                .digits
+                .iter()
+                .map(|d| d.site.clone())
+                .collect(),
             fingertip_bodies: handles
                 .digits
                 .iter()

@@ -186,10 +186,17 @@ impl Hand {
     /// line each and name the valid choices.
     pub fn parse(text: &str, what: &str) -> Result<Self, SceneError> {
         let description: HandDescription = toml::from_str(text).map_err(|e| {
-            let line = e.span().map_or(0, |s| text[..s.start].lines().count().max(1));
-            hand_error(what, format!("line {line}: {}", super::one_line(e.message())))
+            let line = e
+                .span()
+                .map_or(0, |s| text[..s.start].lines().count().max(1));
+            hand_error(
+                what,
+                format!("line {line}: {}", super::one_line(e.message())),
+            )
         })?;
-        description.check().map_err(|reason| hand_error(what, reason))?;
+        description
+            .check()
+            .map_err(|reason| hand_error(what, reason))?;
         Ok(Self {
             description,
             text: text.to_string(),
@@ -372,7 +379,11 @@ pub(crate) fn find(
         let names: Vec<&str> = (0..count)
             .filter_map(|i| model.id_to_name(kind, i))
             .collect();
-        format!("{what}: no {} `{name}` in the model (valid: {})", kind_name(kind), list(&names))
+        format!(
+            "{what}: no {} `{name}` in the model (valid: {})",
+            kind_name(kind),
+            list(&names)
+        )
     })
 }
 
@@ -447,7 +458,13 @@ pub(crate) fn resolve_parts(
     }
     let open = hand_joints
         .iter()
-        .map(|j| d.open.get(&j.name).copied().unwrap_or(0.0).clamp(j.range.0, j.range.1))
+        .map(|j| {
+            d.open
+                .get(&j.name)
+                .copied()
+                .unwrap_or(0.0)
+                .clamp(j.range.0, j.range.1)
+        })
         .collect();
     let squeeze = d
         .squeeze
@@ -473,9 +490,9 @@ pub(crate) fn resolve_parts(
                 .iter()
                 .map(|b| {
                     let id = find(model, MjtObjBase::mjOBJ_BODY, b, "touch").map_err(err)?;
-                    in_hand(id).then_some(BodyId(id)).ok_or_else(|| {
-                        err(format!("touch: body `{b}` is not a link of the hand"))
-                    })
+                    in_hand(id)
+                        .then_some(BodyId(id))
+                        .ok_or_else(|| err(format!("touch: body `{b}` is not a link of the hand")))
                 })
                 .collect::<Result<Vec<_>, _>>()
         })
@@ -518,16 +535,39 @@ mod tests {
     #[test]
     fn bad_descriptions_are_one_line_errors_naming_the_choices() {
         let cases: Vec<(Box<dyn Fn(&mut String)>, &str)> = vec![
-            (Box::new(|t| *t = t.replace("opposes = true", "")), "opposes = true"),
             (
-                Box::new(|t| *t = t.replace("joints = [\"th_j0\", \"th_j1\", \"th_j2\", \"th_j3\"]", "joints = []")),
+                Box::new(|t| *t = t.replace("opposes = true", "")),
+                "opposes = true",
+            ),
+            (
+                Box::new(|t| {
+                    *t = t.replace(
+                        "joints = [\"th_j0\", \"th_j1\", \"th_j2\", \"th_j3\"]",
+                        "joints = []",
+                    )
+                }),
                 "digit `th` needs at least one joint",
             ),
-            (Box::new(|t| *t = t.replace("normal = \"+x\"", "normal = \"+z\"")), "orthogonal"),
-            (Box::new(|t| *t = t.replace("normal = \"+x\"", "normal = \"up\"")), "+x"),
-            (Box::new(|t| *t = t.replace("drive = \"position\"", "drive = \"torque\"")), "position"),
-            (Box::new(|t| *t = t.replace("name = \"mf\"", "name = \"ff\"")), "repeated"),
-            (Box::new(|t| *t = t.replace("opposes = true", "opposes = true\nthumb = 1")), "unknown field"),
+            (
+                Box::new(|t| *t = t.replace("normal = \"+x\"", "normal = \"+z\"")),
+                "orthogonal",
+            ),
+            (
+                Box::new(|t| *t = t.replace("normal = \"+x\"", "normal = \"up\"")),
+                "+x",
+            ),
+            (
+                Box::new(|t| *t = t.replace("drive = \"position\"", "drive = \"torque\"")),
+                "position",
+            ),
+            (
+                Box::new(|t| *t = t.replace("name = \"mf\"", "name = \"ff\"")),
+                "repeated",
+            ),
+            (
+                Box::new(|t| *t = t.replace("opposes = true", "opposes = true\nthumb = 1")),
+                "unknown field",
+            ),
             (
                 Box::new(|t| {
                     let cut = t.find("[[digit]]\nname = \"mf\"").unwrap();
@@ -549,7 +589,8 @@ mod tests {
 
     #[test]
     fn six_digits_are_too_many() {
-        let extra = "\n[[digit]]\nname = \"x{k}\"\nsite = \"s\"\ngeoms = [\"g\"]\njoints = [\"j{k}\"]\n";
+        let extra =
+            "\n[[digit]]\nname = \"x{k}\"\nsite = \"s\"\ngeoms = [\"g\"]\njoints = [\"j{k}\"]\n";
         let e = with(|t| {
             for k in 0..2 {
                 t.push_str(&extra.replace("{k}", &k.to_string()));
@@ -562,7 +603,14 @@ mod tests {
     fn axes_are_found_from_directions() {
         assert_eq!(Axis::nearest(&Vec3::new(0.1, -0.9, 0.2)), Axis::MinusY);
         assert_eq!(Axis::nearest(&Vec3::new(0.0, 0.0, 1.0)), Axis::PlusZ);
-        for a in [Axis::PlusX, Axis::MinusX, Axis::PlusY, Axis::MinusY, Axis::PlusZ, Axis::MinusZ] {
+        for a in [
+            Axis::PlusX,
+            Axis::MinusX,
+            Axis::PlusY,
+            Axis::MinusY,
+            Axis::PlusZ,
+            Axis::MinusZ,
+        ] {
             assert_eq!(Axis::nearest(&a.vector()), a);
         }
     }

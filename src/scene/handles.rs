@@ -122,9 +122,8 @@ impl Handles {
             hand: hand.name().to_string(),
             reason,
         };
-        let site = |name: &str, what: &str| {
-            find(model, MjtObjBase::mjOBJ_SITE, name, what).map_err(err)
-        };
+        let site =
+            |name: &str, what: &str| find(model, MjtObjBase::mjOBJ_SITE, name, what).map_err(err);
         let palm = SiteId(site(hand.palm_site(), "palm")?);
         let tips = hand
             .description()

@@ -408,7 +408,11 @@ impl Scene {
     pub fn digit_sites(&self) -> Vec<(SiteId, &str)> {
         let specs = &self.hand.description().digits;
         let digits = &self.handles.digits;
-        digits.iter().zip(specs).map(|(d, s)| (d.site, s.site.as_str())).collect()
+        digits
+            .iter()
+            .zip(specs)
+            .map(|(d, s)| (d.site, s.site.as_str()))
+            .collect()
     }
 
     /// The start state.
@@ -510,7 +514,11 @@ mod tests {
                 .all(|j| j.actuator.is_some() && j.range.0 < j.range.1)
         );
         assert_eq!(h.digits.len(), 4);
-        assert!(h.digits.iter().all(|d| d.geoms.len() == 1 && d.joints.len() == 4));
+        assert!(
+            h.digits
+                .iter()
+                .all(|d| d.geoms.len() == 1 && d.joints.len() == 4)
+        );
         assert!(h.object.is_some());
         assert!(h.container.is_some());
         assert_eq!(h.arm_joints[0].name, "right_j0");
@@ -649,7 +657,9 @@ mod tests {
         std::fs::write(&path, r#"<mujoco><worldbody><body><site name="palm"/><geom size="0.1"/></body></worldbody></mujoco>"#).unwrap();
         let err = Scene::load(&path).unwrap_err().to_string();
         assert!(
-            err.starts_with("hand `allegro_right`: digit `ff`: no site `ff_tip` in the model (valid: palm)"),
+            err.starts_with(
+                "hand `allegro_right`: digit `ff`: no site `ff_tip` in the model (valid: palm)"
+            ),
             "{err}"
         );
         std::fs::write(&path, "<mujoco><worldbody>").unwrap();
@@ -662,12 +672,36 @@ mod tests {
     fn a_hand_that_does_not_fit_the_model_is_one_line_naming_the_choices() {
         let ball = ObjectSpec::builtin("ball").unwrap();
         let cases = [
-            ("\"ff_tip_geom\"", "\"ff_nail\"", "digit `ff`: no geom `ff_nail` in the model (valid: "),
-            ("\"mf_j2\"", "\"mf_j9\"", "digit `mf`: `mf_j9` is not a hinge or slide joint of the hand (valid: ff_j0, "),
-            ("site = \"palm\"", "site = \"wrist\"", "palm: no site `wrist` in the model (valid: "),
-            ("th_j3 = 0.1", "th_j3x = 0.1", "squeeze: no actuator `th_j3x` in the model (valid: "),
-            ("th_j1 = 0.3", "right_j1 = 0.3", "open: `right_j1` is not a hinge or slide joint of the hand"),
-            ("drive = \"position\"", "drive = \"position\"\n[other]", "unknown field `other`"),
+            (
+                "\"ff_tip_geom\"",
+                "\"ff_nail\"",
+                "digit `ff`: no geom `ff_nail` in the model (valid: ",
+            ),
+            (
+                "\"mf_j2\"",
+                "\"mf_j9\"",
+                "digit `mf`: `mf_j9` is not a hinge or slide joint of the hand (valid: ff_j0, ",
+            ),
+            (
+                "site = \"palm\"",
+                "site = \"wrist\"",
+                "palm: no site `wrist` in the model (valid: ",
+            ),
+            (
+                "th_j3 = 0.1",
+                "th_j3x = 0.1",
+                "squeeze: no actuator `th_j3x` in the model (valid: ",
+            ),
+            (
+                "th_j1 = 0.3",
+                "right_j1 = 0.3",
+                "open: `right_j1` is not a hinge or slide joint of the hand",
+            ),
+            (
+                "drive = \"position\"",
+                "drive = \"position\"\n[other]",
+                "unknown field `other`",
+            ),
         ];
         for (from, to, expected) in cases {
             let text = ALLEGRO_HAND.replacen(from, to, 1);
@@ -677,10 +711,14 @@ mod tests {
                 .to_string();
             assert!(e.contains(expected) && !e.contains('\n'), "{expected}: {e}");
         }
-        let touch = ALLEGRO_HAND.replacen("\n[palm]", "touch = [\"ff_distal\", \"table\"]\n[palm]", 1);
+        let touch =
+            ALLEGRO_HAND.replacen("\n[palm]", "touch = [\"ff_distal\", \"table\"]\n[palm]", 1);
         let touch = Hand::parse(&touch, "touch.toml").unwrap();
         let e = Scene::build_with(&ball, &touch).unwrap_err().to_string();
-        assert!(e.contains("touch: body `table` is not a link of the hand"), "{e}");
+        assert!(
+            e.contains("touch: body `table` is not a link of the hand"),
+            "{e}"
+        );
     }
 
     #[test]

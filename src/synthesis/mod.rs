@@ -190,7 +190,9 @@ impl SynthesisSettings {
             ),
             ("mu", self.mu, (0.0, crate::quality::MAX_MU)),
         ];
-        let shift = self.palm_shift.map(|w| ("palm_shift", w, (-MAX_PALM_SHIFT, MAX_PALM_SHIFT)));
+        let shift = self
+            .palm_shift
+            .map(|w| ("palm_shift", w, (-MAX_PALM_SHIFT, MAX_PALM_SHIFT)));
         let ranges = ranges.into_iter().chain(shift);
         for (name, value, range) in ranges {
             crate::math::check_range(name, value, range, "")

@@ -102,7 +102,12 @@ impl HandGeometry {
             let body = BodyId(model.geom_bodyid()[g.0] as usize);
             h.touch.as_ref().is_none_or(|bodies| bodies.contains(&body))
         };
-        let untouchable = h.hand_geoms.iter().copied().filter(|g| !may_touch(g)).collect();
+        let untouchable = h
+            .hand_geoms
+            .iter()
+            .copied()
+            .filter(|g| !may_touch(g))
+            .collect();
         let object = h.object.as_ref().ok_or_else(|| {
             SynthesisError::Scene("an object (a body `object` with a free joint)".into())
         })?;

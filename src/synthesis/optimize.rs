@@ -123,7 +123,8 @@ impl Hand<'_> {
 
     fn touching(&self, r: &DVector<f64>) -> bool {
         let scale = self.settings.beta.sqrt();
-        (0..self.geometry.digit_count()).all(|i| (r[i] / scale).abs() <= self.settings.touch_tolerance)
+        (0..self.geometry.digit_count())
+            .all(|i| (r[i] / scale).abs() <= self.settings.touch_tolerance)
     }
 }
 

@@ -313,7 +313,11 @@ mod tests {
     fn the_palm_site_turns_its_own_axes_onto_the_approach() {
         use crate::scene::Axis;
         let frame = Approach::side().palm_orientation().unwrap();
-        let mut palm = crate::scene::Hand::allegro().unwrap().description().palm.clone();
+        let mut palm = crate::scene::Hand::allegro()
+            .unwrap()
+            .description()
+            .palm
+            .clone();
         assert!(site_orientation(&palm, frame).angle_to(&frame) < 1e-12);
         (palm.normal, palm.fingers) = (Axis::MinusY, Axis::PlusX);
         let r = site_orientation(&palm, frame);
