@@ -213,18 +213,43 @@ fn chain(
 fn draft(model: &MjModel, stem: &str) -> Result<HandDraft, SceneError> {
     let kids = children(model);
     let palm = find_palm(model, &kids)?;
-    let palm_name = name(model, MjtObjBase::mjOBJ_BODY, palm);
     let hand_joints: Vec<usize> = subtree(&kids, palm)
         .iter()
         .flat_map(|&b| body_joints(model, b))
         .collect();
     let open = pose(model, &hand_joints, |j| open_value(model, j));
+    let closed = pose(model, &hand_joints, |j| closed_value(model, j));
     let mut guesses = vec![format!(
-        "palm body `{palm_name}`: the first body below which two or more jointed chains branch"
+        "palm body `{}`: the first body below which two or more jointed chains branch",
+        name(model, MjtObjBase::mjOBJ_BODY, palm)
     )];
+    let mut digits = digits_of(model, &kids, &open, palm, &mut guesses)?;
+    let turn = rotation_from_xmat(&open.xmat()[palm]).inverse();
+    let axes = palm_axes([&open, &closed], palm, &mut digits, &mut guesses)?;
+    let mut text = palm_toml(model, palm, stem, axes, &mut guesses);
+    for d in &digits {
+        text += &digit_toml(model, d, &mut guesses);
+    }
+    text += &open_toml(model, &hand_joints, &mut guesses);
+    text += &close_toml(model, &digits, &open, &turn, axes, &mut guesses);
+    let header: String = guesses.iter().map(|g| format!("# guess: {g}\n")).collect();
+    Ok(HandDraft {
+        text: header + "\n" + &text,
+        guesses,
+    })
+}
+
+/// The palm's child chains that are digits (2 to 5), with unique names.
+fn digits_of(
+    model: &MjModel,
+    kids: &[Vec<usize>],
+    open: &MjData<&MjModel>,
+    palm: usize,
+    guesses: &mut Vec<String>,
+) -> Result<Vec<Chain>, SceneError> {
     let mut digits: Vec<Chain> = Vec::new();
     for &top in &kids[palm] {
-        match chain(model, &kids, &open, palm, top) {
+        match chain(model, kids, open, palm, top) {
             Some(c) => digits.push(c),
             None => guesses.push(format!(
                 "body `{}` is not a digit: no joint on the way to a collision geom",
@@ -234,17 +259,29 @@ fn draft(model: &MjModel, stem: &str) -> Result<HandDraft, SceneError> {
     }
     if !(MIN_DIGITS..=MAX_DIGITS).contains(&digits.len()) {
         return Err(SceneError::Model(format!(
-            "palm `{palm_name}` has {} digit chains ending in collision geoms; a hand has {MIN_DIGITS} to {MAX_DIGITS}",
+            "palm `{}` has {} digit chains ending in collision geoms; a hand has {MIN_DIGITS} to {MAX_DIGITS}",
+            name(model, MjtObjBase::mjOBJ_BODY, palm),
             digits.len()
         )));
     }
     unique_names(&mut digits);
+    Ok(digits)
+}
+
+/// Marks the opposing digit and finds the palm's (normal, fingers) axes from
+/// the tips at the open and closed poses, in the palm's frame.
+fn palm_axes(
+    [open, closed]: [&MjData<&MjModel>; 2],
+    palm: usize,
+    digits: &mut [Chain],
+    guesses: &mut Vec<String>,
+) -> Result<(Axis, Axis), SceneError> {
     let turn = rotation_from_xmat(&open.xmat()[palm]).inverse();
     let p0 = Vec3::from(open.xpos()[palm]);
     let local = |data: &MjData<&MjModel>, g: usize| turn * (Vec3::from(data.geom_xpos()[g]) - p0);
     let dirs: Vec<Vec3> = digits
         .iter()
-        .map(|d| local(&open, d.geom).normalize())
+        .map(|d| local(open, d.geom).normalize())
         .collect();
     let opposing = opposing_digit(&dirs);
     digits[opposing].opposes = true;
@@ -255,10 +292,8 @@ fn draft(model: &MjModel, stem: &str) -> Result<HandDraft, SceneError> {
     let others = |v: &dyn Fn(usize) -> Vec3| -> Vec3 {
         (0..digits.len()).filter(|&i| i != opposing).map(v).sum()
     };
-    let finger_dir = others(&|i| dirs[i]);
-    let fingers = Axis::nearest(&finger_dir);
-    let closed = pose(model, &hand_joints, |j| closed_value(model, j));
-    let curl = others(&|i| local(&closed, digits[i].geom) - local(&open, digits[i].geom));
+    let fingers = Axis::nearest(&others(&|i| dirs[i]));
+    let curl = others(&|i| local(closed, digits[i].geom) - local(open, digits[i].geom));
     let across = curl - fingers.vector() * fingers.vector().dot(&curl);
     if across.norm() < 1e-9 {
         return Err(SceneError::Model(
@@ -271,47 +306,38 @@ fn draft(model: &MjModel, stem: &str) -> Result<HandDraft, SceneError> {
         fingers.label(),
         normal.label()
     ));
-    let palm_site =
-        (0..model.ffi().nsite as usize).find(|&s| model.site_bodyid()[s] as usize == palm);
-    let mut text = String::new();
-    text += &format!("name = \"{stem}\"\n\n[palm]\n");
-    match palm_site {
+    Ok((normal, fingers))
+}
+
+/// `name` and `[palm]`: the palm body's site (or the body), the axes, no shift.
+fn palm_toml(
+    model: &MjModel,
+    palm: usize,
+    stem: &str,
+    (normal, fingers): (Axis, Axis),
+    guesses: &mut Vec<String>,
+) -> String {
+    let palm_name = name(model, MjtObjBase::mjOBJ_BODY, palm);
+    let site = (0..model.ffi().nsite as usize).find(|&s| model.site_bodyid()[s] as usize == palm);
+    let frame = match site {
         Some(s) => {
             let n = name(model, MjtObjBase::mjOBJ_SITE, s);
             guesses.push(format!("palm site `{n}`: the palm body's site"));
-            text += &format!("site = \"{n}\"\n");
+            format!("site = \"{n}\"")
         }
         None => {
             guesses.push(format!(
                 "palm.body `{palm_name}`: the palm body has no site; one is added at its origin"
             ));
-            text += &format!("body = \"{palm_name}\"\n");
+            format!("body = \"{palm_name}\"")
         }
-    }
-    text += &format!(
-        "normal = \"{}\"\nfingers = \"{}\"\n",
+    };
+    guesses.push("palm.shift = 0: no shift across the palm (tune it to centre the opposing digit on the others)".into());
+    format!(
+        "name = \"{stem}\"\n\n[palm]\n{frame}\nnormal = \"{}\"\nfingers = \"{}\"\nshift = 0.0\n",
         normal.label(),
         fingers.label()
-    );
-    guesses.push("palm.shift = 0: no shift across the palm (tune it to centre the opposing digit on the others)".into());
-    text += "shift = 0.0\n";
-    for d in &digits {
-        text += &digit_toml(model, d, &mut guesses);
-    }
-    text += &open_toml(model, &hand_joints, &mut guesses);
-    text += &close_toml(
-        model,
-        &digits,
-        &open,
-        &turn,
-        (normal, fingers),
-        &mut guesses,
-    );
-    let header: String = guesses.iter().map(|g| format!("# guess: {g}\n")).collect();
-    Ok(HandDraft {
-        text: header + "\n" + &text,
-        guesses,
-    })
+    )
 }
 
 /// Digit names from their tip bodies' prefixes; `digit_k` where they repeat.

@@ -534,57 +534,46 @@ mod tests {
 
     #[test]
     fn bad_descriptions_are_one_line_errors_naming_the_choices() {
-        let cases: Vec<(Box<dyn Fn(&mut String)>, &str)> = vec![
+        let thumb = "joints = [\"th_j0\", \"th_j1\", \"th_j2\", \"th_j3\"]";
+        let cases = [
+            ("opposes = true", "", "opposes = true"),
+            (thumb, "joints = []", "digit `th` needs at least one joint"),
+            ("normal = \"+x\"", "normal = \"+z\"", "orthogonal"),
+            ("normal = \"+x\"", "normal = \"up\"", "+x"),
+            ("drive = \"position\"", "drive = \"torque\"", "position"),
+            ("name = \"mf\"", "name = \"ff\"", "repeated"),
             (
-                Box::new(|t| *t = t.replace("opposes = true", "")),
                 "opposes = true",
-            ),
-            (
-                Box::new(|t| {
-                    *t = t.replace(
-                        "joints = [\"th_j0\", \"th_j1\", \"th_j2\", \"th_j3\"]",
-                        "joints = []",
-                    )
-                }),
-                "digit `th` needs at least one joint",
-            ),
-            (
-                Box::new(|t| *t = t.replace("normal = \"+x\"", "normal = \"+z\"")),
-                "orthogonal",
-            ),
-            (
-                Box::new(|t| *t = t.replace("normal = \"+x\"", "normal = \"up\"")),
-                "+x",
-            ),
-            (
-                Box::new(|t| *t = t.replace("drive = \"position\"", "drive = \"torque\"")),
-                "position",
-            ),
-            (
-                Box::new(|t| *t = t.replace("name = \"mf\"", "name = \"ff\"")),
-                "repeated",
-            ),
-            (
-                Box::new(|t| *t = t.replace("opposes = true", "opposes = true\nthumb = 1")),
+                "opposes = true\nthumb = 1",
                 "unknown field",
             ),
             (
-                Box::new(|t| {
-                    let cut = t.find("[[digit]]\nname = \"mf\"").unwrap();
-                    let end = t.find("# The thumb").unwrap();
-                    t.replace_range(cut..end, "");
-                    let cut = t.find("[[digit]]\nname = \"ff\"").unwrap();
-                    let end = t.find("# The thumb").unwrap();
-                    t.replace_range(cut..end, "");
-                }),
-                "1 digits: a hand has 2 to 5",
+                "shift = -0.04",
+                "shift = 0.9",
+                "palm.shift = 0.9 m is outside",
+            ),
+            (
+                "site = \"palm\"",
+                "site = \"palm\"\nbody = \"palm\"",
+                "exactly one of",
             ),
         ];
-        for (edit, expected) in cases {
-            let e = with(edit).unwrap_err().to_string();
+        for (from, to, expected) in cases {
+            let e = with(|t| *t = t.replacen(from, to, 1))
+                .unwrap_err()
+                .to_string();
             assert!(e.starts_with("hand `test.toml`: "), "{e}");
             assert!(e.contains(expected) && !e.contains('\n'), "{expected}: {e}");
         }
+        let one = with(|t| {
+            let (start, end) = (t.find("[[digit]]").unwrap(), t.find("# The thumb").unwrap());
+            t.replace_range(start..end, "");
+        });
+        assert!(
+            one.unwrap_err()
+                .to_string()
+                .contains("1 digits: a hand has 2 to 5")
+        );
     }
 
     #[test]
