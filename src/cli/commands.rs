@@ -15,12 +15,12 @@ use dexgrasp::experiments::{PlaceOptions, PlaceRun, TrialTask, progress_bar, run
 use dexgrasp::files::{MAX_JSON_BYTES, read_text_capped, write_atomic};
 use dexgrasp::ik::{IkResult, IkSettings, IkSolver, JointSelection, TargetSet};
 use dexgrasp::record::{GraspRecord, Verdict, export_dexgraspbench, replay};
-use dexgrasp::scene::{JointValues, Marker, ObjectSpec, Renderer, Scene};
+use dexgrasp::scene::{Hand, JointValues, Marker, ObjectSpec, Renderer, Scene};
 use dexgrasp::validate::ValidationSettings;
 
 use super::args::{
-    BenchCommand, Command, DatasetCommand, ExportCommand, Protocol, RunArgs, SceneArgs,
-    SynthesisArgs,
+    BenchCommand, Command, DatasetCommand, ExportCommand, HandCommand, Protocol, RunArgs,
+    SceneArgs, SynthesisArgs,
 };
 use dexgrasp::synthesis::{Approach, SynthesisSettings};
 
@@ -155,6 +155,9 @@ pub fn dispatch(command: Command) -> anyhow::Result<()> {
         Command::Export {
             what: ExportCommand::Dexgraspbench { records, out, json },
         } => export_dexgraspbench_cmd(&records, &out, json),
+        Command::Hand {
+            what: HandCommand::Describe { model, out },
+        } => hand_describe_cmd(&model, out.as_deref()),
         Command::Dataset { what } => match what {
             DatasetCommand::Run {
                 object,
@@ -200,11 +203,31 @@ fn object_spec(args: &SceneArgs) -> anyhow::Result<ObjectSpec> {
     Ok(spec)
 }
 
-/// The scene the arguments describe.
+/// Drafts a hand description: prints it, or writes it to `out` and prints the guesses.
+fn hand_describe_cmd(model: &std::path::Path, out: Option<&std::path::Path>) -> anyhow::Result<()> {
+    let draft = dexgrasp::scene::describe_hand(model)?;
+    match out {
+        None => print!("{}", draft.text),
+        Some(path) => {
+            dexgrasp::files::write_atomic(path, |w| w.write_all(draft.text.as_bytes()))?;
+            for guess in &draft.guesses {
+                println!("guess: {guess}");
+            }
+            println!("wrote {}", path.display());
+        }
+    }
+    Ok(())
+}
+
+/// The scene the arguments describe, with the hand of `--hand` (else our Allegro's).
 fn scene(args: &SceneArgs) -> anyhow::Result<Scene> {
+    let hand = match &args.hand {
+        Some(path) => Hand::read(path)?,
+        None => Hand::allegro()?,
+    };
     Ok(match &args.model {
-        Some(path) => Scene::load(path)?,
-        None => Scene::build(&object_spec(args)?)?,
+        Some(path) => Scene::load_with(path, &hand)?,
+        None => Scene::build_with(&object_spec(args)?, &hand)?,
     })
 }
 
@@ -227,6 +250,8 @@ fn scene_cmd(
         "arm_joints": h.arm_joints.iter().map(|j| &j.name).collect::<Vec<_>>(),
         "hand_joints": h.hand_joints.iter().map(|j| &j.name).collect::<Vec<_>>(),
         "palm": data.site_xpos()[h.palm.0],
+        "hand": scene.hand().name(),
+        "digits": scene.hand().description().digits.iter().map(|d| &d.name).collect::<Vec<_>>(),
         "object_position": object,
         "container": h.container.is_some(),
         "cameras": scene.camera_names(),
