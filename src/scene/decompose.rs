@@ -220,8 +220,8 @@ pub fn decompose(
 }
 
 /// Splits the closed `mesh` into convex parts: each of its [`TriangleMesh::pieces`]
-/// whose volume is over [`CONVEX_RATIO`] of its hull's is one part (its hull); the rest
-/// go through parry3d's V-HACD together, refined as [`DecompositionSettings::tolerance`]
+/// whose volume is over [`CONVEX_RATIO`] of its hull's is one part (its hull); each other
+/// goes through parry3d's V-HACD, refined as [`DecompositionSettings::tolerance`]
 /// says. Deterministic. Looks in `cache` first for a
 /// file `{key}.json` (key: 128-bit FNV-1a of the vertices, triangles and settings);
 /// computes and writes it (atomically) otherwise. A corrupt cache file is ignored and
@@ -292,18 +292,16 @@ fn parts_of(mesh: &TriangleMesh, settings: &DecompositionSettings) -> Result<Fou
             deviation,
         });
     }
-    let concave = joined(concave);
-    let concave_surface = Surface::new(&concave).map_err(|e| e.to_string())?;
+    let surfaces = (concave.iter())
+        .map(|piece| Surface::new(piece).map_err(|e| e.to_string()))
+        .collect::<Result<Vec<_>, _>>()?;
     let mut found: Option<Found> = None;
     let mut concavity = settings.concavity;
     for _ in 0..=MAX_REFINEMENTS {
         let mut parts = convex.clone();
-        parts.extend(vhacd_parts(
-            &concave,
-            &concave_surface,
-            settings,
-            concavity,
-        )?);
+        for (piece, surface) in concave.iter().zip(&surfaces) {
+            parts.extend(vhacd_parts(piece, surface, settings, concavity)?);
+        }
         let parts = match (checked_parts(parts, settings), &found) {
             (Ok(parts), _) => parts,
             (Err(_), Some(_)) => break,
@@ -340,21 +338,6 @@ fn checked_parts(
         checked_part(part).map_err(|why| format!("part {} of {}: {why}", k + 1, parts.len()))?;
     }
     Ok(parts)
-}
-
-/// The meshes as one.
-fn joined(meshes: Vec<TriangleMesh>) -> TriangleMesh {
-    let mut out = TriangleMesh {
-        vertices: Vec::new(),
-        faces: Vec::new(),
-    };
-    for m in meshes {
-        let base = out.vertices.len();
-        out.vertices.extend(m.vertices);
-        out.faces
-            .extend(m.faces.iter().map(|f| f.map(|i| i + base)));
-    }
-    out
 }
 
 /// V-HACD's parts of `mesh` (whose surface is `surface`) at `concavity`, each the hull of the original triangles clipped to the
