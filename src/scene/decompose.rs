@@ -60,10 +60,11 @@ pub struct DecompositionSettings {
 impl Default for DecompositionSettings {
     /// Resolution 64, concavity 0.01 (refined down to 0.00125), max_parts 32,
     /// downsampling 4, tolerance 2 mm. Measured on the procedural set
-    /// (`measure_the_procedural_set`): 3 to 27 parts in ≤ 5 s; bracket, torus and banana
-    /// within 2 mm, the thin-walled mug, bowl and plate 5 to 7 mm (V-HACD's concavity
-    /// is a volume, so thin walls need more than 32 parts; 64 gives 3.3 to 3.9 mm).
-    /// Resolution 128 costs 4 to 8 × the time for little gain.
+    /// (`measure_the_procedural_set`): 3 to 27 parts, ≤ 5 s each on a loaded 2-core
+    /// machine; bracket, torus and banana within 2 mm, the thin-walled mug, bowl and
+    /// plate 4.3 to 7.3 mm (V-HACD's concavity is a volume, so thin walls need many
+    /// parts: 64 gives 3.3 to 4.3 mm). Resolution 128 costs 3 to 10 × the time for
+    /// little gain.
     fn default() -> Self {
         Self {
             resolution: 64,
