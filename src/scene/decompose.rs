@@ -60,10 +60,11 @@ pub struct DecompositionSettings {
 impl Default for DecompositionSettings {
     /// Resolution 64, concavity 0.01 (refined down to 0.00125), max_parts 32,
     /// downsampling 4, tolerance 2 mm. Measured on the procedural set
-    /// (`measure_the_procedural_set`): 3 to 27 parts in ≤ 5 s; bracket, torus and banana
-    /// within 2 mm, the thin-walled mug, bowl and plate 5 to 7 mm (V-HACD's concavity
-    /// is a volume, so thin walls need more than 32 parts; 64 gives 3.3 to 3.9 mm).
-    /// Resolution 128 costs 4 to 8 × the time for little gain.
+    /// (`measure_the_procedural_set`): 3 to 27 parts, ≤ 5 s each on a loaded 2-core
+    /// machine; bracket, torus and banana within 2 mm, the thin-walled mug, bowl and
+    /// plate 4.3 to 7.3 mm (V-HACD's concavity is a volume, so thin walls need many
+    /// parts: 64 gives 3.3 to 4.3 mm). Resolution 128 costs 3 to 10 × the time for
+    /// little gain.
     fn default() -> Self {
         Self {
             resolution: 64,
@@ -220,8 +221,8 @@ pub fn decompose(
 }
 
 /// Splits the closed `mesh` into convex parts: each of its [`TriangleMesh::pieces`]
-/// whose volume is over [`CONVEX_RATIO`] of its hull's is one part (its hull); the rest
-/// go through parry3d's V-HACD together, refined as [`DecompositionSettings::tolerance`]
+/// whose volume is over [`CONVEX_RATIO`] of its hull's is one part (its hull); each other
+/// goes through parry3d's V-HACD, refined as [`DecompositionSettings::tolerance`]
 /// says. Deterministic. Looks in `cache` first for a
 /// file `{key}.json` (key: 128-bit FNV-1a of the vertices, triangles and settings);
 /// computes and writes it (atomically) otherwise. A corrupt cache file is ignored and
@@ -292,18 +293,16 @@ fn parts_of(mesh: &TriangleMesh, settings: &DecompositionSettings) -> Result<Fou
             deviation,
         });
     }
-    let concave = joined(concave);
-    let concave_surface = Surface::new(&concave).map_err(|e| e.to_string())?;
+    let surfaces = (concave.iter())
+        .map(|piece| Surface::new(piece).map_err(|e| e.to_string()))
+        .collect::<Result<Vec<_>, _>>()?;
     let mut found: Option<Found> = None;
     let mut concavity = settings.concavity;
     for _ in 0..=MAX_REFINEMENTS {
         let mut parts = convex.clone();
-        parts.extend(vhacd_parts(
-            &concave,
-            &concave_surface,
-            settings,
-            concavity,
-        )?);
+        for (piece, surface) in concave.iter().zip(&surfaces) {
+            parts.extend(vhacd_parts(piece, surface, settings, concavity)?);
+        }
         let parts = match (checked_parts(parts, settings), &found) {
             (Ok(parts), _) => parts,
             (Err(_), Some(_)) => break,
@@ -340,21 +339,6 @@ fn checked_parts(
         checked_part(part).map_err(|why| format!("part {} of {}: {why}", k + 1, parts.len()))?;
     }
     Ok(parts)
-}
-
-/// The meshes as one.
-fn joined(meshes: Vec<TriangleMesh>) -> TriangleMesh {
-    let mut out = TriangleMesh {
-        vertices: Vec::new(),
-        faces: Vec::new(),
-    };
-    for m in meshes {
-        let base = out.vertices.len();
-        out.vertices.extend(m.vertices);
-        out.faces
-            .extend(m.faces.iter().map(|f| f.map(|i| i + base)));
-    }
-    out
 }
 
 /// V-HACD's parts of `mesh` (whose surface is `surface`) at `concavity`, each the hull of the original triangles clipped to the
