@@ -432,7 +432,7 @@ pub fn grasp_record(
     let g = spec.grasps_per_object as u64;
     let (o, i) = ((u / g) as usize, (u % g) as usize);
     let (object, draw) = drawn_object(spec, &objects[o], i)?;
-    let scene = Scene::build(&object)?;
+    let scene = drawn_scene(&object)?;
     let options = GraspOptions {
         synthesis: SynthesisSettings {
             approaches: vec![draw.approach.clone()],
@@ -442,6 +442,32 @@ pub fn grasp_record(
         dexgraspbench: false,
     };
     Ok(run_grasp(&scene, &options, None)?.record)
+}
+
+thread_local! {
+    /// This thread's last composed scene of each primitive shape kind, which
+    /// [`drawn_scene`] redraws for the next grasp of that kind.
+    static SCENES: std::cell::RefCell<Vec<Scene>> = const { std::cell::RefCell::new(Vec::new()) };
+}
+
+/// The scene of a drawn object: [`Scene::build`]'s, made by redrawing this
+/// thread's last scene of the same shape kind ([`Scene::redrawn`]: the same
+/// model, byte for byte) when there is one, else composed and kept.
+fn drawn_scene(object: &ObjectSpec) -> Result<Scene, DatasetError> {
+    SCENES.with_borrow_mut(|scenes| {
+        for template in scenes.iter() {
+            if let Some(scene) = template.redrawn(object)? {
+                return Ok(scene);
+            }
+        }
+        let scene = Scene::build(object)?;
+        let kind = |s: &Scene| s.object().map(|o| std::mem::discriminant(&o.shape));
+        if !matches!(object.shape, crate::scene::Shape::Mesh { .. }) {
+            scenes.retain(|t| kind(t) != kind(&scene));
+            scenes.push(scene.clone());
+        }
+        Ok(scene)
+    })
 }
 
 /// The Parquet key–value metadata: the manifest (with the joint names).

@@ -20,6 +20,7 @@ mod mesh;
 mod mjcf_object;
 mod object;
 mod pairs;
+mod redraw;
 mod render;
 mod snapshot;
 mod state;
@@ -27,7 +28,7 @@ mod tessellate;
 mod weightless;
 
 use std::path::Path;
-use std::sync::Arc;
+use std::sync::{Arc, OnceLock};
 
 use mujoco_rs::prelude::{MjData, MjModel, MjSpec, MjtObjBase};
 
@@ -209,7 +210,8 @@ pub struct Scene {
     model: Arc<MjModel>,
     handles: Handles,
     start: Start,
-    mjcf: String,
+    /// The MJCF text; a [`Scene::redrawn`] scene composes it when first asked.
+    mjcf: OnceLock<String>,
     object: Option<ObjectSpec>,
     container: Option<ContainerSpec>,
     source: SceneSource,
@@ -251,7 +253,7 @@ impl Scene {
             model: Arc::new(composed.model),
             handles: composed.handles,
             start: composed.start,
-            mjcf: composed.mjcf,
+            mjcf: OnceLock::from(composed.mjcf),
             object: Some(object.clone()),
             container: Some(container),
             source: SceneSource::Composed {
@@ -295,7 +297,7 @@ impl Scene {
             model: Arc::new(composed.model),
             handles: composed.handles,
             start: composed.start,
-            mjcf: composed.mjcf,
+            mjcf: OnceLock::from(composed.mjcf),
             object: Some(object),
             container: None,
             source: SceneSource::Floating {
@@ -339,7 +341,7 @@ impl Scene {
             model: Arc::new(model),
             handles,
             start,
-            mjcf,
+            mjcf: OnceLock::from(mjcf),
             object: None,
             source: SceneSource::Mjcf {
                 path: std::fs::canonicalize(path)
@@ -384,13 +386,13 @@ impl Scene {
 
     /// The scene as self-contained MJCF text (with the `start` keyframe).
     pub fn mjcf(&self) -> &str {
-        &self.mjcf
+        self.mjcf.get_or_init(|| self.composed_mjcf())
     }
 
     /// Writes [`Scene::mjcf`] to `path`, atomically ([`crate::files::write_atomic`]).
     pub fn export(&self, path: &Path) -> Result<(), SceneError> {
         Ok(crate::files::write_atomic(path, |w| {
-            w.write_all(self.mjcf.as_bytes())
+            w.write_all(self.mjcf().as_bytes())
         })?)
     }
 
