@@ -1009,7 +1009,7 @@ fn bench_dataset_cmd(
         println!("{}", serde_json::to_string_pretty(&b)?);
     } else {
         println!(
-            "{} grasps ({} valid) in {:.1} s on {} threads: {:.2} grasps/s ({:.2} valid/s); {:.0} steps a grasp at {:.1} µs a step: physics limit {:.2} grasps/s; {:.0} % of it. {}",
+            "{} grasps ({} valid) in {:.1} s on {} threads: {:.2} grasps/s ({:.2} valid/s); {:.0} steps a grasp at {:.1} µs a step: physics limit {:.2} grasps/s; {:.0} % of it. A grasp takes {:.1} ms: synthesis {:.1} ms ({:.0} %, {:.0} syntheses/s a core), physics at the limit's step time {:.0} %. {}",
             b.grasps,
             b.valid,
             b.seconds,
@@ -1020,6 +1020,11 @@ fn bench_dataset_cmd(
             b.step_us,
             b.physics_limit,
             100.0 * b.fraction_of_limit,
+            b.grasp_ms,
+            b.synthesis_ms,
+            100.0 * b.synthesis_share,
+            b.synthesis_per_core_second,
+            100.0 * b.physics_share,
             b.machine
         );
     }

@@ -42,6 +42,18 @@ pub struct DatasetBench {
     pub physics_limit: f64,
     /// r ÷ the physics limit.
     pub fraction_of_limit: f64,
+    /// Mean wall-clock time of a grasp's synthesis (pre-grasp IK and hand
+    /// optimisation, every palm distance tried) \[ms\], from the rows.
+    pub synthesis_ms: f64,
+    /// Syntheses a second per core: 1000 ÷ `synthesis_ms`.
+    pub synthesis_per_core_second: f64,
+    /// Mean wall-clock time of a whole grasp (scene, synthesis, validation) \[ms\].
+    pub grasp_ms: f64,
+    /// Shares of a grasp's time: the synthesis (Σ synthesis ÷ Σ grasp time),
+    /// and the physics at the limit's step time (n̄ · t_s ÷ mean grasp time).
+    pub synthesis_share: f64,
+    /// See `synthesis_share`.
+    pub physics_share: f64,
 }
 
 /// Runs `spec` (one shard) into `dir`, merges it, and measures the step time
@@ -51,7 +63,16 @@ pub fn bench_dataset(spec: &DatasetSpec, dir: &Path) -> Result<DatasetBench, Dat
     let shard = Shard { index: 0, count: 1 };
     let report = run_shard(spec, dir, shard, &|_| {})?;
     let seconds = started.elapsed().as_secs_f64();
-    merge(dir)?;
+    let merged = merge(dir)?;
+    let rows = super::read_parquet(&merged.path, &super::schema())?;
+    let column = |name: &str| -> Result<Vec<f64>, DatasetError> {
+        rows.column_by_name(name)
+            .and_then(|c| c.as_any().downcast_ref::<arrow_array::Float64Array>())
+            .map(|c| c.values().to_vec())
+            .ok_or_else(|| DatasetError::Folder(format!("dataset.parquet lacks `{name}`")))
+    };
+    let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len().max(1) as f64;
+    let (synthesis_ms, grasp_ms) = (mean(&column("synthesis_ms")?), mean(&column("total_ms")?));
     let objects = spec.check()?;
     let mut steps_us = Vec::new();
     for (o, _) in objects.iter().enumerate() {
@@ -77,6 +98,11 @@ pub fn bench_dataset(spec: &DatasetSpec, dir: &Path) -> Result<DatasetBench, Dat
         step_us,
         physics_limit,
         fraction_of_limit: rate / physics_limit,
+        synthesis_ms,
+        synthesis_per_core_second: 1e3 / synthesis_ms.max(1e-9),
+        grasp_ms,
+        synthesis_share: synthesis_ms / grasp_ms.max(1e-9),
+        physics_share: mean_steps * step_us * 1e-3 / grasp_ms.max(1e-9),
     })
 }
 

@@ -54,12 +54,25 @@ impl Hand<'_> {
         &self.geometry.joints
     }
 
+    /// Sets the hand joints to `x`: poses and Jacobians current.
     fn set(&mut self, x: &DVector<f64>) {
+        let q = self.qpos(x);
+        self.kinematics.set_qpos(&q);
+    }
+
+    /// Sets the hand joints to `x`, poses only (`mj_kinematics`, no Jacobians):
+    /// all that Q+ reads.
+    fn set_frames(&mut self, x: &DVector<f64>) {
+        let q = self.qpos(x);
+        self.kinematics.set_qpos_frames(&q);
+    }
+
+    fn qpos(&self, x: &DVector<f64>) -> Vec<f64> {
         let mut q = self.base.clone();
         for (j, v) in self.geometry.joints.iter().zip(x.iter()) {
             q[j.qpos_adr] = *v;
         }
-        self.kinematics.set_qpos(&q);
+        q
     }
 
     fn clamp(&self, x: &DVector<f64>) -> DVector<f64> {
@@ -75,7 +88,15 @@ impl Hand<'_> {
     /// The closure value at `x` for the active term: 0 without one, else Q+
     /// (1 when the contacts are undefined).
     fn closure(&mut self, x: &DVector<f64>, term: Closure) -> f64 {
-        self.set(x);
+        if term == Closure::None {
+            return 0.0;
+        }
+        self.set_frames(x);
+        self.closure_here(term)
+    }
+
+    /// The closure value at the kinematics' configuration.
+    fn closure_here(&mut self, term: Closure) -> f64 {
         match term {
             Closure::None => 0.0,
             Closure::QPlus => self
@@ -97,8 +118,8 @@ impl Hand<'_> {
 
     /// L = ½‖r‖² + γ·C, the residuals and the closure value C, at `x`.
     fn evaluate(&mut self, x: &DVector<f64>, term: Closure) -> Evaluation {
-        let closure = self.closure(x, term);
         self.set(x);
+        let closure = self.closure_here(term);
         let residuals = self.geometry.residuals(&mut self.kinematics, self.settings);
         Evaluation {
             loss: 0.5 * residuals.r.norm_squared() + self.settings.gamma * closure,
