@@ -1009,7 +1009,7 @@ fn bench_dataset_cmd(
         println!("{}", serde_json::to_string_pretty(&b)?);
     } else {
         println!(
-            "{} grasps ({} valid) in {:.1} s on {} threads: {:.2} grasps/s ({:.2} valid/s); {:.0} steps a grasp at {:.1} µs a step: physics limit {:.2} grasps/s; {:.0} % of it. A grasp takes {:.1} ms: synthesis {:.1} ms ({:.0} %, {:.0} syntheses/s a core), physics at the limit's step time {:.0} %. {}",
+            "{} grasps ({} valid) in {:.1} s on {} threads: {:.2} grasps/s ({:.2} valid/s); {:.0} steps a grasp at {:.1} µs a step: physics limit {:.2} grasps/s; {:.0} % of it. A grasp takes {:.1} ms: synthesis {:.1} ms ({:.0} %, {:.0} syntheses/s a core); its steps take {:.1} µs each, {:.0} % of the threads' time. {}",
             b.grasps,
             b.valid,
             b.seconds,
@@ -1024,6 +1024,7 @@ fn bench_dataset_cmd(
             b.synthesis_ms,
             100.0 * b.synthesis_share,
             b.synthesis_per_core_second,
+            b.dataset_step_us,
             100.0 * b.physics_share,
             b.machine
         );

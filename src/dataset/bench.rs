@@ -10,7 +10,7 @@ use super::{DatasetError, DatasetSpec, Shard, merge, run_shard};
 use crate::experiments::machine;
 use crate::record::{GraspRecord, Outcome};
 use crate::scene::Scene;
-use crate::validate::validate_grasp;
+use crate::validate::{step_clock, validate_grasp};
 
 /// Steps timed per object for the step time (three runs, the fastest kept).
 const TIMED_STEPS: usize = 500;
@@ -49,10 +49,15 @@ pub struct DatasetBench {
     pub synthesis_per_core_second: f64,
     /// Mean wall-clock time of a whole grasp (scene, synthesis, validation) \[ms\].
     pub grasp_ms: f64,
-    /// Shares of a grasp's time: the synthesis (Σ synthesis ÷ Σ grasp time),
-    /// and the physics at the limit's step time (n̄ · t_s ÷ mean grasp time).
+    /// The synthesis' share of a grasp's time (Σ synthesis ÷ Σ grasp time).
     pub synthesis_share: f64,
-    /// See `synthesis_share`.
+    /// Mean wall-clock time of one step of the dataset's grasps themselves
+    /// (every `mj_step` of their validations, timed as they run) \[µs\]:
+    /// t_d. The limit at this step time would be threads ÷ (n̄ · t_d).
+    pub dataset_step_us: f64,
+    /// The steps' share of the threads' time: Σ step time ÷ (threads ×
+    /// wall-clock time). r ÷ limit = (t_s ÷ t_d) × this share (× the steps
+    /// timed ÷ n̄ per grasp, 1 but for diverged grasps).
     pub physics_share: f64,
 }
 
@@ -61,8 +66,11 @@ pub struct DatasetBench {
 pub fn bench_dataset(spec: &DatasetSpec, dir: &Path) -> Result<DatasetBench, DatasetError> {
     let started = Instant::now();
     let shard = Shard { index: 0, count: 1 };
+    let (steps0, step_seconds0) = step_clock();
     let report = run_shard(spec, dir, shard, &|_| {})?;
     let seconds = started.elapsed().as_secs_f64();
+    let (steps1, step_seconds1) = step_clock();
+    let (steps, step_seconds) = (steps1 - steps0, step_seconds1 - step_seconds0);
     let merged = merge(dir)?;
     let rows = super::read_parquet(&merged.path, &super::schema())?;
     let column = |name: &str| -> Result<Vec<f64>, DatasetError> {
@@ -102,7 +110,8 @@ pub fn bench_dataset(spec: &DatasetSpec, dir: &Path) -> Result<DatasetBench, Dat
         synthesis_per_core_second: 1e3 / synthesis_ms.max(1e-9),
         grasp_ms,
         synthesis_share: synthesis_ms / grasp_ms.max(1e-9),
-        physics_share: mean_steps * step_us * 1e-3 / grasp_ms.max(1e-9),
+        dataset_step_us: step_seconds * 1e6 / steps.max(1) as f64,
+        physics_share: step_seconds / (threads as f64 * seconds),
     })
 }
 

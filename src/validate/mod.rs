@@ -40,7 +40,7 @@ pub use report::{
     TrajectorySample, ValidationReport,
 };
 pub use settings::{ALLEGRO_FLEXION_JOINTS, PlaceSettings, ValidationSettings};
-pub use simulate::{SimulationError, step_checked};
+pub use simulate::{SimulationError, step_checked, step_clock};
 pub use timeline::FrameCallback;
 pub use validation::{validate_grasp, validate_grasp_recorded};
 
