@@ -216,11 +216,12 @@ fn palm_target(
 /// thumb into it), the target moves by (1 cm − d₀)·u/u_z along u = ẑ − a_z·a,
 /// the vertical's part across the approach, so it rises by 1 cm − d₀; not when
 /// u_z = 1 − a_z² < 0.5 (within 45° of the vertical: such a pre-grasp stays
-/// rejected, as from above, and the search tries the next distance). One
-/// correction, not a loop: it leaves the open hand 8–10 mm above the table
-/// (8.2 mm for the cylinder r = 3 cm, h = 12 cm: the signed distance of an
-/// overlap is not exactly the vertical depth), above the 5 mm penalty band.
-/// Orientation from [`Approach::palm_orientation`].
+/// rejected, as from above, and the search tries the next distance). From the
+/// side one rise leaves the open hand 8–10 mm above the table, above the 5 mm
+/// penalty band; a tilted hand (a diagonal approach) can still overlap after
+/// it, since the signed distance is not the vertical depth, so up to
+/// [`MAX_RISES`] rises are made while it does. Orientation from
+/// [`Approach::palm_orientation`].
 pub fn pregrasp(
     scene: &Scene,
     approach: &Approach,
@@ -238,15 +239,27 @@ pub fn pregrasp(
     let orientation = approach.palm_orientation()?;
     let normal = orientation * Vec3::x();
     let target = palm_target(&centre, &orientation, settings);
-    let first = reach(scene, target, orientation)?;
-    let clearance = table_distance(scene, &first.qpos);
-    if !first.converged || clearance >= 0.0 || near_vertical(&normal) {
-        return Ok(first);
+    let mut pre = reach(scene, target, orientation)?;
+    if near_vertical(&normal) {
+        return Ok(pre);
     }
     let across = Vec3::z() - normal * normal.z;
-    let rise = across * ((TABLE_CLEARANCE - clearance) / across.z);
-    reach(scene, target + rise, orientation)
+    let mut target = target;
+    for _ in 0..MAX_RISES {
+        let clearance = table_distance(scene, &pre.qpos);
+        if !pre.converged || clearance >= 0.0 {
+            break;
+        }
+        target += across * ((TABLE_CLEARANCE - clearance) / across.z);
+        pre = reach(scene, target, orientation)?;
+    }
+    Ok(pre)
 }
+
+/// Most rises of one pre-grasp: a rise computed from the overlap's signed
+/// distance can fall short when the hand is tilted (a diagonal approach), so
+/// the next one makes up the rest.
+const MAX_RISES: usize = 3;
 
 /// The arm's IK for the palm at `target` with `orientation`, hand in its pre-shape.
 fn reach(
