@@ -20,6 +20,8 @@ mod store;
 mod summary;
 
 use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+use std::sync::atomic::{AtomicU64, AtomicUsize, Ordering};
 use std::time::Instant;
 
 use rayon::prelude::*;
@@ -271,8 +273,9 @@ pub struct ShardReport {
 }
 
 /// Runs shard `shard` of `spec` into `dir`: writes or checks the manifest,
-/// skips the chunks already there, runs the rest (each chunk's grasps in
-/// parallel) and writes each chunk atomically. `progress` is called with the
+/// skips the chunks already there, runs the rest (their grasps in order, one
+/// per free thread, with no wait at a chunk's end) and writes each chunk
+/// atomically once its last grasp is done. `progress` is called with the
 /// number of grasps done after each grasp.
 pub fn run_shard(
     spec: &DatasetSpec,
@@ -313,32 +316,49 @@ pub fn run_shard_with(
     manifest.create_or_check(dir)?;
     let units: Vec<u64> = spec.shard_units(shard).collect();
     let meta = metadata(&manifest)?;
-    let (mut resumed, mut run, mut valid, mut simulated) = (0, 0, 0, 0.0);
     let chunks: Vec<&[u64]> = units.chunks(spec.chunk).collect();
-    let done = std::sync::atomic::AtomicU64::new(0);
+    let done = AtomicU64::new(0);
+    // The chunks still to run, each with a slot per unit and a count of the
+    // units left; the units go to the threads in order, one at a time, and
+    // the thread that finishes a chunk's last unit writes the chunk.
+    let mut pending = Vec::new();
     for (c, chunk) in chunks.iter().enumerate() {
-        let path = chunk_path(dir, shard, c);
-        if path.exists() {
-            resumed += 1;
-            progress(
-                done.fetch_add(chunk.len() as u64, std::sync::atomic::Ordering::Relaxed)
-                    + chunk.len() as u64,
-            );
-            continue;
+        if chunk_path(dir, shard, c).exists() {
+            progress(done.fetch_add(chunk.len() as u64, Ordering::Relaxed) + chunk.len() as u64);
+        } else {
+            pending.push(Pending {
+                chunk: c,
+                rows: Mutex::new(vec![None; chunk.len()]),
+                left: AtomicUsize::new(chunk.len()),
+                totals: Mutex::new(None),
+            });
         }
-        let rows = chunk
-            .par_iter()
-            .map(|&u| {
-                let row = grasp_unit(spec, &objects, u, records.then_some(dir));
-                progress(done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1);
-                row
-            })
-            .collect::<Result<Vec<_>, _>>()?;
-        run += rows.len();
-        valid += rows.iter().filter(|r| r.success).count();
-        simulated += rows.iter().map(|r| r.simulated_seconds).sum::<f64>();
-        let batch = to_batch(&rows).map_err(|e| DatasetError::Folder(e.to_string()))?;
-        store::write_parquet(&path, &batch, &meta)?;
+    }
+    let resumed = chunks.len() - pending.len();
+    pending
+        .iter()
+        .flat_map(|p| chunks[p.chunk].iter().enumerate().map(move |(k, &u)| (p, k, u)))
+        .par_bridge()
+        .try_for_each(|(p, k, u)| -> Result<(), DatasetError> {
+            let row = grasp_unit(spec, &objects, u, records.then_some(dir))?;
+            progress(done.fetch_add(1, Ordering::Relaxed) + 1);
+            lock(&p.rows)[k] = Some(row);
+            if p.left.fetch_sub(1, Ordering::AcqRel) == 1 {
+                let rows: Vec<GraspRow> = lock(&p.rows).drain(..).flatten().collect();
+                let batch = to_batch(&rows).map_err(|e| DatasetError::Folder(e.to_string()))?;
+                store::write_parquet(&chunk_path(dir, shard, p.chunk), &batch, &meta)?;
+                *lock(&p.totals) = Some((
+                    rows.len(),
+                    rows.iter().filter(|r| r.success).count(),
+                    rows.iter().map(|r| r.simulated_seconds).sum::<f64>(),
+                ));
+            }
+            Ok(())
+        })?;
+    let (mut run, mut valid, mut simulated) = (0, 0, 0.0);
+    for p in &pending {
+        let (r, v, t) = lock(&p.totals).unwrap_or_default();
+        (run, valid, simulated) = (run + r, valid + v, simulated + t);
     }
     let seconds = started.elapsed().as_secs_f64();
     Ok(ShardReport {
@@ -356,6 +376,20 @@ pub fn run_shard_with(
         },
         mean_simulated_seconds: simulated / run.max(1) as f64,
     })
+}
+
+/// A chunk being run: its rows as they come, the units left, and once
+/// written its grasps, valid grasps and simulated seconds.
+struct Pending {
+    chunk: usize,
+    rows: Mutex<Vec<Option<GraspRow>>>,
+    left: AtomicUsize,
+    totals: Mutex<Option<(usize, usize, f64)>>,
+}
+
+/// The value behind a mutex, even if a thread panicked holding it.
+fn lock<T>(m: &Mutex<T>) -> std::sync::MutexGuard<'_, T> {
+    m.lock().unwrap_or_else(std::sync::PoisonError::into_inner)
 }
 
 /// Unit `u`'s row: its grasp record ([`grasp_record`]) flattened. A

@@ -220,7 +220,7 @@ fn palm_target(
 /// side one rise leaves the open hand 8–10 mm above the table, above the 5 mm
 /// penalty band; a tilted hand (a diagonal approach) can still overlap after
 /// it, since the signed distance is not the vertical depth, so up to
-/// [`MAX_RISES`] rises are made while it does. Orientation from
+/// `MAX_RISES` rises are made while it does. Orientation from
 /// [`Approach::palm_orientation`].
 pub fn pregrasp(
     scene: &Scene,
