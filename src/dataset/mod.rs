@@ -337,7 +337,12 @@ pub fn run_shard_with(
     let resumed = chunks.len() - pending.len();
     pending
         .iter()
-        .flat_map(|p| chunks[p.chunk].iter().enumerate().map(move |(k, &u)| (p, k, u)))
+        .flat_map(|p| {
+            chunks[p.chunk]
+                .iter()
+                .enumerate()
+                .map(move |(k, &u)| (p, k, u))
+        })
         .par_bridge()
         .try_for_each(|(p, k, u)| -> Result<(), DatasetError> {
             let row = grasp_unit(spec, &objects, u, records.then_some(dir))?;

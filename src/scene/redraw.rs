@@ -5,8 +5,8 @@
 use std::sync::{Arc, OnceLock};
 
 use mujoco_rs::mujoco_c::{
-    mjData, mjModel, mjStatistic, mj_deleteData, mj_kinematics, mj_makeData, mj_resetData,
-    mj_setConst,
+    mj_deleteData, mj_kinematics, mj_makeData, mj_resetData, mj_setConst, mjData, mjModel,
+    mjStatistic,
 };
 use mujoco_rs::prelude::{MjModel, MjtGeomBase, MjtObjBase};
 
@@ -34,8 +34,7 @@ impl Scene {
         let (Some(old), SceneSource::Composed { .. }) = (&self.object, &self.source) else {
             return Ok(None);
         };
-        let same_kind =
-            std::mem::discriminant(&old.shape) == std::mem::discriminant(&object.shape);
+        let same_kind = std::mem::discriminant(&old.shape) == std::mem::discriminant(&object.shape);
         if !same_kind || matches!(object.shape, Shape::Mesh { .. }) {
             return Ok(None);
         }
@@ -48,9 +47,14 @@ impl Scene {
         let (b, g) = (o.body.0, o.geom.0);
         // The object alone: body 1, geom 0, its free joint's qpos at 0.
         if alone.ffi().nbody != 2 || alone.ffi().ngeom != 1 || alone.ffi().nq != 7 {
-            return Err(SceneError::Internal("the object alone is one body, geom and free joint"));
+            return Err(SceneError::Internal(
+                "the object alone is one body, geom and free joint",
+            ));
         }
-        let (bvh_from, bvh_n) = (alone.body_bvhadr()[1] as usize, alone.body_bvhnum()[1] as usize);
+        let (bvh_from, bvh_n) = (
+            alone.body_bvhadr()[1] as usize,
+            alone.body_bvhnum()[1] as usize,
+        );
         let bvh_to = model.body_bvhadr()[b] as usize;
         if model.body_bvhnum()[b] as usize != bvh_n {
             return Ok(None);
@@ -78,9 +82,12 @@ impl Scene {
         }
         let start = Start::posture(&model, &self.handles, &ARM_START, object)?;
         let nq = model.ffi().nq as usize;
-        let key = model
-            .name_to_id(MjtObjBase::mjOBJ_KEY, START_KEY)
-            .ok_or(SceneError::Internal("the composed scene has its start keyframe"))?;
+        let key =
+            model
+                .name_to_id(MjtObjBase::mjOBJ_KEY, START_KEY)
+                .ok_or(SceneError::Internal(
+                    "the composed scene has its start keyframe",
+                ))?;
         model.key_qpos_mut()[key * nq..(key + 1) * nq].copy_from_slice(&start.qpos);
         set_constants(&mut model);
         Ok(Some(Scene {
@@ -168,8 +175,11 @@ unsafe fn statistics(m: &mjModel, d: &mjData) -> mjStatistic {
     // SAFETY (for every slice): MuJoCo's arrays of these sizes.
     let v3 = |p: *const f64, n: usize| unsafe { std::slice::from_raw_parts(p, 3 * n) };
     let (xpos, xipos) = (v3(d.xpos, nbody), v3(d.xipos, nbody));
-    let (xanchor, site_xpos, geom_xpos) =
-        (v3(d.xanchor, njnt), v3(d.site_xpos, nsite), v3(d.geom_xpos, ngeom));
+    let (xanchor, site_xpos, geom_xpos) = (
+        v3(d.xanchor, njnt),
+        v3(d.site_xpos, nsite),
+        v3(d.geom_xpos, ngeom),
+    );
     let ints = |p: *const i32, n: usize| unsafe { std::slice::from_raw_parts(p, n) };
     let (rbound, size) = unsafe {
         (
@@ -222,7 +232,10 @@ unsafe fn statistics(m: &mjModel, d: &mjData) -> mjStatistic {
         stat.center[k] = (lo[k] + hi[k]) * 0.5;
     }
     if hi[0] > lo[0] {
-        stat.extent = f64::max(1e-5, f64::max(hi[0] - lo[0], f64::max(hi[1] - lo[1], hi[2] - lo[2])));
+        stat.extent = f64::max(
+            1e-5,
+            f64::max(hi[0] - lo[0], f64::max(hi[1] - lo[1], hi[2] - lo[2])),
+        );
     }
     let mut body = vec![0.0; nbody];
     for (i, &b) in jnt_body.iter().enumerate() {
@@ -233,9 +246,10 @@ unsafe fn statistics(m: &mjModel, d: &mjData) -> mjStatistic {
     }
     body[0] = 0.0;
     for i in 1..nbody {
-        for g in geomadr[i] as usize..(geomadr[i] + geomnum[i]) as usize {
-            if rbound[g] > 0.0 {
-                body[i] = f64::max(body[i], rbound[g] + dist(at(xipos, i), at(geom_xpos, g)));
+        let geoms = rbound.iter().enumerate();
+        for (g, &r) in geoms.skip(geomadr[i] as usize).take(geomnum[i] as usize) {
+            if r > 0.0 {
+                body[i] = f64::max(body[i], r + dist(at(xipos, i), at(geom_xpos, g)));
             }
         }
     }
@@ -298,7 +312,10 @@ mod tests {
                 .unwrap();
             let fresh = Scene::build(&object).unwrap();
             let redrawn = template.redrawn(&object).unwrap().expect("a primitive");
-            assert!(mjb(redrawn.model()) == mjb(fresh.model()), "{spec}: models differ");
+            assert!(
+                mjb(redrawn.model()) == mjb(fresh.model()),
+                "{spec}: models differ"
+            );
             assert_eq!(redrawn.start(), fresh.start(), "{spec}");
             assert_eq!(redrawn.object(), fresh.object(), "{spec}");
             assert_eq!(redrawn.mjcf(), fresh.mjcf(), "{spec}");
