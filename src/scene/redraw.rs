@@ -322,6 +322,26 @@ mod tests {
         }
     }
 
+    /// A template serves every object of its kind: the cube's scene redrawn
+    /// for a box and a sphere's for the ball.
+    #[test]
+    fn a_template_serves_other_objects_of_its_kind() {
+        for (template, spec) in [
+            ("cube", "box:hx=0.035,hy=0.03,hz=0.045"),
+            ("sphere:r=0.02", "ball"),
+        ] {
+            let template = Scene::build(&ObjectSpec::parse(template).unwrap()).unwrap();
+            let object = ObjectSpec::parse(spec).unwrap().with_scale(1.07).unwrap();
+            let fresh = Scene::build(&object).unwrap();
+            let redrawn = template.redrawn(&object).unwrap().expect("the same kind");
+            assert!(
+                mjb(redrawn.model()) == mjb(fresh.model()),
+                "{spec}: models differ"
+            );
+            assert_eq!(redrawn.start(), fresh.start(), "{spec}");
+        }
+    }
+
     #[test]
     fn other_shapes_and_scenes_are_not_redrawn() {
         let ball = Scene::build(&ObjectSpec::builtin("ball").unwrap()).unwrap();
