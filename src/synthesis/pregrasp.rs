@@ -166,10 +166,16 @@ pub fn preshape(scene: &Scene, qpos: &mut [f64]) {
 /// the table is raised: the closing fingers then stay clear of the objective's
 /// 5 mm penalty band.
 const TABLE_CLEARANCE: f64 = 0.01;
-/// Least vertical share 1 − a_z² of the rise direction for a pre-grasp to be
-/// raised: approaches within 45° of the vertical are not (rising would move the
-/// palm mostly along the approach, which the distance search already does).
+/// Least 1 − a_z² of an approach more than 45° from the vertical: within 45°
+/// the palm shift and the turn to the narrowest width apply.
 const MIN_ACROSS: f64 = 0.5;
+/// Least vertical share u_z = 1 − a_z² of the rise direction for a pre-grasp
+/// to be raised: approaches within 30° of the vertical are not (a rise of Δz
+/// would move the palm Δz/u_z across the approach; the distance search moves
+/// it back along the approach instead). It was 0.5 (45°), and raising the
+/// approaches 45–60° from the horizontal too rescued 3 of 46 cube draws there
+/// (`docs/benchmarks.md`, "Datasets").
+const RISE_MIN_ACROSS: f64 = 0.25;
 /// Whether a unit palm normal a is within 45° of the vertical: 1 − a_z² < 0.5.
 fn near_vertical(normal: &Vec3) -> bool {
     1.0 - normal.z * normal.z < MIN_ACROSS
@@ -215,7 +221,7 @@ fn palm_target(
 /// height of an object on the table puts the hand's lower edge and the open
 /// thumb into it), the target moves by (1 cm − d₀)·u/u_z along u = ẑ − a_z·a,
 /// the vertical's part across the approach, so it rises by 1 cm − d₀; not when
-/// u_z = 1 − a_z² < 0.5 (within 45° of the vertical: such a pre-grasp stays
+/// u_z = 1 − a_z² < 0.25 (within 30° of the vertical: such a pre-grasp stays
 /// rejected, as from above, and the search tries the next distance). From the
 /// side one rise leaves the open hand 8–10 mm above the table, above the 5 mm
 /// penalty band; a tilted hand (a diagonal approach) can still overlap after
@@ -240,7 +246,7 @@ pub fn pregrasp(
     let normal = orientation * Vec3::x();
     let target = palm_target(&centre, &orientation, settings);
     let mut pre = reach(scene, target, orientation)?;
-    if near_vertical(&normal) {
+    if 1.0 - normal.z * normal.z < RISE_MIN_ACROSS {
         return Ok(pre);
     }
     let across = Vec3::z() - normal * normal.z;
