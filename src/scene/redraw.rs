@@ -41,6 +41,9 @@ impl Scene {
         let Some(o) = self.handles.object.as_ref() else {
             return Ok(None);
         };
+        if self.model.ffi().nflex != 0 || self.model.ffi().nhfield != 0 {
+            return Ok(None); // the statistics below do not cover them
+        }
         super::logging::route_mujoco_messages();
         let alone = object_alone(object)?;
         let mut model: MjModel = (*self.model).clone();
@@ -89,7 +92,7 @@ impl Scene {
                     "the composed scene has its start keyframe",
                 ))?;
         model.key_qpos_mut()[key * nq..(key + 1) * nq].copy_from_slice(&start.qpos);
-        set_constants(&mut model);
+        set_constants(&mut model)?;
         Ok(Some(Scene {
             model: Arc::new(model),
             handles: self.handles.clone(),
@@ -138,14 +141,14 @@ fn object_alone(object: &ObjectSpec) -> Result<MjModel, SceneError> {
 /// MuJoCo's constants at `qpos0` (`mj_setConst`) and the statistics its
 /// compiler derives there (`stat`: centre, extent, mean size, mass and
 /// inertia), as the compiler sets them.
-fn set_constants(model: &mut MjModel) {
+fn set_constants(model: &mut MjModel) -> Result<(), SceneError> {
     // SAFETY: the model is valid and owned here; the data is made for it,
     // read only within its sizes, and freed right after.
     unsafe {
         let m = model.ffi_mut() as *mut mjModel;
         let d = mj_makeData(m);
         if d.is_null() {
-            return;
+            return Err(SceneError::Internal("mj_makeData failed"));
         }
         mj_setConst(m, d);
         mj_resetData(m, d);
@@ -154,13 +157,15 @@ fn set_constants(model: &mut MjModel) {
         (*m).stat = stat;
         mj_deleteData(d);
     }
+    Ok(())
 }
 
 /// The compiler's model statistics at the data's state (`qpos0`): the
 /// bounding box of bodies, joint anchors, sites and geoms (centre and
 /// extent), each body's size (its farthest joint anchor or geom bound from
 /// its centre of mass), their mean, the mean body mass and the mean of
-/// `dof_M0`, in MuJoCo's order of operations.
+/// `dof_M0`, in MuJoCo's order of operations (no height fields or flexes:
+/// the composed scene has none).
 ///
 /// # Safety
 /// `d` must be data of `m` after `mj_kinematics`.
