@@ -10,7 +10,7 @@ use super::{DatasetError, DatasetSpec, Shard, merge, run_shard};
 use crate::experiments::machine;
 use crate::record::{GraspRecord, Outcome};
 use crate::scene::Scene;
-use crate::validate::validate_grasp;
+use crate::validate::{step_clock, validate_grasp};
 
 /// Steps timed per object for the step time (three runs, the fastest kept).
 const TIMED_STEPS: usize = 500;
@@ -42,6 +42,23 @@ pub struct DatasetBench {
     pub physics_limit: f64,
     /// r ÷ the physics limit.
     pub fraction_of_limit: f64,
+    /// Mean wall-clock time of a grasp's synthesis (pre-grasp IK and hand
+    /// optimisation, every palm distance tried) \[ms\], from the rows.
+    pub synthesis_ms: f64,
+    /// Syntheses a second per core: 1000 ÷ `synthesis_ms`.
+    pub synthesis_per_core_second: f64,
+    /// Mean wall-clock time of a whole grasp (scene, synthesis, validation) \[ms\].
+    pub grasp_ms: f64,
+    /// The synthesis' share of a grasp's time (Σ synthesis ÷ Σ grasp time).
+    pub synthesis_share: f64,
+    /// Mean wall-clock time of one step of the dataset's grasps themselves
+    /// (every `mj_step` of their validations, timed as they run) \[µs\]:
+    /// t_d. The limit at this step time would be threads ÷ (n̄ · t_d).
+    pub dataset_step_us: f64,
+    /// The steps' share of the threads' time: Σ step time ÷ (threads ×
+    /// wall-clock time). r ÷ limit = (t_s ÷ t_d) × this share (× the steps
+    /// timed ÷ n̄ per grasp, 1 but for diverged grasps).
+    pub physics_share: f64,
 }
 
 /// Runs `spec` (one shard) into `dir`, merges it, and measures the step time
@@ -49,9 +66,21 @@ pub struct DatasetBench {
 pub fn bench_dataset(spec: &DatasetSpec, dir: &Path) -> Result<DatasetBench, DatasetError> {
     let started = Instant::now();
     let shard = Shard { index: 0, count: 1 };
+    let (steps0, step_seconds0) = step_clock();
     let report = run_shard(spec, dir, shard, &|_| {})?;
     let seconds = started.elapsed().as_secs_f64();
-    merge(dir)?;
+    let (steps1, step_seconds1) = step_clock();
+    let (steps, step_seconds) = (steps1 - steps0, step_seconds1 - step_seconds0);
+    let merged = merge(dir)?;
+    let rows = super::read_parquet(&merged.path, &super::schema())?;
+    let column = |name: &str| -> Result<Vec<f64>, DatasetError> {
+        rows.column_by_name(name)
+            .and_then(|c| c.as_any().downcast_ref::<arrow_array::Float64Array>())
+            .map(|c| c.values().to_vec())
+            .ok_or_else(|| DatasetError::Folder(format!("dataset.parquet lacks `{name}`")))
+    };
+    let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len().max(1) as f64;
+    let (synthesis_ms, grasp_ms) = (mean(&column("synthesis_ms")?), mean(&column("total_ms")?));
     let objects = spec.check()?;
     let mut steps_us = Vec::new();
     for (o, _) in objects.iter().enumerate() {
@@ -77,6 +106,12 @@ pub fn bench_dataset(spec: &DatasetSpec, dir: &Path) -> Result<DatasetBench, Dat
         step_us,
         physics_limit,
         fraction_of_limit: rate / physics_limit,
+        synthesis_ms,
+        synthesis_per_core_second: 1e3 / synthesis_ms.max(1e-9),
+        grasp_ms,
+        synthesis_share: synthesis_ms / grasp_ms.max(1e-9),
+        dataset_step_us: step_seconds * 1e6 / steps.max(1) as f64,
+        physics_share: step_seconds / (threads as f64 * seconds),
     })
 }
 

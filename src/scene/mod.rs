@@ -26,6 +26,7 @@ mod mjcf_object;
 mod object;
 mod pairs;
 mod procedural;
+mod redraw;
 mod render;
 mod snapshot;
 mod state;
@@ -34,7 +35,7 @@ mod tessellate;
 mod weightless;
 
 use std::path::Path;
-use std::sync::Arc;
+use std::sync::{Arc, OnceLock};
 
 use mujoco_rs::prelude::{MjData, MjModel, MjSpec, MjtObjBase};
 
@@ -229,7 +230,8 @@ pub struct Scene {
     handles: Handles,
     hand: Hand,
     start: Start,
-    mjcf: String,
+    /// The MJCF text; a [`Scene::redrawn`] scene composes it when first asked.
+    mjcf: OnceLock<String>,
     object: Option<ObjectSpec>,
     container: Option<ContainerSpec>,
     source: SceneSource,
@@ -278,7 +280,7 @@ impl Scene {
             handles: composed.handles,
             hand: hand.clone(),
             start: composed.start,
-            mjcf: composed.mjcf,
+            mjcf: OnceLock::from(composed.mjcf),
             object: Some(object.clone()),
             container: Some(container),
             source: SceneSource::Composed {
@@ -332,7 +334,7 @@ impl Scene {
             handles: composed.handles,
             hand: hand.clone(),
             start: composed.start,
-            mjcf: composed.mjcf,
+            mjcf: OnceLock::from(composed.mjcf),
             object: Some(object),
             container: None,
             source: SceneSource::Floating {
@@ -384,7 +386,7 @@ impl Scene {
             handles,
             hand: hand.clone(),
             start,
-            mjcf,
+            mjcf: OnceLock::from(mjcf),
             object: None,
             source: SceneSource::Mjcf {
                 path: std::fs::canonicalize(path)
@@ -445,13 +447,13 @@ impl Scene {
 
     /// The scene as self-contained MJCF text (with the `start` keyframe).
     pub fn mjcf(&self) -> &str {
-        &self.mjcf
+        self.mjcf.get_or_init(|| self.composed_mjcf())
     }
 
     /// Writes [`Scene::mjcf`] to `path`, atomically ([`crate::files::write_atomic`]).
     pub fn export(&self, path: &Path) -> Result<(), SceneError> {
         Ok(crate::files::write_atomic(path, |w| {
-            w.write_all(self.mjcf.as_bytes())
+            w.write_all(self.mjcf().as_bytes())
         })?)
     }
 

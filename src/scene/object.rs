@@ -580,6 +580,19 @@ impl ObjectSpec {
         meshes.collect::<Vec<_>>().join("\n    ")
     }
 
+    /// The kind of primitive when the object is one primitive part in its own
+    /// frame (a sphere, box, …; not a mesh), else `None`: objects of one kind
+    /// differ only in sizes, which a compiled model can take without compiling.
+    pub fn primitive_kind(&self) -> Option<std::mem::Discriminant<Shape>> {
+        match &self.parts[..] {
+            [part] if part == &Part::centred(part.shape.clone()) => match part.shape {
+                Shape::Mesh { .. } => None,
+                _ => Some(std::mem::discriminant(&part.shape)),
+            },
+            _ => None,
+        }
+    }
+
     /// The support function of the union of the parts, object frame \[m\]:
     /// h(u) = maxᵢ hᵢ(u).
     pub fn support(&self, u: [f64; 3]) -> f64 {

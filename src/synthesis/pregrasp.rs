@@ -172,10 +172,16 @@ fn site_orientation(palm: &PalmSpec, frame: UnitQuaternion<f64>) -> UnitQuaterni
 /// the table is raised: the closing fingers then stay clear of the objective's
 /// 5 mm penalty band.
 const TABLE_CLEARANCE: f64 = 0.01;
-/// Least vertical share 1 − a_z² of the rise direction for a pre-grasp to be
-/// raised: approaches within 45° of the vertical are not (rising would move the
-/// palm mostly along the approach, which the distance search already does).
+/// Least 1 − a_z² of an approach more than 45° from the vertical: within 45°
+/// the palm shift and the turn to the narrowest width apply.
 const MIN_ACROSS: f64 = 0.5;
+/// Least vertical share u_z = 1 − a_z² of the rise direction for a pre-grasp
+/// to be raised: approaches within 30° of the vertical are not (a rise of Δz
+/// would move the palm Δz/u_z across the approach; the distance search moves
+/// it back along the approach instead). It was 0.5 (45°), and raising the
+/// approaches 45–60° from the horizontal too rescued 3 of 46 cube draws there
+/// (`docs/benchmarks.md`, "Datasets").
+const RISE_MIN_ACROSS: f64 = 0.25;
 /// Whether a unit palm normal a is within 45° of the vertical: 1 − a_z² < 0.5.
 fn near_vertical(normal: &Vec3) -> bool {
     1.0 - normal.z * normal.z < MIN_ACROSS
@@ -218,12 +224,13 @@ fn palm_target(
 /// height of an object on the table puts the hand's lower edge and the open
 /// thumb into it), the target moves by (1 cm − d₀)·u/u_z along u = ẑ − a_z·a,
 /// the vertical's part across the approach, so it rises by 1 cm − d₀; not when
-/// u_z = 1 − a_z² < 0.5 (within 45° of the vertical: such a pre-grasp stays
-/// rejected, as from above, and the search tries the next distance). One
-/// correction, not a loop: it leaves the open hand 8–10 mm above the table
-/// (8.2 mm for the cylinder r = 3 cm, h = 12 cm: the signed distance of an
-/// overlap is not exactly the vertical depth), above the 5 mm penalty band.
-/// Orientation from [`Approach::palm_orientation`].
+/// u_z = 1 − a_z² < 0.25 (within 30° of the vertical: such a pre-grasp stays
+/// rejected, as from above, and the search tries the next distance). From the
+/// side one rise leaves the open hand 8–10 mm above the table, above the 5 mm
+/// penalty band; a tilted hand (a diagonal approach) can still overlap after
+/// it, since the signed distance is not the vertical depth, so up to
+/// `MAX_RISES` rises are made while it does. Orientation from
+/// [`Approach::palm_orientation`].
 pub fn pregrasp(
     scene: &Scene,
     approach: &Approach,
@@ -244,15 +251,27 @@ pub fn pregrasp(
         .palm_shift
         .unwrap_or(scene.hand().description().palm.shift);
     let target = palm_target(&centre, &orientation, settings, shift);
-    let first = reach(scene, target, orientation)?;
-    let clearance = table_distance(scene, &first.qpos);
-    if !first.converged || clearance >= 0.0 || near_vertical(&normal) {
-        return Ok(first);
+    let mut pre = reach(scene, target, orientation)?;
+    if 1.0 - normal.z * normal.z < RISE_MIN_ACROSS {
+        return Ok(pre);
     }
     let across = Vec3::z() - normal * normal.z;
-    let rise = across * ((TABLE_CLEARANCE - clearance) / across.z);
-    reach(scene, target + rise, orientation)
+    let mut target = target;
+    for _ in 0..MAX_RISES {
+        let clearance = table_distance(scene, &pre.qpos);
+        if !pre.converged || clearance >= 0.0 {
+            break;
+        }
+        target += across * ((TABLE_CLEARANCE - clearance) / across.z);
+        pre = reach(scene, target, orientation)?;
+    }
+    Ok(pre)
 }
+
+/// Most rises of one pre-grasp: a rise computed from the overlap's signed
+/// distance can fall short when the hand is tilted (a diagonal approach), so
+/// the next one makes up the rest.
+const MAX_RISES: usize = 3;
 
 /// The arm's IK for the palm at `target` with `orientation`, hand in its pre-shape.
 fn reach(

@@ -41,7 +41,7 @@ pub use report::{
     SurfaceCheck, SurfaceContact, TrajectorySample, ValidationReport,
 };
 pub use settings::{PlaceSettings, ValidationSettings};
-pub use simulate::{SimulationError, step_checked};
+pub use simulate::{SimulationError, step_checked, step_clock};
 pub use timeline::FrameCallback;
 pub use validation::{validate_grasp, validate_grasp_recorded};
 
