@@ -498,13 +498,13 @@ fn bad_mjcf_objects_give_one_line_errors() {
         .unwrap();
         format!("mjcf:{}", path.display())
     };
-    let two = write(
-        "two.xml",
-        r#"<body><geom size="0.04"/><geom size="0.04" pos="0.05 0 0"/></body>"#,
+    let hinged = write(
+        "hinged.xml",
+        r#"<body><geom size="0.04"/><body name="lid"><joint type="hinge"/><geom size="0.02"/></body></body>"#,
     );
     assert_one_line_error(
-        &dexgrasp(&["scene", "--object", &two]),
-        "one convex geom per object",
+        &dexgrasp(&["scene", "--object", &hinged]),
+        "body `lid` has 1 joint(s) (hinge)",
     );
     let broken = dir.join("broken.xml");
     std::fs::write(&broken, "<mujoco><worldbody><body>").unwrap();
@@ -518,7 +518,7 @@ fn bad_mjcf_objects_give_one_line_errors() {
         "big.xml",
         r#"<body><geom type="box" size="2 0.1 0.1"/></body>"#,
     );
-    assert_one_line_error(&dexgrasp(&["scene", "--object", &big]), "at most 1 m");
+    assert_one_line_error(&dexgrasp(&["scene", "--object", &big]), "more than 1 m");
     let ok = write("ok.xml", r#"<body><geom size="0.04"/></body>"#);
     assert_one_line_error(
         &dexgrasp(&["scene", "--object", &ok, "--mass", "0"]),

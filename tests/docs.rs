@@ -168,6 +168,12 @@ fn fresh_dir(doc: &str) -> PathBuf {
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).unwrap();
     std::os::unix::fs::symlink(Path::new(ROOT).join("assets"), dir.join("assets")).unwrap();
+    // The third-party meshes the set-up extracted (objects.md's examples).
+    std::os::unix::fs::symlink(
+        Path::new(ROOT).join(".test-assets"),
+        dir.join(".test-assets"),
+    )
+    .unwrap();
     dir
 }
 
@@ -257,6 +263,11 @@ fn formats_commands_run() {
 #[test]
 fn hands_commands_run() {
     run_commands_of("docs/hands.md");
+}
+
+#[test]
+fn objects_commands_run() {
+    run_commands_of("docs/objects.md");
 }
 
 #[test]

@@ -43,7 +43,12 @@ fn an_mjcf_body_of_several_geoms_is_one_object() {
     let scene = Scene::build(&object).unwrap();
     assert_eq!(scene.handles().object.as_ref().unwrap().geoms.len(), 3);
     let run = run_grasp(&scene, &validated(), None).unwrap();
-    assert!(run.success, "{:?} {:?}", run.synthesis.reason, run.validation.map(|v| v.failure));
+    assert!(
+        run.success,
+        "{:?} {:?}",
+        run.synthesis.reason,
+        run.validation.map(|v| v.failure)
+    );
 }
 
 /// The old way, the L-bracket as the one convex hull MuJoCo would make of it:
@@ -54,7 +59,10 @@ fn an_mjcf_body_of_several_geoms_is_one_object() {
 #[test]
 fn contacts_on_a_hull_over_empty_space_are_caught() {
     let bracket = ObjectSpec::parse("bracket").unwrap();
-    let surface = bracket.surface.clone().expect("a mesh object keeps its surface");
+    let surface = bracket
+        .surface
+        .clone()
+        .expect("a mesh object keeps its surface");
     let hull = surface.mesh().convex_hull().unwrap();
     let mut lump = bracket.clone();
     lump.parts = vec![Part::centred(Shape::Mesh {
@@ -92,13 +100,20 @@ fn contacts_on_a_hull_over_empty_space_are_caught() {
 fn a_decomposed_mug_is_grasped_on_its_real_surface() {
     let mug = ObjectSpec::parse("mug").unwrap();
     let report = mug.decomposition.clone().unwrap();
-    assert!(report.parts >= 2 && report.parts == mug.parts.len(), "{report:?}");
+    assert!(
+        report.parts >= 2 && report.parts == mug.parts.len(),
+        "{report:?}"
+    );
     assert!(report.convexity.is_some_and(|c| c < 0.9), "{report:?}");
     let mut lifted = 0;
     for k in 0..4 {
         let scene = Scene::build(&turned(&mug, k as f64 * 1.5)).unwrap();
         let run = run_grasp(&scene, &validated(), None).unwrap();
-        if let Some(check) = run.validation.as_ref().and_then(|v| v.lift.as_ref()?.surface.clone()) {
+        if let Some(check) = run
+            .validation
+            .as_ref()
+            .and_then(|v| v.lift.as_ref()?.surface.clone())
+        {
             if run.success {
                 lifted += 1;
                 assert!(check.max_distance <= 0.002, "{check:?}");
@@ -114,6 +129,11 @@ fn a_decomposed_mug_is_grasped_on_its_real_surface() {
 fn a_flat_slab_is_lifted_from_a_less_open_hand() {
     let scene = Scene::build(&ObjectSpec::parse("slab").unwrap()).unwrap();
     let run = run_grasp(&scene, &validated(), None).unwrap();
-    assert!(run.success, "{:?} {:?}", run.synthesis.reason, run.validation.map(|v| v.failure));
+    assert!(
+        run.success,
+        "{:?} {:?}",
+        run.synthesis.reason,
+        run.validation.map(|v| v.failure)
+    );
     assert!(run.synthesis.opening < 1.0, "{}", run.synthesis.opening);
 }

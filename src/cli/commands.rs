@@ -253,6 +253,8 @@ fn scene_cmd(
         "hand": scene.hand().name(),
         "digits": scene.hand().description().digits.iter().map(|d| &d.name).collect::<Vec<_>>(),
         "object_position": object,
+        "object_parts": scene.object().map(|o| o.parts.len()),
+        "decomposition": scene.object().and_then(|o| o.decomposition.clone()),
         "container": h.container.is_some(),
         "cameras": scene.camera_names(),
         "exported": export.map(|p| p.display().to_string()),
@@ -273,6 +275,15 @@ fn scene_cmd(
         println!("palm site at ({:.3}, {:.3}, {:.3}) m", p[0], p[1], p[2]);
         if let Some(o) = object {
             println!("object at ({:.3}, {:.3}, {:.3}) m", o[0], o[1], o[2]);
+        }
+        if let Some(d) = scene.object().and_then(|o| o.decomposition.as_ref()) {
+            println!(
+                "object decomposed into {} convex parts ({:.2} s{}; volume ÷ hull volume {})",
+                d.parts,
+                d.seconds,
+                if d.cached { ", cached" } else { "" },
+                d.convexity.map_or("unknown".into(), |c| format!("{c:.2}"))
+            );
         }
         println!("cameras: {}", scene.camera_names().join(", "));
         if let Some(path) = export {

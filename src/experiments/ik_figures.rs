@@ -82,9 +82,7 @@ fn runs(scene: &Scene) -> Vec<(&'static str, &'static str, JointSelection, Vec<S
         .object()
         .map_or([1.0, -0.2, 0.95], |o| o.world_position());
     let centre = Vec3::from(ball);
-    let radius = scene
-        .object()
-        .map_or(0.05, |o| o.resting_half_height());
+    let radius = scene.object().map_or(0.05, |o| o.resting_half_height());
     // Fig. 1: a grasp-like configuration's five site poses.
     let mut kin = Kinematics::new(scene);
     let mut q = scene.start().qpos.clone();

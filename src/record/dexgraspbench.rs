@@ -290,7 +290,9 @@ pub fn export_records(
                 };
                 let base = format!("objects/{name}");
                 for (i, part) in spec.parts.iter().enumerate() {
-                    let obj = part.triangle_mesh().to_obj(&comment(&format!("convex part {i}")));
+                    let obj = part
+                        .triangle_mesh()
+                        .to_obj(&comment(&format!("convex part {i}")));
                     write(
                         &format!("{base}/urdf/meshes/convex_piece_{i:03}.obj"),
                         obj.as_bytes(),

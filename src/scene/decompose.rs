@@ -29,11 +29,14 @@ pub const MIN_RESOLUTION: u32 = 16;
 pub const CONVEX_RATIO: f64 = 0.99;
 /// Most times [`DecompositionSettings::tolerance`] halves the concavity.
 pub const MAX_REFINEMENTS: usize = 3;
+/// Most times the concavity doubles when a decomposition has more parts than
+/// [`DecompositionSettings::max_parts`] (up to 16 × the setting's; no refinement after).
+pub const MAX_COARSENINGS: usize = 4;
 /// Largest cache file read \[bytes\].
 const MAX_CACHE_BYTES: u64 = 16 << 20;
 /// What the cache key covers besides the mesh and the settings: the format and the
 /// V-HACD implementation (a new one may decompose differently).
-const KEY_SALT: &str = "dexgrasp decomposition v2 / parry3d-f64 0.31 V-HACD";
+const KEY_SALT: &str = "dexgrasp decomposition v3 / parry3d-f64 0.31 V-HACD";
 
 /// How to decompose; see [`Default`] for the defaults and why.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -223,7 +226,8 @@ pub fn decompose(
 /// Splits the closed `mesh` into convex parts: each of its [`TriangleMesh::pieces`]
 /// whose volume is over [`CONVEX_RATIO`] of its hull's is one part (its hull); each other
 /// goes through parry3d's V-HACD, refined as [`DecompositionSettings::tolerance`]
-/// says. Deterministic. Looks in `cache` first for a
+/// says, or coarsened (concavity doubled, at most [`MAX_COARSENINGS`] times) while
+/// it needs more than `max_parts` parts. Deterministic. Looks in `cache` first for a
 /// file `{key}.json` (key: 128-bit FNV-1a of the vertices, triangles and settings);
 /// computes and writes it (atomically) otherwise. A corrupt cache file is ignored and
 /// rewritten; a cache that cannot be written is skipped.
@@ -231,7 +235,7 @@ pub fn decompose(
 /// # Errors
 /// [`SceneError::BadObject`] for settings out of range, a mesh that fails
 /// [`TriangleMesh::read`]'s checks (e.g. non-finite), V-HACD finding no parts or a
-/// degenerate one, or more parts than `settings.max_parts`.
+/// degenerate one, or more parts than `settings.max_parts` even when coarsened.
 pub fn decompose_in(
     mesh: &TriangleMesh,
     settings: &DecompositionSettings,
@@ -287,7 +291,7 @@ fn parts_of(mesh: &TriangleMesh, settings: &DecompositionSettings) -> Result<Fou
     let deviation = |parts: &[TriangleMesh]| worst_point(parts, &surface).map_or(0.0, |w| w.0);
     if concave.is_empty() {
         let deviation = deviation(&convex);
-        return checked_parts(convex, settings).map(|parts| Found {
+        return checked_parts(convex, settings, settings.concavity).map(|parts| Found {
             parts,
             concavity: settings.concavity,
             deviation,
@@ -298,14 +302,20 @@ fn parts_of(mesh: &TriangleMesh, settings: &DecompositionSettings) -> Result<Fou
         .collect::<Result<Vec<_>, _>>()?;
     let mut found: Option<Found> = None;
     let mut concavity = settings.concavity;
-    for _ in 0..=MAX_REFINEMENTS {
+    let (mut refinements, mut coarsenings) = (0, 0);
+    loop {
         let mut parts = convex.clone();
         for (piece, surface) in concave.iter().zip(&surfaces) {
             parts.extend(vhacd_parts(piece, surface, settings, concavity)?);
         }
-        let parts = match (checked_parts(parts, settings), &found) {
+        let parts = match (checked_parts(parts, settings, concavity), &found) {
             (Ok(parts), _) => parts,
             (Err(_), Some(_)) => break,
+            (Err(_), None) if coarsenings < MAX_COARSENINGS => {
+                concavity *= 2.0;
+                coarsenings += 1;
+                continue;
+            }
             (Err(why), None) => return Err(why),
         };
         let deviation = deviation(&parts);
@@ -314,10 +324,11 @@ fn parts_of(mesh: &TriangleMesh, settings: &DecompositionSettings) -> Result<Fou
             concavity,
             deviation,
         });
-        if deviation <= settings.tolerance {
+        if deviation <= settings.tolerance || refinements == MAX_REFINEMENTS || coarsenings > 0 {
             break;
         }
         concavity *= 0.5;
+        refinements += 1;
     }
     found.ok_or_else(|| "no refinement ran".into())
 }
@@ -326,12 +337,12 @@ fn parts_of(mesh: &TriangleMesh, settings: &DecompositionSettings) -> Result<Fou
 fn checked_parts(
     parts: Vec<TriangleMesh>,
     settings: &DecompositionSettings,
+    concavity: f64,
 ) -> Result<Vec<TriangleMesh>, String> {
     if parts.len() > settings.max_parts {
         return Err(format!(
-            "needs {} convex parts at concavity {}, more than max_parts {} (raise either)",
+            "needs {} convex parts even at concavity {concavity}, more than max_parts {}",
             parts.len(),
-            settings.concavity,
             settings.max_parts
         ));
     }

@@ -164,9 +164,10 @@ fn split_options(text: &str) -> Result<(&str, MeshOptions), SceneError> {
 }
 
 fn mesh_scale(value: &str) -> Result<f64, SceneError> {
-    let scale: f64 = value.trim().parse().map_err(|_| {
-        SceneError::BadObject(format!("mesh scale `{value}` is not a number"))
-    })?;
+    let scale: f64 = value
+        .trim()
+        .parse()
+        .map_err(|_| SceneError::BadObject(format!("mesh scale `{value}` is not a number")))?;
     if !(scale.is_finite() && (MIN_SCALE..=MAX_SCALE).contains(&scale)) {
         return Err(SceneError::BadObject(format!(
             "mesh scale = {scale} is outside [{MIN_SCALE}, {MAX_SCALE}]"

@@ -18,8 +18,8 @@ use std::path::Path;
 
 use mujoco_rs::prelude::{MjModel, MjSpec, MjtGeomBase, MjtJoint, MjtObjBase};
 
-use super::mesh::TriangleMesh;
 use super::MAX_PARTS;
+use super::mesh::TriangleMesh;
 use super::object::{Part, Shape};
 use super::{SceneError, logging, one_line};
 
@@ -55,7 +55,8 @@ fn object_of(model: &MjModel) -> Result<MjcfObject, String> {
     let name = body_name(model, body);
     let subtree = subtree(model, body);
     for &b in &subtree {
-        check_joints(model, b, b == body).map_err(|why| format!("{} {why}", body_name(model, b)))?;
+        check_joints(model, b, b == body)
+            .map_err(|why| format!("{} {why}", body_name(model, b)))?;
     }
     let geoms = collision_geoms(model, &subtree).map_err(|why| format!("{name} {why}"))?;
     let parts = match geoms[..] {
@@ -94,7 +95,10 @@ fn posed_parts(model: &MjModel, body: usize, geoms: &[usize]) -> Result<Vec<Part
     data.forward();
     let frame = |x: [f64; 3], m: &[f64; 9]| {
         let r = crate::math::rotation_from_xmat(m);
-        (nalgebra::Vector3::from(x), nalgebra::UnitQuaternion::from_rotation_matrix(&r))
+        (
+            nalgebra::Vector3::from(x),
+            nalgebra::UnitQuaternion::from_rotation_matrix(&r),
+        )
     };
     let (xb, rb) = frame(data.xpos()[body], &data.xmat()[body]);
     geoms
@@ -457,7 +461,10 @@ mod tests {
         assert!((o.mass - 0.25).abs() < 1e-9 && (o.friction - 1.0).abs() < 1e-12);
         // In the body's frame, whatever the body's pose in the file.
         let ends: Vec<f64> = o.parts[1..].iter().map(|p| p.position[0]).collect();
-        assert!(ends.iter().all(|x| (x.abs() - 0.06).abs() < 1e-9), "{ends:?}");
+        assert!(
+            ends.iter().all(|x| (x.abs() - 0.06).abs() < 1e-9),
+            "{ends:?}"
+        );
         // The capsule lies along the body's x axis: 0.05 + 0.01 out along x.
         assert!((o.parts[0].support([1.0, 0.0, 0.0]) - 0.06).abs() < 1e-9);
         let spec = crate::scene::ObjectSpec::parse(&format!("mjcf:{}", path.display())).unwrap();

@@ -49,8 +49,8 @@ pub use compose::{
 pub use contacts::{ContactDepth, GeomSet, contact_depth};
 pub use container::ContainerSpec;
 pub use decompose::{
-    CONVEX_RATIO, Decomposition, DecompositionSettings, MAX_PARTS, MAX_REFINEMENTS, MAX_RESOLUTION,
-    MIN_RESOLUTION, cache_dir, decompose, decompose_in,
+    CONVEX_RATIO, Decomposition, DecompositionSettings, MAX_COARSENINGS, MAX_PARTS,
+    MAX_REFINEMENTS, MAX_RESOLUTION, MIN_RESOLUTION, cache_dir, decompose, decompose_in,
 };
 pub use describe::{HandDraft, describe_hand};
 pub use floating_hand::FloatingHand;
@@ -66,8 +66,8 @@ pub use kinematics::{GeomDistance, Kinematics};
 pub use mesh::{TriangleMesh, WELD_TOLERANCE};
 pub use mesh_object::{DecompositionReport, ObjectSurface};
 pub use object::{
-    BUILTIN_OBJECTS, MAX_EXTENT, MAX_MASS, MAX_POSITION, ObjectSpec, Part,
-    SHAPE_SPECS, Shape, TABLE_SPOT_XY, TABLE_TOP_Z, part_name,
+    BUILTIN_OBJECTS, MAX_EXTENT, MAX_MASS, MAX_POSITION, ObjectSpec, Part, SHAPE_SPECS, Shape,
+    TABLE_SPOT_XY, TABLE_TOP_Z, part_name,
 };
 pub use pairs::{GeomPair, PairKind, collides, hand_pairs};
 pub use procedural::{PROCEDURAL_OBJECTS, procedural};

@@ -325,7 +325,12 @@ impl ObjectSpec {
                 });
             }
         };
-        Ok(Self::of_parts(name, name.to_string(), vec![Part::centred(shape)], None))
+        Ok(Self::of_parts(
+            name,
+            name.to_string(),
+            vec![Part::centred(shape)],
+            None,
+        ))
     }
 
     /// An object of `parts` (and the real `surface`, when the parts only
@@ -427,7 +432,9 @@ impl ObjectSpec {
         let spec = format!("mjcf:{}", absolute(path)?);
         let parsed = Self::of_parts(&file_label(path, "mjcf"), spec, object.parts, None);
         parsed.validate()?;
-        parsed.with_mass(object.mass)?.with_friction(object.friction)
+        parsed
+            .with_mass(object.mass)?
+            .with_friction(object.friction)
     }
 
     /// Overrides the mass \[kg\]; it must be in (0, [`MAX_MASS`]].
@@ -526,7 +533,11 @@ impl ObjectSpec {
         self.validate()?;
         let volumes: Vec<f64> = match self.parts.len() {
             1 => vec![1.0],
-            _ => self.parts.iter().map(|p| p.triangle_mesh().volume()).collect(),
+            _ => self
+                .parts
+                .iter()
+                .map(|p| p.triangle_mesh().volume())
+                .collect(),
         };
         let total: f64 = volumes.iter().sum();
         let geoms: Vec<String> = self

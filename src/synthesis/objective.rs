@@ -6,12 +6,11 @@ use nalgebra::{DMatrix, DVector};
 use serde::{Deserialize, Serialize};
 
 use super::{SynthesisError, SynthesisSettings};
+use crate::math::Vec3;
 use crate::quality::{Contact, DirectionSet, FrictionCone, GraspMatrix, evaluate_matrix, q_plus};
 use crate::scene::{
-    BodyId, GeomDistance, GeomId, GeomPair, Kinematics, ObjectSurface, PairKind, RobotJoint,
-    Scene,
+    BodyId, GeomDistance, GeomId, GeomPair, Kinematics, ObjectSurface, PairKind, RobotJoint, Scene,
 };
-use crate::math::Vec3;
 
 /// One digit's distance to the object at the answer.
 #[derive(Debug, Clone, Serialize, Deserialize)]

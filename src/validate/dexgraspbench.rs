@@ -168,12 +168,8 @@ pub fn dexgraspbench_test(
     let mut data = scene.start_data();
     test.reset(&mut data);
     let hand = GeomSet::hand(scene.model(), h);
-    let hand_object = contact_depth(
-        &data,
-        &hand,
-        &GeomSet::object(scene.model(), &test.object),
-    )
-    .penetration;
+    let hand_object =
+        contact_depth(&data, &hand, &GeomSet::object(scene.model(), &test.object)).penetration;
     let hand_hand = contact_depth(&data, &hand, &hand).penetration;
     let force = DEXGRASPBENCH_FORCE_PER_KG * scene.model().body_mass()[test.object.body.0];
     let mut report = DexGraspBenchReport {

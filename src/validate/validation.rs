@@ -14,7 +14,8 @@ use super::surface::check_surface;
 use super::timeline::{FrameCallback, Timeline, minimum_jerk, steps_of};
 use super::{ValidationError, ValidationSettings};
 use crate::scene::{
-    ContactDepth, Data, GeomSet, ObjectHandles, ObjectSurface, Scene, SimulationState, contact_depth,
+    ContactDepth, Data, GeomSet, ObjectHandles, ObjectSurface, Scene, SimulationState,
+    contact_depth,
 };
 
 /// Robot–world overlap \[m\] above which the pre-grasp counts as a collision
