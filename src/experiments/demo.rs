@@ -141,6 +141,8 @@ pub fn run_demo(options: &DemoOptions) -> Result<DemoSummary, ExperimentError> {
         "cube".to_string(),
         "cylinder:r=0.03,h=0.12".to_string(),
         format!("mesh:{}", pebble.display()),
+        "mug".to_string(),
+        "slab".to_string(),
     ];
     let bar = progress_bar(specs.len() as u64 + 5, "demo");
     let grasp_options = GraspOptions {
