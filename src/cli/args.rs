@@ -231,9 +231,9 @@ pub struct SceneArgs {
     /// th_tip, their *_tip_geom geoms and joints ff_j0 … th_j3).
     #[arg(long, value_name = "FILE.xml", conflicts_with_all = ["object", "mass", "friction", "pose"])]
     pub model: Option<PathBuf>,
-    /// The hand's description (TOML, docs/formats.md "Hand description")
-    /// [default: our Allegro's, assets/hands/allegro.toml].
-    #[arg(long, value_name = "FILE.toml")]
+    /// The hand: one of ours (allegro_right, tri3) or a description file
+    /// (TOML, docs/formats.md "Hand description") [default: allegro_right].
+    #[arg(long, value_name = "NAME|FILE.toml")]
     pub hand: Option<PathBuf>,
 }
 
@@ -317,6 +317,10 @@ pub enum BenchCommand {
         /// on the same grasps.
         #[arg(long, value_enum, default_value = "ours", conflicts_with = "place")]
         protocol: Protocol,
+        /// The hand on our arm: one of ours (allegro_right, tri3) or a
+        /// description file naming one of our hand models [default: allegro_right].
+        #[arg(long, value_name = "NAME|FILE.toml")]
+        hand: Option<PathBuf>,
         /// Print JSON.
         #[arg(long)]
         json: bool,

@@ -9,7 +9,8 @@ use dexgrasp::dataset::{
 };
 use dexgrasp::experiments::{DemoOptions, IkBenchOptions, IkBenchReport, run_demo, run_ik_bench};
 use dexgrasp::experiments::{
-    GraspOptions, run_grasp, run_sweep, run_trials, sweep_markdown, sweep_plot, trials_markdown,
+    GraspOptions, run_grasp, run_sweep, run_trials_with, sweep_markdown, sweep_plot,
+    trials_markdown,
 };
 use dexgrasp::experiments::{PlaceOptions, PlaceRun, TrialTask, progress_bar, run_place};
 use dexgrasp::files::{MAX_JSON_BYTES, MAX_LIST_BYTES, read_text_capped, write_atomic};
@@ -124,8 +125,10 @@ pub fn dispatch(command: Command) -> anyhow::Result<()> {
                 seed,
                 records,
                 protocol,
+                hand,
                 json,
             } => {
+                let hand = hand_of(hand.as_deref())?;
                 let synthesis = SynthesisSettings {
                     approaches: approaches(&approach)?,
                     ..SynthesisSettings::default()
@@ -144,7 +147,15 @@ pub fn dispatch(command: Command) -> anyhow::Result<()> {
                 };
                 let objects = objects.as_deref();
                 let records = records.as_deref();
-                bench_grasp_cmd(&object, objects, trials, &task, seed, records, json)
+                bench_grasp_cmd(
+                    (&object, objects),
+                    &hand,
+                    trials,
+                    &task,
+                    seed,
+                    records,
+                    json,
+                )
             }
         },
         Command::Replay {
@@ -219,12 +230,17 @@ fn hand_describe_cmd(model: &std::path::Path, out: Option<&std::path::Path>) -> 
     Ok(())
 }
 
+/// The hand of `--hand NAME|FILE.toml` ([`Hand::named`]), else our Allegro.
+fn hand_of(hand: Option<&std::path::Path>) -> anyhow::Result<Hand> {
+    Ok(match hand {
+        Some(name_or_path) => Hand::named(name_or_path)?,
+        None => Hand::allegro()?,
+    })
+}
+
 /// The scene the arguments describe, with the hand of `--hand` (else our Allegro's).
 fn scene(args: &SceneArgs) -> anyhow::Result<Scene> {
-    let hand = match &args.hand {
-        Some(path) => Hand::read(path)?,
-        None => Hand::allegro()?,
-    };
+    let hand = hand_of(args.hand.as_deref())?;
     Ok(match &args.model {
         Some(path) => Scene::load_with(path, &hand)?,
         None => Scene::build_with(&object_spec(args)?, &hand)?,
@@ -786,8 +802,8 @@ fn sweep_cmd(
 }
 
 fn bench_grasp_cmd(
-    object: &str,
-    objects: Option<&std::path::Path>,
+    (object, objects): (&str, Option<&std::path::Path>),
+    hand: &Hand,
     trials: usize,
     task: &TrialTask,
     seed: u64,
@@ -821,7 +837,7 @@ fn bench_grasp_cmd(
         .collect::<Result<Vec<_>, _>>()?;
     let reports = parsed
         .iter()
-        .map(|(name, spec)| run_trials(name, spec, trials, seed, task, records))
+        .map(|(name, spec)| run_trials_with(name, spec, hand, trials, seed, task, records))
         .collect::<Result<Vec<_>, _>>()?;
     if as_json {
         let text = if reports.len() == 1 {

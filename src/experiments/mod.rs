@@ -21,7 +21,9 @@ pub use plot::loss_curve;
 pub use progress::progress_bar;
 pub use report::Report;
 pub use sweep::{SweepCell, SweepRow, run_sweep, sweep_markdown, sweep_plot};
-pub use trials::{Rate, Trial, TrialReport, TrialTask, run_trials, trials_markdown};
+pub use trials::{
+    Rate, Trial, TrialReport, TrialTask, run_trials, run_trials_with, trials_markdown,
+};
 
 /// What can go wrong while running an experiment.
 #[derive(Debug, thiserror::Error)]

@@ -23,7 +23,7 @@ use super::{
 use crate::math::{Vec3, wxyz};
 use crate::random::{self, seeded_rng};
 use crate::record::TrialKey;
-use crate::scene::{ObjectSpec, Scene};
+use crate::scene::{Hand, ObjectSpec, Scene};
 use crate::synthesis::SynthesisResult;
 
 /// What each trial does.
@@ -202,6 +202,7 @@ impl TrialDraw {
 /// `{label}_{index:04}.grasp.json`.
 fn run_trial(
     base: &ObjectSpec,
+    hand: &Hand,
     task: &TrialTask,
     seed: u64,
     index: usize,
@@ -221,7 +222,7 @@ fn run_trial(
         .with_pose(position, Some(wxyz(&turn)))?
         .with_mass(mass)?
         .with_friction(friction)?;
-    let scene = Scene::build(&object)?;
+    let scene = Scene::build_with(&object, hand)?;
     let trial = Trial {
         index,
         position,
@@ -305,11 +306,26 @@ fn failure_of(
 }
 
 /// Runs `trials` randomised trials of `object` (the label `name` in the
-/// report); with `records`, writes every trial's grasp record into that folder
-/// (created if needed) as `{label}_{index:04}.grasp.json`.
+/// report) with our Allegro ([`run_trials_with`]).
 pub fn run_trials(
     name: &str,
     object: &ObjectSpec,
+    trials: usize,
+    seed: u64,
+    task: &TrialTask,
+    records: Option<&Path>,
+) -> Result<TrialReport, ExperimentError> {
+    let hand = Hand::allegro()?;
+    run_trials_with(name, object, &hand, trials, seed, task, records)
+}
+
+/// Runs `trials` randomised trials of `object` (the label `name` in the
+/// report) with `hand` on our arm; with `records`, writes every trial's grasp
+/// record into that folder (created if needed) as `{label}_{index:04}.grasp.json`.
+pub fn run_trials_with(
+    name: &str,
+    object: &ObjectSpec,
+    hand: &Hand,
     trials: usize,
     seed: u64,
     task: &TrialTask,
@@ -324,7 +340,7 @@ pub fn run_trials(
     let list = (0..trials)
         .into_par_iter()
         .map(|i| {
-            let t = run_trial(object, task, seed, i, records);
+            let t = run_trial(object, hand, task, seed, i, records);
             bar.inc(1);
             t
         })

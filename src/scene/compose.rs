@@ -15,6 +15,10 @@ use super::{SceneError, Start};
 pub const SAWYER_MJCF: &str = include_str!("../../assets/models/sawyer.xml");
 /// The right Allegro hand (MJCF, ours), embedded in the binary.
 pub const ALLEGRO_MJCF: &str = include_str!("../../assets/models/allegro_right.xml");
+/// Our three-digit hand (MJCF), embedded in the binary.
+pub const TRI3_MJCF: &str = include_str!("../../assets/models/tri3.xml");
+/// Our hand models by name, as a hand description's `model` names them.
+pub const HAND_MODELS: [(&str, &str); 2] = [("allegro_right", ALLEGRO_MJCF), ("tri3", TRI3_MJCF)];
 
 /// World position of the Sawyer base \[m\] (the course's scene).
 pub const ARM_BASE: [f64; 3] = [0.34, -0.26, 0.91];
@@ -154,15 +158,18 @@ pub const DEXGRASPBENCH_OBJECT_MASS: f64 = 0.1;
 pub const HAND_MOCAP: &str = "hand_mocap";
 /// Name of the floating hand root's free joint.
 pub const HAND_FREE_JOINT: &str = "hand_root";
-/// The root body of [`ALLEGRO_MJCF`], where the floating hand's free joint goes.
-const ALLEGRO_ROOT: &str = "palm";
 
 /// The floating scene's world: DexGraspBench's options, the mocap body and the
 /// hand's mount at `root` (x, y, z, qw, qx, qy, qz), the object, and the weld of
 /// the hand's root to the mocap body with MuJoCo's default (soft) solref
 /// (0.02 s, 1) and solimp (0.9, 0.95, 0.001, 0.5, 2), its relative pose taken
-/// from `qpos0` (identity: both start at `root`), as DexGraspBench welds it.
-fn floating_mjcf(object: &ObjectSpec, root: &[f64; 7]) -> Result<String, SceneError> {
+/// from `qpos0` (identity: both start at `root`), as DexGraspBench welds it;
+/// `hand_root` names the hand's root body.
+fn floating_mjcf(
+    object: &ObjectSpec,
+    root: &[f64; 7],
+    hand_root: &str,
+) -> Result<String, SceneError> {
     let (pos, quat) = (fmt_list(&root[..3]), fmt_list(&root[3..]));
     Ok(format!(
         r#"<mujoco model="dexgrasp_floating">
@@ -182,7 +189,7 @@ fn floating_mjcf(object: &ObjectSpec, root: &[f64; 7]) -> Result<String, SceneEr
     {object}
   </worldbody>
   <equality>
-    <weld name="{HAND_MOCAP}" body1="{HAND_MOCAP}" body2="{ALLEGRO_ROOT}" solref="0.02 1" solimp="0.9 0.95 0.001 0.5 2"/>
+    <weld name="{HAND_MOCAP}" body1="{HAND_MOCAP}" body2="{hand_root}" solref="0.02 1" solimp="0.9 0.95 0.001 0.5 2"/>
   </equality>
 </mujoco>
 "#,
@@ -206,15 +213,15 @@ pub(crate) fn compose_floating(
     root: &[f64; 7],
     description: &Hand,
 ) -> Result<Composed, SceneError> {
-    let mut spec = parse(&floating_mjcf(object, root)?, "floating scene")?;
-    let mut hand = allegro_spec(description)?;
+    let (mut hand, hand_root) = hand_spec(description)?;
+    let mut spec = parse(&floating_mjcf(object, root, &hand_root)?, "floating scene")?;
     for geom in hand.geom_iter_mut() {
         geom.solref_mut()[..2].copy_from_slice(&DEXGRASPBENCH_HAND_SOLREF);
         geom.solimp_mut()[..3].copy_from_slice(&DEXGRASPBENCH_HAND_SOLIMP);
     }
     attach_at_site(&mut spec, "hand_mount", &mut hand)?;
-    spec.body_mut(ALLEGRO_ROOT)
-        .ok_or_else(|| SceneError::Model(format!("no hand root body `{ALLEGRO_ROOT}`")))?
+    spec.body_mut(&hand_root)
+        .ok_or_else(|| SceneError::Model(format!("no hand root body `{hand_root}`")))?
         .add_free_joint()
         .set_name(HAND_FREE_JOINT)
         .map_err(|e| SceneError::Model(format!("naming the hand's free joint: {e}")))?;
@@ -232,11 +239,30 @@ pub(crate) fn compose_floating(
     finish(spec, &[], object, description)
 }
 
-/// [`ALLEGRO_MJCF`] parsed and readied for `description` ([`Hand::prepare`]).
-pub(crate) fn allegro_spec(description: &Hand) -> Result<MjSpec, SceneError> {
-    let mut hand = parse(ALLEGRO_MJCF, "allegro_right.xml")?;
+/// The hand model that `description` names ([`HAND_MODELS`]), parsed and
+/// readied for it ([`Hand::prepare`]), and the name of its root body (the
+/// world's first child).
+pub(crate) fn hand_spec(description: &Hand) -> Result<(MjSpec, String), SceneError> {
+    let valid: Vec<&str> = HAND_MODELS.iter().map(|(n, _)| *n).collect();
+    let wanted = description.description().model.as_deref();
+    let (name, mjcf) = HAND_MODELS
+        .iter()
+        .find(|(n, _)| Some(*n) == wanted)
+        .ok_or_else(|| SceneError::Hand {
+            hand: description.name().to_string(),
+            reason: format!(
+                "`model = {wanted:?}` is not one of our hand models (valid: {}); a hand of your own goes in a --model scene",
+                valid.join(", ")
+            ),
+        })?;
+    let mut alone = parse(mjcf, name)?;
+    let root = compile(&mut alone)?
+        .id_to_name(mujoco_rs::prelude::MjtObjBase::mjOBJ_BODY, 1)
+        .ok_or(SceneError::Internal("a hand model's root body has a name"))?
+        .to_string();
+    let mut hand = parse(mjcf, name)?;
     description.prepare(&mut hand)?;
-    Ok(hand)
+    Ok((hand, root))
 }
 
 /// The composed, compiled scene before it is wrapped in a [`super::Scene`].
@@ -256,7 +282,7 @@ pub(crate) fn compose(
 ) -> Result<Composed, SceneError> {
     let mut spec = parse(&world_mjcf(object, container)?, "scene")?;
     let mut arm = parse(SAWYER_MJCF, "sawyer.xml")?;
-    let mut hand = allegro_spec(description)?;
+    let (mut hand, _) = hand_spec(description)?;
     attach_at_site(&mut arm, "hand_mount", &mut hand)?;
     attach_at_site(&mut spec, "arm_mount", &mut arm)?;
     finish(spec, &ARM_START, object, description)

@@ -490,7 +490,12 @@ mod tests {
         };
         assert_eq!(fingers(&d.squeeze), fingers(&o.squeeze));
         assert!(draft.guesses.len() >= 8 && draft.text.starts_with("# guess: palm body `palm`"));
-        // The draft fits the composed scene.
+        // The draft, naming our model, fits the composed scene.
+        let text = draft.text.replace(
+            "name = \"allegro_right\"",
+            "name = \"allegro_right\"\nmodel = \"allegro_right\"",
+        );
+        let drafted = Hand::parse(&text, "draft.toml").unwrap();
         Scene::build_with(&ObjectSpec::builtin("ball").unwrap(), &drafted).unwrap();
     }
 

@@ -11,7 +11,7 @@
 
 use mujoco_rs::prelude::MjtObjBase;
 
-use super::compose::{ALLEGRO_MJCF, allegro_spec, compile};
+use super::compose::{ALLEGRO_MJCF, compile, hand_spec};
 use super::{Hand, Handles, SceneError};
 
 /// The hand model's facts a floating-hand tool needs.
@@ -39,7 +39,7 @@ impl FloatingHand {
     /// root body hangs on the world at the origin with the identity orientation.
     pub fn allegro() -> Result<Self, SceneError> {
         let hand = Hand::allegro()?;
-        let mut spec = allegro_spec(&hand)?;
+        let (mut spec, _) = hand_spec(&hand)?;
         let model = compile(&mut spec)?;
         let handles = Handles::resolve(&model, &hand)?;
         let root = handles.hand_root.0;

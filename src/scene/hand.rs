@@ -19,6 +19,10 @@ use crate::math::Vec3;
 
 /// Our right Allegro hand's description (`assets/hands/allegro.toml`), embedded.
 pub const ALLEGRO_HAND: &str = include_str!("../../assets/hands/allegro.toml");
+/// Our three-digit hand's description (`assets/hands/tri3.toml`), embedded.
+pub const TRI3_HAND: &str = include_str!("../../assets/hands/tri3.toml");
+/// Our hands' descriptions by name: `--hand NAME`.
+pub const BUILTIN_HANDS: [(&str, &str); 2] = [("allegro_right", ALLEGRO_HAND), ("tri3", TRI3_HAND)];
 /// Fewest digits a hand may have.
 pub const MIN_DIGITS: usize = 2;
 /// Most digits a hand may have.
@@ -151,6 +155,10 @@ pub struct CloseSpec {
 pub struct HandDescription {
     /// The hand's name.
     pub name: String,
+    /// Which of our hand models it describes (`allegro_right`, `tri3`), for
+    /// composing it on our arm or floating; `None`: a hand of a `--model` scene.
+    #[serde(default)]
+    pub model: Option<String>,
     /// The palm frame.
     pub palm: PalmSpec,
     /// The digits, 2 to 5 (`[[digit]]` tables).
@@ -179,7 +187,33 @@ pub struct Hand {
 impl Hand {
     /// Our right Allegro hand ([`ALLEGRO_HAND`]).
     pub fn allegro() -> Result<Self, SceneError> {
-        Self::parse(ALLEGRO_HAND, "allegro.toml")
+        Self::builtin("allegro_right")
+    }
+
+    /// One of our hands by name ([`BUILTIN_HANDS`]); the error lists them.
+    pub fn builtin(name: &str) -> Result<Self, SceneError> {
+        let (_, text) = BUILTIN_HANDS
+            .iter()
+            .find(|(n, _)| *n == name)
+            .ok_or_else(|| {
+                let valid: Vec<&str> = BUILTIN_HANDS.iter().map(|(n, _)| *n).collect();
+                hand_error(
+                    name,
+                    format!(
+                        "no such hand of ours (valid: {}, or a FILE.toml)",
+                        valid.join(", ")
+                    ),
+                )
+            })?;
+        Self::parse(text, name)
+    }
+
+    /// A file ending in `.toml` ([`Hand::read`]), else one of ours ([`Hand::builtin`]).
+    pub fn named(name_or_path: &Path) -> Result<Self, SceneError> {
+        match name_or_path.extension() {
+            Some(ext) if ext == "toml" => Self::read(name_or_path),
+            _ => Self::builtin(&name_or_path.display().to_string()),
+        }
     }
 
     /// Parses and checks a description; `what` names it in errors, which are one
@@ -520,6 +554,14 @@ mod tests {
         let hand = Hand::allegro().unwrap();
         let d = hand.description();
         assert_eq!(hand.name(), "allegro_right");
+        assert_eq!(d.model.as_deref(), Some("allegro_right"));
+        let tri = Hand::named(Path::new("tri3")).unwrap();
+        assert_eq!(tri.description().digits.len(), 3);
+        let e = Hand::named(Path::new("shadow")).unwrap_err().to_string();
+        assert!(
+            e.contains("valid: allegro_right, tri3, or a FILE.toml"),
+            "{e}"
+        );
         let names: Vec<&str> = d.digits.iter().map(|d| d.name.as_str()).collect();
         assert_eq!(names, ["ff", "mf", "rf", "th"]);
         assert_eq!(d.digits.iter().filter(|d| d.opposes).count(), 1);

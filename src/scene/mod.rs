@@ -39,15 +39,15 @@ use crate::math;
 pub use compose::{
     ALLEGRO_MJCF, ARM_BASE, ARM_START, DEXGRASPBENCH_CONDIM, DEXGRASPBENCH_FRICTION,
     DEXGRASPBENCH_HAND_SOLIMP, DEXGRASPBENCH_HAND_SOLREF, DEXGRASPBENCH_OBJECT_MASS,
-    HAND_FREE_JOINT, HAND_MOCAP, SAWYER_MJCF, START_KEY,
+    HAND_FREE_JOINT, HAND_MOCAP, HAND_MODELS, SAWYER_MJCF, START_KEY, TRI3_MJCF,
 };
 pub use contacts::{ContactDepth, GeomSet, contact_depth};
 pub use container::ContainerSpec;
 pub use describe::{HandDraft, describe_hand};
 pub use floating_hand::FloatingHand;
 pub use hand::{
-    ALLEGRO_HAND, Axis, CloseSpec, Digit, DigitSpec, Drive, Hand, HandDescription, MAX_DIGITS,
-    MAX_HAND_BYTES, MAX_SHIFT, MIN_DIGITS, PALM_BODY_SITE, PalmSpec,
+    ALLEGRO_HAND, Axis, BUILTIN_HANDS, CloseSpec, Digit, DigitSpec, Drive, Hand, HandDescription,
+    MAX_DIGITS, MAX_HAND_BYTES, MAX_SHIFT, MIN_DIGITS, PALM_BODY_SITE, PalmSpec, TRI3_HAND,
 };
 pub use handles::{
     ActuatorId, BodyId, CONTAINER, GeomId, Handles, JointId, OBJECT, ObjectHandles, RobotJoint,
@@ -233,13 +233,13 @@ pub enum SceneSource {
     Composed {
         /// The arm model (`sawyer`).
         arm: String,
-        /// The hand model (`allegro_right`).
+        /// The hand model (`allegro_right`, `tri3`).
         hand: String,
     },
     /// Composed by [`Scene::floating`]: our hand model (by name) alone, its root
     /// welded to a mocap body, and the object, in DexGraspBench's settings.
     Floating {
-        /// The hand model (`allegro_right`).
+        /// The hand model (`allegro_right`, `tri3`).
         hand: String,
     },
     /// Loaded by [`Scene::load`] from this MJCF file (absolute path).
@@ -256,8 +256,8 @@ impl Scene {
         Self::build_with(object, &Hand::allegro()?)
     }
 
-    /// [`Scene::build`] with `hand` describing our Allegro model (a pre-shape,
-    /// squeeze or palm shift of one's own); its names are checked against it.
+    /// [`Scene::build`] with the hand model that `hand` names (`model`: our
+    /// Allegro or our three-digit hand), its names checked against it.
     pub fn build_with(object: &ObjectSpec, hand: &Hand) -> Result<Self, SceneError> {
         logging::route_mujoco_messages();
         let container = ContainerSpec::default();
@@ -272,7 +272,7 @@ impl Scene {
             container: Some(container),
             source: SceneSource::Composed {
                 arm: "sawyer".into(),
-                hand: "allegro_right".into(),
+                hand: hand.description().model.clone().unwrap_or_default(),
             },
         })
     }
@@ -296,7 +296,7 @@ impl Scene {
         Self::floating_with(object, hand_root_pose, &Hand::allegro()?)
     }
 
-    /// [`Scene::floating`] with `hand` describing our Allegro model.
+    /// [`Scene::floating`] with the hand model that `hand` names.
     pub fn floating_with(
         object: &ObjectSpec,
         hand_root_pose: &[f64; 7],
@@ -325,7 +325,7 @@ impl Scene {
             object: Some(object),
             container: None,
             source: SceneSource::Floating {
-                hand: "allegro_right".into(),
+                hand: hand.description().model.clone().unwrap_or_default(),
             },
         })
     }
