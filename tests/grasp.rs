@@ -128,3 +128,24 @@ fn trials_with_the_same_seed_give_the_same_table() {
         );
     }
 }
+
+/// Our three-digit hand on the arm, from its description: randomised balls
+/// are lifted and held, and every record names the hand and replays the same.
+#[test]
+fn the_three_digit_hand_grasps_randomised_balls() {
+    use dexgrasp::experiments::run_trials_with;
+    use dexgrasp::scene::Hand;
+    let hand = Hand::builtin("tri3").unwrap();
+    let ball = ObjectSpec::builtin("ball").unwrap();
+    let dir = std::env::temp_dir().join(format!("dexgrasp-tri3-{}", std::process::id()));
+    let task = TrialTask::Grasp(validated());
+    let report = run_trials_with("ball", &ball, &hand, 4, 0, &task, Some(&dir)).unwrap();
+    assert_eq!(report.success_rate, 1.0, "{:?}", report.trial_list);
+    let path = dir.join("ball_0000.grasp.json");
+    let record = dexgrasp::record::GraspRecord::read(&path).unwrap();
+    assert_eq!(record.hand.as_ref().unwrap().name, "tri3");
+    assert_eq!(record.joints.hand.len(), 8);
+    let again = dexgrasp::record::replay(&record).unwrap();
+    assert!(again.agrees && again.identical, "{:?}", again.replayed);
+    std::fs::remove_dir_all(&dir).ok();
+}

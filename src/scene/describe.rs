@@ -516,4 +516,16 @@ mod tests {
         );
         std::fs::remove_dir_all(&dir).ok();
     }
+
+    #[test]
+    fn our_three_digit_hand_is_drafted_as_described() {
+        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/models/tri3.xml");
+        let drafted = Hand::parse(&describe_hand(&path).unwrap().text, "tri3 draft").unwrap();
+        let ours = Hand::builtin("tri3").unwrap();
+        let (d, o) = (drafted.description(), ours.description());
+        assert_eq!(
+            (&d.digits, &d.palm, &d.squeeze),
+            (&o.digits, &o.palm, &o.squeeze)
+        );
+    }
 }

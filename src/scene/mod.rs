@@ -731,4 +731,37 @@ mod tests {
         let (m, h) = (scene.model(), scene.handles());
         assert_eq!(m.site_bodyid()[site.0] as usize, h.hand_root.0);
     }
+
+    #[test]
+    fn our_three_digit_hand_composes_on_the_arm_and_floats() {
+        let ball = ObjectSpec::builtin("ball").unwrap();
+        let tri = Hand::builtin("tri3").unwrap();
+        let scene = Scene::build_with(&ball, &tri).unwrap();
+        let h = scene.handles();
+        assert_eq!(
+            (h.arm_joints.len(), h.hand_joints.len(), h.digits.len()),
+            (7, 8, 3)
+        );
+        assert_eq!(h.digits.iter().filter(|d| d.opposes).count(), 1);
+        let hand = |s: &SceneSource| match s {
+            SceneSource::Composed { hand, .. } | SceneSource::Floating { hand } => hand.clone(),
+            SceneSource::Mjcf { .. } => String::new(),
+        };
+        assert_eq!(hand(scene.source()), "tri3");
+        let root = [0.9, -0.2, 1.05, 0.5, 0.5, -0.5, 0.5];
+        let floating = Scene::floating_with(&ball, &root, &tri).unwrap();
+        let (m, fh) = (floating.model(), floating.handles());
+        assert_eq!(
+            m.id_to_name(MjtObjBase::mjOBJ_BODY, fh.hand_root.0),
+            Some("tri_palm")
+        );
+        assert_eq!(hand(floating.source()), "tri3");
+        // A description naming none of our models composes on nothing.
+        let text = TRI3_HAND.replace("model = \"tri3\"\n", "");
+        let e = Scene::build_with(&ball, &Hand::parse(&text, "x").unwrap()).unwrap_err();
+        assert!(
+            e.to_string().contains("(valid: allegro_right, tri3)"),
+            "{e}"
+        );
+    }
 }
