@@ -13,6 +13,7 @@
 mod compose;
 mod contacts;
 mod container;
+mod decompose;
 mod describe;
 mod floating_hand;
 mod hand;
@@ -20,12 +21,15 @@ mod handles;
 mod kinematics;
 mod logging;
 mod mesh;
+mod mesh_object;
 mod mjcf_object;
 mod object;
 mod pairs;
+mod procedural;
 mod render;
 mod snapshot;
 mod state;
+mod surface;
 mod tessellate;
 mod weightless;
 
@@ -43,6 +47,10 @@ pub use compose::{
 };
 pub use contacts::{ContactDepth, GeomSet, contact_depth};
 pub use container::ContainerSpec;
+pub use decompose::{
+    CONVEX_RATIO, Decomposition, DecompositionSettings, MAX_PARTS, MAX_REFINEMENTS, MAX_RESOLUTION,
+    MIN_RESOLUTION, cache_dir, decompose, decompose_in,
+};
 pub use describe::{HandDraft, describe_hand};
 pub use floating_hand::FloatingHand;
 pub use hand::{
@@ -54,15 +62,18 @@ pub use handles::{
     SiteId,
 };
 pub use kinematics::{GeomDistance, Kinematics};
-pub use mesh::TriangleMesh;
+pub use mesh::{TriangleMesh, WELD_TOLERANCE};
+pub use mesh_object::{DecompositionReport, ObjectSurface};
 pub use object::{
-    BUILTIN_OBJECTS, MAX_MASS, MAX_POSITION, ObjectSpec, SHAPE_SPECS, Shape, TABLE_SPOT_XY,
-    TABLE_TOP_Z,
+    BUILTIN_OBJECTS, MAX_EXTENT, MAX_MASS, MAX_POSITION, ObjectSpec, Part,
+    SHAPE_SPECS, Shape, TABLE_SPOT_XY, TABLE_TOP_Z, part_name,
 };
 pub use pairs::{GeomPair, PairKind, collides, hand_pairs};
+pub use procedural::{PROCEDURAL_OBJECTS, procedural};
 pub use render::{CAMERAS, Image, MAX_PICTURE, Marker, Renderer};
 pub use snapshot::{STATE_FORMAT, STATE_VERSION, SimulationState, StateFile};
 pub use state::{JointValue, JointValues};
+pub use surface::Surface;
 pub use tessellate::{BANDS, SEGMENTS};
 pub use weightless::weightless;
 
@@ -578,7 +589,7 @@ mod tests {
             assert_eq!(&m.geom_solref()[g.0][..2], &DEXGRASPBENCH_HAND_SOLREF);
             assert_eq!(&m.geom_solimp()[g.0][..3], &DEXGRASPBENCH_HAND_SOLIMP);
         }
-        assert_eq!(m.geom_priority()[o.geom.0], 0);
+        assert_eq!(m.geom_priority()[o.geoms[0].0], 0);
         // The start holds the hand open at the root pose, the object at its pose.
         let data = scene.start_data();
         let p = data.xpos()[root_body];

@@ -8,8 +8,10 @@ use serde::{Deserialize, Serialize};
 use super::{SynthesisError, SynthesisSettings};
 use crate::quality::{Contact, DirectionSet, FrictionCone, GraspMatrix, evaluate_matrix, q_plus};
 use crate::scene::{
-    BodyId, GeomDistance, GeomId, GeomPair, Kinematics, PairKind, RobotJoint, Scene,
+    BodyId, GeomDistance, GeomId, GeomPair, Kinematics, ObjectSurface, PairKind, RobotJoint,
+    Scene,
 };
+use crate::math::Vec3;
 
 /// One digit's distance to the object at the answer.
 #[derive(Debug, Clone, Serialize, Deserialize)]
@@ -20,6 +22,10 @@ pub struct FingerContact {
     pub distance: f64,
     /// max(0, −distance) \[m\].
     pub penetration: f64,
+    /// Distance of the fingertip's nearest point on the object's parts to the
+    /// object's real surface \[m\]; `None` when the parts are the surface.
+    #[serde(default)]
+    pub surface_distance: Option<f64>,
 }
 
 /// The force-closure metrics of the fingertip contacts (see [`crate::quality`]).
@@ -82,8 +88,11 @@ pub(crate) struct HandGeometry {
     digits: Vec<(Vec<GeomId>, String)>,
     /// Hand geoms on links that may not touch the object.
     untouchable: Vec<GeomId>,
-    object: GeomId,
+    /// The object's parts.
+    object: Vec<GeomId>,
     pub object_body: crate::scene::BodyId,
+    /// The object's real surface, when its parts are not.
+    surface: Option<std::sync::Arc<ObjectSurface>>,
     /// The hand's collision pairs ([`Handles::hand_pairs`](crate::scene::Handles)).
     pairs: Vec<GeomPair>,
 }
@@ -115,8 +124,9 @@ impl HandGeometry {
             joints: h.hand_joints.clone(),
             digits,
             untouchable,
-            object: object.geom,
+            object: object.geoms.clone(),
             object_body: object.body,
+            surface: scene.object().and_then(|o| o.surface.clone()),
             pairs: h.hand_pairs.clone(),
         })
     }
@@ -126,19 +136,39 @@ impl HandGeometry {
         self.digits.len()
     }
 
-    /// Each digit's nearest contact geom and its distance to the object at the
-    /// kinematics' configuration.
-    fn tip_distances(&self, kin: &mut Kinematics) -> Vec<(GeomId, GeomDistance)> {
+    /// Each digit's nearest contact geom, its distance to the object's nearest
+    /// part at the kinematics' configuration, and that part.
+    fn tip_distances(&self, kin: &mut Kinematics) -> Vec<(GeomId, GeomDistance, GeomId)> {
         self.digits
             .iter()
             .map(|(geoms, _)| {
                 geoms
                     .iter()
-                    .map(|&g| (g, kin.geom_distance(g, self.object, TIP_RANGE)))
+                    .map(|&g| {
+                        let (d, part) = self.nearest_part(kin, g);
+                        (g, d, part)
+                    })
                     .min_by(|a, b| a.1.distance.total_cmp(&b.1.distance))
             })
             .collect::<Option<_>>()
             .unwrap_or_default()
+    }
+
+    /// The distance from `geom` to the object's nearest part (exact: a part
+    /// whose bounding sphere is farther than the best distance so far is skipped).
+    fn nearest_part(&self, kin: &mut Kinematics, geom: GeomId) -> (GeomDistance, GeomId) {
+        let first = self.object[0];
+        let mut best = (kin.geom_distance(geom, first, TIP_RANGE), first);
+        for &part in &self.object[1..] {
+            if kin.bounding_gap(geom, part) >= best.0.distance {
+                continue;
+            }
+            let d = kin.geom_distance(geom, part, TIP_RANGE);
+            if d.distance < best.0.distance {
+                best = (d, part);
+            }
+        }
+        best
     }
 
     /// Stacked residuals r and Jacobian ∂r/∂q (hand joints): √β (dᵢ − g) for
@@ -155,8 +185,8 @@ impl HandGeometry {
         let wp = (PENALTY_WEIGHT * settings.beta).sqrt();
         let mut rows: Vec<(f64, f64, GeomDistance, GeomId, GeomId)> = Vec::new();
         let mut deepest = 0.0_f64;
-        for (tip, d) in self.tip_distances(kin) {
-            rows.push((wt * (d.distance - settings.gap), wt, d, tip, self.object));
+        for (tip, d, part) in self.tip_distances(kin) {
+            rows.push((wt * (d.distance - settings.gap), wt, d, tip, part));
         }
         for p in &self.pairs {
             let threshold = match p.kind {
@@ -219,7 +249,7 @@ impl HandGeometry {
     pub fn contacts(&self, kin: &mut Kinematics) -> Option<Vec<Contact>> {
         self.tip_distances(kin)
             .iter()
-            .map(|(_, d)| {
+            .map(|(_, d, _)| {
                 let inward = -d.separating_direction()?;
                 Contact::new(d.on_second, inward, None).ok()
             })
@@ -279,13 +309,22 @@ impl HandGeometry {
 
     /// Per-digit distances, for the report.
     pub fn fingers(&self, kin: &mut Kinematics) -> Vec<FingerContact> {
+        let (x, q) = kin.body_pose(self.object_body);
+        let to_object = |p: &Vec3| {
+            let q = crate::math::unit_quaternion(q).unwrap_or_default();
+            (q.inverse() * (p - Vec3::from(x))).into()
+        };
         self.tip_distances(kin)
             .iter()
             .zip(&self.digits)
-            .map(|((_, d), (_, site))| FingerContact {
+            .map(|((_, d, _), (_, site))| FingerContact {
                 site: site.clone(),
                 distance: d.distance,
                 penetration: (-d.distance).max(0.0),
+                surface_distance: self
+                    .surface
+                    .as_ref()
+                    .map(|s| s.distance(to_object(&d.on_second))),
             })
             .collect()
     }

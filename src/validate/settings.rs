@@ -18,6 +18,11 @@ pub struct ValidationSettings {
     /// Deepest hand–object penetration \[m\] accepted at the start of the lift;
     /// default 0.01.
     pub max_penetration: f64,
+    /// Farthest a hand–object contact may lie from the object's real surface at
+    /// the end of the hold \[m\] (a contact on a convex part over empty space is
+    /// not a grasp); default 0.002. Objects whose parts are their surface pass.
+    #[serde(default = "default_max_surface_distance")]
+    pub max_surface_distance: f64,
     /// Height the palm rises \[m\]; default 0.20.
     pub lift_height: f64,
     /// Duration T of the lift \[s\]; default 1.5. Minimum-jerk timing, so the
@@ -75,6 +80,10 @@ pub struct ValidationSettings {
     pub frame_interval: f64,
 }
 
+fn default_max_surface_distance() -> f64 {
+    0.002
+}
+
 impl Default for ValidationSettings {
     fn default() -> Self {
         Self {
@@ -82,6 +91,7 @@ impl Default for ValidationSettings {
             squeeze_duration: 0.3,
             settle_duration: 0.2,
             max_penetration: 0.01,
+            max_surface_distance: default_max_surface_distance(),
             lift_height: 0.20,
             lift_duration: 1.5,
             waypoint_spacing: 0.01,
@@ -126,6 +136,7 @@ impl ValidationSettings {
         ];
         let non_negative = [
             ("max_penetration", self.max_penetration),
+            ("max_surface_distance", self.max_surface_distance),
             ("min_object_rise", self.min_object_rise),
             ("max_slip", self.max_slip),
             ("max_slip_angle_deg", self.max_slip_angle_deg),
