@@ -490,7 +490,12 @@ mod tests {
         };
         assert_eq!(fingers(&d.squeeze), fingers(&o.squeeze));
         assert!(draft.guesses.len() >= 8 && draft.text.starts_with("# guess: palm body `palm`"));
-        // The draft fits the composed scene.
+        // The draft, naming our model, fits the composed scene.
+        let text = draft.text.replace(
+            "name = \"allegro_right\"",
+            "name = \"allegro_right\"\nmodel = \"allegro_right\"",
+        );
+        let drafted = Hand::parse(&text, "draft.toml").unwrap();
         Scene::build_with(&ObjectSpec::builtin("ball").unwrap(), &drafted).unwrap();
     }
 
@@ -510,5 +515,17 @@ mod tests {
             "{e}"
         );
         std::fs::remove_dir_all(&dir).ok();
+    }
+
+    #[test]
+    fn our_three_digit_hand_is_drafted_as_described() {
+        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/models/tri3.xml");
+        let drafted = Hand::parse(&describe_hand(&path).unwrap().text, "tri3 draft").unwrap();
+        let ours = Hand::builtin("tri3").unwrap();
+        let (d, o) = (drafted.description(), ours.description());
+        assert_eq!(
+            (&d.digits, &d.palm, &d.squeeze),
+            (&o.digits, &o.palm, &o.squeeze)
+        );
     }
 }

@@ -44,7 +44,7 @@ use crate::math;
 pub use compose::{
     ALLEGRO_MJCF, ARM_BASE, ARM_START, DEXGRASPBENCH_CONDIM, DEXGRASPBENCH_FRICTION,
     DEXGRASPBENCH_HAND_SOLIMP, DEXGRASPBENCH_HAND_SOLREF, DEXGRASPBENCH_OBJECT_MASS,
-    HAND_FREE_JOINT, HAND_MOCAP, SAWYER_MJCF, START_KEY,
+    HAND_FREE_JOINT, HAND_MOCAP, HAND_MODELS, SAWYER_MJCF, START_KEY, TRI3_MJCF,
 };
 pub use contacts::{ContactDepth, GeomSet, contact_depth};
 pub use container::ContainerSpec;
@@ -55,8 +55,8 @@ pub use decompose::{
 pub use describe::{HandDraft, describe_hand};
 pub use floating_hand::FloatingHand;
 pub use hand::{
-    ALLEGRO_HAND, Axis, CloseSpec, Digit, DigitSpec, Drive, Hand, HandDescription, MAX_DIGITS,
-    MAX_HAND_BYTES, MAX_SHIFT, MIN_DIGITS, PALM_BODY_SITE, PalmSpec,
+    ALLEGRO_HAND, Axis, BUILTIN_HANDS, CloseSpec, Digit, DigitSpec, Drive, Hand, HandDescription,
+    MAX_DIGITS, MAX_HAND_BYTES, MAX_SHIFT, MIN_DIGITS, PALM_BODY_SITE, PalmSpec, TRI3_HAND,
 };
 pub use handles::{
     ActuatorId, BodyId, CONTAINER, GeomId, Handles, JointId, OBJECT, ObjectHandles, RobotJoint,
@@ -246,13 +246,13 @@ pub enum SceneSource {
     Composed {
         /// The arm model (`sawyer`).
         arm: String,
-        /// The hand model (`allegro_right`).
+        /// The hand model (`allegro_right`, `tri3`).
         hand: String,
     },
     /// Composed by [`Scene::floating`]: our hand model (by name) alone, its root
     /// welded to a mocap body, and the object, in DexGraspBench's settings.
     Floating {
-        /// The hand model (`allegro_right`).
+        /// The hand model (`allegro_right`, `tri3`).
         hand: String,
     },
     /// Loaded by [`Scene::load`] from this MJCF file (absolute path).
@@ -269,8 +269,8 @@ impl Scene {
         Self::build_with(object, &Hand::allegro()?)
     }
 
-    /// [`Scene::build`] with `hand` describing our Allegro model (a pre-shape,
-    /// squeeze or palm shift of one's own); its names are checked against it.
+    /// [`Scene::build`] with the hand model that `hand` names (`model`: our
+    /// Allegro or our three-digit hand), its names checked against it.
     pub fn build_with(object: &ObjectSpec, hand: &Hand) -> Result<Self, SceneError> {
         logging::route_mujoco_messages();
         let container = ContainerSpec::default();
@@ -285,7 +285,7 @@ impl Scene {
             container: Some(container),
             source: SceneSource::Composed {
                 arm: "sawyer".into(),
-                hand: "allegro_right".into(),
+                hand: hand.description().model.clone().unwrap_or_default(),
             },
         })
     }
@@ -309,7 +309,7 @@ impl Scene {
         Self::floating_with(object, hand_root_pose, &Hand::allegro()?)
     }
 
-    /// [`Scene::floating`] with `hand` describing our Allegro model.
+    /// [`Scene::floating`] with the hand model that `hand` names.
     pub fn floating_with(
         object: &ObjectSpec,
         hand_root_pose: &[f64; 7],
@@ -338,7 +338,7 @@ impl Scene {
             object: Some(object),
             container: None,
             source: SceneSource::Floating {
-                hand: "allegro_right".into(),
+                hand: hand.description().model.clone().unwrap_or_default(),
             },
         })
     }
@@ -743,5 +743,38 @@ mod tests {
         assert_eq!(scene.handles().palm, site);
         let (m, h) = (scene.model(), scene.handles());
         assert_eq!(m.site_bodyid()[site.0] as usize, h.hand_root.0);
+    }
+
+    #[test]
+    fn our_three_digit_hand_composes_on_the_arm_and_floats() {
+        let ball = ObjectSpec::builtin("ball").unwrap();
+        let tri = Hand::builtin("tri3").unwrap();
+        let scene = Scene::build_with(&ball, &tri).unwrap();
+        let h = scene.handles();
+        assert_eq!(
+            (h.arm_joints.len(), h.hand_joints.len(), h.digits.len()),
+            (7, 8, 3)
+        );
+        assert_eq!(h.digits.iter().filter(|d| d.opposes).count(), 1);
+        let hand = |s: &SceneSource| match s {
+            SceneSource::Composed { hand, .. } | SceneSource::Floating { hand } => hand.clone(),
+            SceneSource::Mjcf { .. } => String::new(),
+        };
+        assert_eq!(hand(scene.source()), "tri3");
+        let root = [0.9, -0.2, 1.05, 0.5, 0.5, -0.5, 0.5];
+        let floating = Scene::floating_with(&ball, &root, &tri).unwrap();
+        let (m, fh) = (floating.model(), floating.handles());
+        assert_eq!(
+            m.id_to_name(MjtObjBase::mjOBJ_BODY, fh.hand_root.0),
+            Some("tri_palm")
+        );
+        assert_eq!(hand(floating.source()), "tri3");
+        // A description naming none of our models composes on nothing.
+        let text = TRI3_HAND.replace("model = \"tri3\"\n", "");
+        let e = Scene::build_with(&ball, &Hand::parse(&text, "x").unwrap()).unwrap_err();
+        assert!(
+            e.to_string().contains("(valid: allegro_right, tri3)"),
+            "{e}"
+        );
     }
 }
