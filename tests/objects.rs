@@ -109,15 +109,13 @@ fn a_decomposed_mug_is_grasped_on_its_real_surface() {
     for k in 0..4 {
         let scene = Scene::build(&turned(&mug, k as f64 * 1.5)).unwrap();
         let run = run_grasp(&scene, &validated(), None).unwrap();
-        if let Some(check) = run
+        let check = run
             .validation
             .as_ref()
-            .and_then(|v| v.lift.as_ref()?.surface.clone())
-        {
-            if run.success {
-                lifted += 1;
-                assert!(check.max_distance <= 0.002, "{check:?}");
-            }
+            .and_then(|v| v.lift.as_ref()?.surface.clone());
+        if let (Some(check), true) = (check, run.success) {
+            lifted += 1;
+            assert!(check.max_distance <= 0.002, "{check:?}");
         }
     }
     assert!(lifted >= 2, "{lifted} of 4 lifted");

@@ -80,8 +80,8 @@ fn object_of(model: &MjModel) -> Result<MjcfObject, String> {
 fn subtree(model: &MjModel, body: usize) -> Vec<usize> {
     let parents = model.body_parentid();
     let mut bodies = vec![body];
-    for b in body + 1..model.ffi().nbody as usize {
-        if bodies.contains(&(parents[b] as usize)) {
+    for (b, &parent) in parents.iter().enumerate().skip(body + 1) {
+        if bodies.contains(&(parent as usize)) {
             bodies.push(b);
         }
     }

@@ -382,7 +382,8 @@ fn synthesize_at(
     let off_surface = fingers
         .iter()
         .filter_map(|f| Some((f, f.surface_distance?)))
-        .filter(|(_, d)| !(*d <= settings.surface_tolerance))
+        // NaN (a distance that could not be measured) counts as off.
+        .filter(|(_, d)| d.is_nan() || *d > settings.surface_tolerance)
         .max_by(|a, b| a.1.total_cmp(&b.1));
     let mut qpos = pre.qpos.clone();
     for (j, v) in geometry.joints.iter().zip(x.iter()) {

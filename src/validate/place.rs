@@ -134,7 +134,7 @@ impl Placement<'_> {
     fn run(&self, on_frame: FrameCallback) -> Result<PlaceReport, ValidationError> {
         let lifted = match self.validation.grasp_and_lift(on_frame)? {
             Staged::Rejected(rejection) => return Ok(self.report(rejected(rejection))),
-            Staged::Lifted(lifted) => lifted,
+            Staged::Lifted(lifted) => *lifted,
         };
         if let Some(failure) = lifted.failure.clone() {
             return Ok(self.report(not_carried(lifted, PlaceFailure::Grasp { failure })));

@@ -78,7 +78,7 @@ pub(super) enum Staged<'f> {
     /// Rejected before the lift.
     Rejected(Rejection),
     /// Lifted and held (whether or not it held on), the timeline still running.
-    Lifted(Lifted<'f>),
+    Lifted(Box<Lifted<'f>>),
 }
 
 /// A start rejected before the lift, and where it stopped.
@@ -136,7 +136,7 @@ impl<'a> Validation<'a> {
     fn run(&self, on_frame: FrameCallback) -> Result<ValidationReport, ValidationError> {
         let lifted = match self.grasp_and_lift(on_frame)? {
             Staged::Rejected(rejection) => return Ok(rejected(rejection)),
-            Staged::Lifted(lifted) => lifted,
+            Staged::Lifted(lifted) => *lifted,
         };
         let (trajectory, data) = lifted.timeline.finish();
         let disturbance = match self.settings.disturbance {
@@ -219,14 +219,14 @@ impl<'a> Validation<'a> {
             let hand = GeomSet::hand(scene.model(), scene.handles());
             check_surface(timeline.data(), &hand, &self.object, surface)
         });
-        Ok(Staged::Lifted(Lifted {
+        Ok(Staged::Lifted(Box::new(Lifted {
             failure: judge(&lift, settings),
             timeline,
             path,
             grip,
             grasped,
             lift,
-        }))
+        })))
     }
 
     /// Stage 0: the start state with the arm at pre-grasp and the hand open, at
@@ -301,7 +301,8 @@ fn judge(lift: &LiftReport, settings: &ValidationSettings) -> Option<Failure> {
         .contacts
         .iter()
         .max_by(|a, b| a.distance.total_cmp(&b.distance))?;
-    (!(farthest.distance <= settings.max_surface_distance)).then(|| Failure::OffSurface {
+    let off = farthest.distance.is_nan() || farthest.distance > settings.max_surface_distance;
+    off.then(|| Failure::OffSurface {
         geom: farthest.geom.clone(),
         distance: farthest.distance,
         limit: settings.max_surface_distance,
