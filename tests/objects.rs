@@ -14,6 +14,14 @@ fn validated() -> GraspOptions {
     }
 }
 
+/// A validated grasp of the scene's object, which must hold.
+fn held(scene: &Scene) -> dexgrasp::experiments::GraspRun {
+    let run = run_grasp(scene, &validated(), None).unwrap();
+    let failure = run.validation.as_ref().map(|v| &v.failure);
+    assert!(run.success, "{:?} {failure:?}", run.synthesis.reason);
+    run
+}
+
 /// The object turned by `yaw` about the vertical, resting where it was.
 fn turned(object: &ObjectSpec, yaw: f64) -> ObjectSpec {
     let turn = [(yaw / 2.0).cos(), 0.0, 0.0, (yaw / 2.0).sin()];
@@ -42,13 +50,7 @@ fn an_mjcf_body_of_several_geoms_is_one_object() {
     assert_eq!(object.parts.len(), 3);
     let scene = Scene::build(&object).unwrap();
     assert_eq!(scene.handles().object.as_ref().unwrap().geoms.len(), 3);
-    let run = run_grasp(&scene, &validated(), None).unwrap();
-    assert!(
-        run.success,
-        "{:?} {:?}",
-        run.synthesis.reason,
-        run.validation.map(|v| v.failure)
-    );
+    held(&scene);
 }
 
 /// The old way, the L-bracket as the one convex hull MuJoCo would make of it:
@@ -126,12 +128,6 @@ fn a_decomposed_mug_is_grasped_on_its_real_surface() {
 #[test]
 fn a_flat_slab_is_lifted_from_a_less_open_hand() {
     let scene = Scene::build(&ObjectSpec::parse("slab").unwrap()).unwrap();
-    let run = run_grasp(&scene, &validated(), None).unwrap();
-    assert!(
-        run.success,
-        "{:?} {:?}",
-        run.synthesis.reason,
-        run.validation.map(|v| v.failure)
-    );
+    let run = held(&scene);
     assert!(run.synthesis.opening < 1.0, "{}", run.synthesis.opening);
 }

@@ -275,19 +275,37 @@ impl Scene {
         logging::route_mujoco_messages();
         let container = ContainerSpec::default();
         let composed = compose::compose(object, &container, hand)?;
-        Ok(Self {
+        let source = SceneSource::Composed {
+            arm: "sawyer".into(),
+            hand: hand.description().model.clone().unwrap_or_default(),
+        };
+        Ok(Self::of_composed(
+            composed,
+            hand,
+            object.clone(),
+            Some(container),
+            source,
+        ))
+    }
+
+    /// The scene of a composition of ours.
+    fn of_composed(
+        composed: compose::Composed,
+        hand: &Hand,
+        object: ObjectSpec,
+        container: Option<ContainerSpec>,
+        source: SceneSource,
+    ) -> Self {
+        Self {
             model: Arc::new(composed.model),
             handles: composed.handles,
             hand: hand.clone(),
             start: composed.start,
             mjcf: OnceLock::from(composed.mjcf),
-            object: Some(object.clone()),
-            container: Some(container),
-            source: SceneSource::Composed {
-                arm: "sawyer".into(),
-                hand: hand.description().model.clone().unwrap_or_default(),
-            },
-        })
+            object: Some(object),
+            container,
+            source,
+        }
     }
 
     /// Composes DexGraspBench's floating-hand scene: the Allegro hand alone (no
@@ -329,18 +347,10 @@ impl Scene {
         let [qw, qx, qy, qz] = math::wxyz(&unit);
         let object = object.clone().with_mass(DEXGRASPBENCH_OBJECT_MASS)?;
         let composed = compose::compose_floating(&object, &[x, y, z, qw, qx, qy, qz], hand)?;
-        Ok(Self {
-            model: Arc::new(composed.model),
-            handles: composed.handles,
-            hand: hand.clone(),
-            start: composed.start,
-            mjcf: OnceLock::from(composed.mjcf),
-            object: Some(object),
-            container: None,
-            source: SceneSource::Floating {
-                hand: hand.description().model.clone().unwrap_or_default(),
-            },
-        })
+        let source = SceneSource::Floating {
+            hand: hand.description().model.clone().unwrap_or_default(),
+        };
+        Ok(Self::of_composed(composed, hand, object, None, source))
     }
 
     /// Loads a user's scene from an MJCF file whose hand is our Allegro's

@@ -359,10 +359,11 @@ impl ObjectSpec {
     /// with its dimensions in metres: `sphere:r=R`, `box:hx=X,hy=Y,hz=Z`
     /// (half-extents), `cylinder:r=R,h=H` (H the full height), `capsule:r=R,h=H`
     /// (H the full length of the straight part), `ellipsoid:a=A,b=B,c=C`
-    /// (semi-axes), `mesh:PATH[,scale=S][,up=AXIS]` (OBJ or STL; see
-    /// [`mesh_object`](super::mesh_object) for pieces and decomposition), or
-    /// `mjcf:PATH` (one body of an MJCF file, its collision geoms the parts; see
-    /// [`mjcf_object`](super::mjcf_object)). Mass 0.1 kg and friction 1.0
+    /// (semi-axes), `mesh:PATH[,scale=S][,up=AXIS]` (OBJ or STL, split into
+    /// convex parts by [`decompose`](super::decompose)), our procedural objects
+    /// by name ([`PROCEDURAL_OBJECTS`](super::PROCEDURAL_OBJECTS)), or
+    /// `mjcf:PATH` (one body of an MJCF file, its collision geoms the parts;
+    /// docs/objects.md). Mass 0.1 kg and friction 1.0
     /// unless overridden; an `mjcf:` object takes the body's compiled mass and
     /// its geoms' friction. Meshes and `mjcf:` objects are labelled by the file's
     /// stem. Every object rests on the table unless posed.
