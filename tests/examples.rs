@@ -98,3 +98,19 @@ fn grasp_and_trials_examples_run() {
     let trials = run_example("trials");
     assert!(trials.contains("| capsule | 4 |"), "{trials}");
 }
+
+#[test]
+fn objects_example_grasps_the_mug_on_its_real_surface() {
+    let out = run_example("objects");
+    assert!(out.starts_with("mug: "), "{out}");
+    assert!(number_after(&out, "mug: ") >= 2.0, "{out}");
+    let held = out
+        .lines()
+        .find(|l| l.starts_with("lifted and held: "))
+        .expect(&out);
+    assert!(held.starts_with("lifted and held: true"), "{held}");
+    assert!(
+        number_after(held, "farthest off the surface: ") <= 2.0,
+        "{held}"
+    );
+}
