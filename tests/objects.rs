@@ -131,3 +131,28 @@ fn a_flat_slab_is_lifted_from_a_less_open_hand() {
     let run = held(&scene);
     assert!(run.synthesis.opening < 1.0, "{}", run.synthesis.opening);
 }
+
+/// An object that rocks as placed (our banana lies on its curve) is let settle,
+/// and the grasp's scene has it where it came to rest; the ball rests as placed.
+#[test]
+fn objects_settle_before_the_grasp() {
+    use dexgrasp::experiments::resting;
+    use dexgrasp::validate::settled_object;
+    let ball = Scene::build(&ObjectSpec::parse("ball").unwrap()).unwrap();
+    assert!(settled_object(&ball).unwrap().is_none());
+    let banana = ObjectSpec::parse("banana").unwrap();
+    let placed = banana.world_position();
+    let settled = settled_object(&Scene::build(&banana).unwrap())
+        .unwrap()
+        .unwrap();
+    let p = settled.world_position();
+    let moved = (0..3)
+        .map(|k| (p[k] - placed[k]).powi(2))
+        .sum::<f64>()
+        .sqrt();
+    assert!(moved >= 0.0005, "{moved}");
+    let scene = resting(Scene::build(&banana).unwrap()).unwrap();
+    assert_eq!(scene.object().unwrap().world_position(), p);
+    // Settled once, it stays.
+    assert!(settled_object(&scene).unwrap().is_none());
+}

@@ -9,7 +9,7 @@ use dexgrasp::dataset::{
 };
 use dexgrasp::experiments::{DemoOptions, IkBenchOptions, IkBenchReport, run_demo, run_ik_bench};
 use dexgrasp::experiments::{
-    GraspOptions, run_grasp, run_sweep, run_trials_with, sweep_markdown, sweep_plot,
+    GraspOptions, resting, run_grasp, run_sweep, run_trials_with, sweep_markdown, sweep_plot,
     trials_markdown,
 };
 use dexgrasp::experiments::{PlaceOptions, PlaceRun, TrialTask, progress_bar, run_place};
@@ -579,7 +579,7 @@ fn grasp_cmd(
         run_args.json,
     );
     let settings = synthesis_settings(synthesis)?;
-    let scene = scene(args)?;
+    let scene = resting(scene(args)?)?;
     let options = GraspOptions {
         synthesis: settings,
         validation: validate.then(ValidationSettings::default),
@@ -662,7 +662,7 @@ fn place_cmd(
     as_json: bool,
 ) -> anyhow::Result<()> {
     let settings = synthesis_settings(synthesis)?;
-    let scene = scene(args)?;
+    let scene = resting(scene(args)?)?;
     let options = PlaceOptions {
         synthesis: settings,
         ..PlaceOptions::default()
@@ -786,7 +786,7 @@ fn sweep_cmd(
     {
         bail!("--heights: {h} is outside (0, {max}] m");
     }
-    let scene = scene(args)?;
+    let scene = resting(scene(args)?)?;
     let options = GraspOptions {
         synthesis: SynthesisSettings {
             palm_offset,

@@ -484,7 +484,7 @@ pub fn grasp_record(
     let g = spec.grasps_per_object as u64;
     let (o, i) = ((u / g) as usize, (u % g) as usize);
     let (object, draw) = drawn_object(spec, &objects[o], i)?;
-    let scene = drawn_scene(&object)?;
+    let scene = crate::experiments::resting(drawn_scene(&object)?)?;
     let options = GraspOptions {
         synthesis: SynthesisSettings {
             approaches: vec![draw.approach.clone()],

@@ -10,11 +10,11 @@ use serde::Serialize;
 use super::ExperimentError;
 use super::files::OutputDir;
 use crate::record::{GraspRecord, Outcome};
-use crate::scene::{Data, Scene};
+use crate::scene::{Data, Scene, SceneSource};
 use crate::synthesis::{SynthesisResult, SynthesisSettings, synthesize};
 use crate::validate::{
     DexGraspBenchReport, Grasp, Stage, TrajectorySample, ValidationReport, ValidationSettings,
-    validate_grasp_recorded,
+    settled_object, validate_grasp_recorded,
 };
 
 /// The cameras of the grasp's pictures.
@@ -183,4 +183,18 @@ fn write_files(
         out.gif(frames, "lift", "closeup")?;
     }
     Ok(out.files())
+}
+
+/// The scene with its object where it comes to rest ([`settled_object`]):
+/// composed again at the resting pose when the object tips or slides more than
+/// 0.5 mm from where it was placed; otherwise (and for a loaded `--model`
+/// scene) the scene itself.
+pub fn resting(scene: Scene) -> Result<Scene, ExperimentError> {
+    if !matches!(scene.source(), SceneSource::Composed { .. }) {
+        return Ok(scene);
+    }
+    match settled_object(&scene)? {
+        Some(object) => Ok(Scene::build_with(&object, scene.hand())?),
+        None => Ok(scene),
+    }
 }

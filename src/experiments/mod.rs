@@ -13,7 +13,7 @@ mod sweep;
 mod trials;
 
 pub use demo::{DemoOptions, DemoSummary, ObjectDemo, machine, run_demo};
-pub use grasp_run::{GraspOptions, GraspRun, grasp_of, run_grasp};
+pub use grasp_run::{GraspOptions, GraspRun, grasp_of, resting, run_grasp};
 pub use ik_bench::{IkBenchOptions, IkBenchReport, ProblemStats, percentile, run_ik_bench};
 pub use ik_figures::{IkFigure, run_ik_figures};
 pub use place_run::{PlaceOptions, PlaceRun, run_place};

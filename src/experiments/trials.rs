@@ -222,7 +222,7 @@ fn run_trial(
         .with_pose(position, Some(wxyz(&turn)))?
         .with_mass(mass)?
         .with_friction(friction)?;
-    let scene = Scene::build_with(&object, hand)?;
+    let scene = super::resting(Scene::build_with(&object, hand)?)?;
     let trial = Trial {
         index,
         position,

@@ -22,6 +22,7 @@ mod report;
 mod rest;
 mod servos;
 mod settings;
+mod settle;
 mod simulate;
 mod surface;
 mod timeline;
@@ -41,6 +42,7 @@ pub use report::{
     SurfaceCheck, SurfaceContact, TrajectorySample, ValidationReport,
 };
 pub use settings::{PlaceSettings, ValidationSettings};
+pub use settle::settled_object;
 pub use simulate::{SimulationError, step_checked, step_clock};
 pub use timeline::FrameCallback;
 pub use validation::{validate_grasp, validate_grasp_recorded};

@@ -12,7 +12,7 @@ const CHECK_INTERVAL: f64 = 0.01;
 
 /// Time steps of `dt` \[s\] between two measurements: [`CHECK_INTERVAL`] rounded
 /// to whole steps (3 at the scene's 4 ms).
-fn check_steps(dt: f64) -> usize {
+pub(super) fn check_steps(dt: f64) -> usize {
     steps_of(CHECK_INTERVAL, dt)
 }
 
