@@ -297,7 +297,9 @@ pub enum BenchCommand {
         /// The object (see `grasp --help`).
         #[arg(long, default_value = "ball")]
         object: String,
-        /// A file of object specs, one per line (# comments), run one after another.
+        /// A file of object specs, one per line (# comments; relative mesh:/mjcf:
+        /// paths from the file's folder), or a folder of .obj/.stl meshes, run one
+        /// after another.
         #[arg(long, value_name = "FILE", conflicts_with = "object")]
         objects: Option<PathBuf>,
         /// Trials per object.

@@ -708,7 +708,7 @@ pub(crate) fn absolute(path: &std::path::Path) -> Result<String, SceneError> {
 }
 
 /// The shape specs [`ObjectSpec::parse`] accepts.
-pub const SHAPE_SPECS: &str = "sphere:r=…, box:hx=…,hy=…,hz=…, cylinder:r=…,h=…, capsule:r=…,h=…, ellipsoid:a=…,b=…,c=…, mesh:PATH, mjcf:PATH";
+pub const SHAPE_SPECS: &str = "sphere:r=…, box:hx=…,hy=…,hz=…, cylinder:r=…,h=…, capsule:r=…,h=…, ellipsoid:a=…,b=…,c=…, mesh:PATH[,scale=S][,up=AXIS], mjcf:PATH";
 
 /// `k1=v1,k2=v2,…` with exactly the keys `keys`, in any order, as numbers.
 fn params<const N: usize>(text: &str, keys: [&str; N]) -> Result<[f64; N], SceneError> {
