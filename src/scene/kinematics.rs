@@ -3,7 +3,7 @@
 use mujoco_rs::prelude::MjtGeomBase;
 use nalgebra::Rotation3;
 
-use super::{BodyId, Data, GeomId, JointId, RobotJoint, Scene, SiteId};
+use super::{BodyId, Data, GeomId, JointId, RobotJoint, Scene, Shape, SiteId};
 use crate::math::{Vec3, rotation_from_xmat};
 
 /// The signed distance between two geoms and the nearest points on each.
@@ -163,12 +163,10 @@ impl Kinematics {
     }
 
     /// The support function of a geom at the current configuration,
-    /// h(u) = max{u·x : x in the geom} \[m\] for a world direction u: how far
-    /// the geom reaches along u. With the geom's centre c and rotation R,
-    /// h(u) = u·c + h₀(Rᵀu), where for v = Rᵀu h₀ is r‖v‖ (sphere),
-    /// r‖v‖ + l|v_z| (capsule, half-length l), r‖(v_x, v_y)‖ + l|v_z|
-    /// (cylinder), ‖(a v_x, b v_y, c v_z)‖ (ellipsoid), Σ sᵢ|vᵢ| (box,
-    /// half-extents s) and maxₖ v·xₖ over a mesh's vertices xₖ (MuJoCo
+    /// h(u) = max{u·x : x in the geom} \[m\] for a unit world direction u: how
+    /// far the geom reaches along u. With the geom's centre c and rotation R,
+    /// h(u) = u·c + h₀(Rᵀu), h₀ the primitive's [`Shape::support`](super::Shape::support)
+    /// at its compiled size, or maxₖ v·xₖ over a mesh's vertices xₖ (MuJoCo
     /// collides with their convex hull). The width of the geom across u is
     /// h(u) + h(−u). `None` for planes, height fields and SDFs.
     pub fn geom_support(&self, geom: GeomId, u: &Vec3) -> Option<f64> {
@@ -176,14 +174,25 @@ impl Kinematics {
         let g = geom.0;
         let centre = Vec3::from(self.data.geom_xpos()[g]);
         let v = rotation_from_xmat(&self.data.geom_xmat()[g]).transpose() * u;
-        let [a, b, c] = model.geom_size()[g];
-        let local = match model.geom_type()[g] {
-            MjtGeomBase::mjGEOM_SPHERE => a * v.norm(),
-            MjtGeomBase::mjGEOM_CAPSULE => a * v.norm() + b * v.z.abs(),
-            MjtGeomBase::mjGEOM_CYLINDER => a * v.x.hypot(v.y) + b * v.z.abs(),
-            MjtGeomBase::mjGEOM_ELLIPSOID => Vec3::new(a * v.x, b * v.y, c * v.z).norm(),
-            MjtGeomBase::mjGEOM_BOX => a * v.x.abs() + b * v.y.abs() + c * v.z.abs(),
-            MjtGeomBase::mjGEOM_MESH => {
+        let size = model.geom_size()[g];
+        let [a, b, _] = size;
+        let primitive = match model.geom_type()[g] {
+            MjtGeomBase::mjGEOM_SPHERE => Some(Shape::Sphere { radius: a }),
+            MjtGeomBase::mjGEOM_CAPSULE => Some(Shape::Capsule {
+                radius: a,
+                half_length: b,
+            }),
+            MjtGeomBase::mjGEOM_CYLINDER => Some(Shape::Cylinder {
+                radius: a,
+                half_height: b,
+            }),
+            MjtGeomBase::mjGEOM_ELLIPSOID => Some(Shape::Ellipsoid { radii: size }),
+            MjtGeomBase::mjGEOM_BOX => Some(Shape::Box { half_extents: size }),
+            _ => None,
+        };
+        let local = match (primitive, model.geom_type()[g]) {
+            (Some(shape), _) => shape.support(v.into()),
+            (None, MjtGeomBase::mjGEOM_MESH) => {
                 let mesh = usize::try_from(model.geom_dataid()[g]).ok()?;
                 let start = model.mesh_vertadr()[mesh] as usize;
                 let count = model.mesh_vertnum()[mesh] as usize;

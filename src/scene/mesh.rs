@@ -207,6 +207,30 @@ impl TriangleMesh {
         Ok((points.collect(), faces))
     }
 
+    /// The mesh scaled by `s` about the origin.
+    pub fn scaled(&self, s: f64) -> Self {
+        Self {
+            vertices: self.vertices.iter().map(|v| v.map(|x| x * s)).collect(),
+            faces: self.faces.clone(),
+        }
+    }
+
+    /// The meshes as one: their vertices in order, each one's triangles
+    /// re-indexed to them (closed shells stay closed shells).
+    pub fn concatenated(meshes: impl IntoIterator<Item = TriangleMesh>) -> Self {
+        let mut out = Self {
+            vertices: Vec::new(),
+            faces: Vec::new(),
+        };
+        for mesh in meshes {
+            let base = out.vertices.len();
+            out.vertices.extend(mesh.vertices);
+            out.faces
+                .extend(mesh.faces.iter().map(|f| f.map(|i| i + base)));
+        }
+        out
+    }
+
     /// The same mesh with its bounding box centred on the origin.
     pub fn centred(mut self) -> Self {
         let (lo, hi) = bounds(&self.vertices);

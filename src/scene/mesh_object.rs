@@ -192,16 +192,6 @@ fn turned_up(mut mesh: TriangleMesh, up: &str) -> TriangleMesh {
     mesh
 }
 
-impl TriangleMesh {
-    /// The mesh scaled by `s` about the origin.
-    pub fn scaled(&self, s: f64) -> Self {
-        Self {
-            vertices: self.vertices.iter().map(|v| v.map(|x| x * s)).collect(),
-            faces: self.faces.clone(),
-        }
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;

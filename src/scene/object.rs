@@ -635,19 +635,7 @@ impl ObjectSpec {
         if let Some(surface) = &self.surface {
             return surface.mesh().clone();
         }
-        let mut union = TriangleMesh {
-            vertices: Vec::new(),
-            faces: Vec::new(),
-        };
-        for part in &self.parts {
-            let mesh = part.triangle_mesh();
-            let base = union.vertices.len();
-            union.vertices.extend(mesh.vertices);
-            union
-                .faces
-                .extend(mesh.faces.iter().map(|f| f.map(|i| i + base)));
-        }
-        union
+        TriangleMesh::concatenated(self.parts.iter().map(Part::triangle_mesh))
     }
 
     /// Checks the parts: at least one and at most [`MAX_PARTS`], each shape's

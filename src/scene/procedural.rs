@@ -103,21 +103,6 @@ fn on_table(mut mesh: TriangleMesh, centre_xy: bool) -> TriangleMesh {
     mesh
 }
 
-/// Concatenates closed shells into one mesh.
-fn union(shells: Vec<TriangleMesh>) -> TriangleMesh {
-    let mut out = TriangleMesh {
-        vertices: Vec::new(),
-        faces: Vec::new(),
-    };
-    for shell in shells {
-        let base = out.vertices.len();
-        out.vertices.extend(shell.vertices);
-        out.faces
-            .extend(shell.faces.iter().map(|f| f.map(|i| i + base)));
-    }
-    out
-}
-
 /// The surface of revolution about z of the closed profile `profile` ((ρ, z)
 /// \[m\], counter-clockwise with the solid on its left), [`AROUND`] segments; points
 /// with ρ = 0 are single vertices on the axis and edges along the axis make no faces.
@@ -246,7 +231,7 @@ fn mug() -> TriangleMesh {
         })
         .collect();
     let handle = sweep(&path, &vec![tube; path.len()], [0.0, -1.0, 0.0], false);
-    union(vec![body, handle])
+    TriangleMesh::concatenated([body, handle])
 }
 
 /// The bowl's profile: an outer wall from the foot (ρ 3 cm) curving up to the rim

@@ -309,10 +309,10 @@ impl HandGeometry {
     /// Per-digit distances, for the report.
     pub fn fingers(&self, kin: &mut Kinematics) -> Vec<FingerContact> {
         let (x, q) = kin.body_pose(self.object_body);
-        let to_object = |p: &Vec3| {
-            let q = crate::math::unit_quaternion(q).unwrap_or_default();
-            (q.inverse() * (p - Vec3::from(x))).into()
-        };
+        let into_object = crate::math::unit_quaternion(q)
+            .unwrap_or_default()
+            .inverse();
+        let to_object = |p: &Vec3| (into_object * (p - Vec3::from(x))).into();
         self.tip_distances(kin)
             .iter()
             .zip(&self.digits)

@@ -19,7 +19,9 @@ const MOVED: f64 = 0.0005;
 /// start state stepped (servos holding the start) until the object is slower
 /// than 5 mm/s for 0.1 s, at most 2 s. `None` when the scene has no object or
 /// the object's centre moved less than 0.5 mm (it rests as placed, and keeps
-/// its pose exactly). Mass, friction and parts are kept.
+/// its pose exactly), or it left the accepted positions (±10 m: it fell off
+/// the world, and the grasp's own verdict will say so). Mass, friction and
+/// parts are kept.
 pub fn settled_object(scene: &Scene) -> Result<Option<ObjectSpec>, SimulationError> {
     let (Some(spec), Some(object)) = (scene.object(), scene.handles().object.as_ref()) else {
         return Ok(None);
