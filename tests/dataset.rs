@@ -72,6 +72,32 @@ fn any_shard_and_thread_count_gives_the_same_rows() {
     );
 }
 
+/// A floating hand's dataset: the same rows on any shard and thread count,
+/// approaches from all around (some from the robot's side of the object, which
+/// the Sawyer's ±60° never draws), the manifest naming the arm and the hand.
+#[test]
+fn a_floating_hands_dataset_is_the_same_on_any_shard_count() {
+    use dexgrasp::scene::{Arm, Robot};
+    let robot = Robot {
+        arm: Arm::Floating,
+        ..Robot::allegro().unwrap()
+    };
+    let floating = |shards| DatasetSpec {
+        shards,
+        chunk: 2,
+        ..DatasetSpec::new(vec!["ball".into()], 6, 3).with_robot(&robot)
+    };
+    let (dir_one, dir_two) = (temp_dir("float-one"), temp_dir("float-two"));
+    let one = generate(&floating(1), &dir_one, 2);
+    let two = generate(&floating(2), &dir_two, 1);
+    assert!(same_rows(&one, &two), "2 shards on 1 thread differ from 1 on 2");
+    let manifest = dexgrasp::dataset::Manifest::read(&dir_one).unwrap();
+    assert_eq!(manifest.spec.arm, Arm::Floating);
+    assert_eq!(manifest.joints.arm[0], "float_x");
+    assert_eq!(manifest.spec.draw.azimuth_deg, 180.0);
+    assert_eq!(manifest.spec.robot().unwrap(), robot);
+}
+
 /// Chunk files written so far in `dir`'s only shard.
 fn chunks(dir: &Path) -> usize {
     std::fs::read_dir(dir.join("shards/0-of-1"))

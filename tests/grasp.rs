@@ -134,17 +134,45 @@ fn trials_with_the_same_seed_give_the_same_table() {
 #[test]
 fn the_three_digit_hand_grasps_randomised_balls() {
     use dexgrasp::experiments::run_trials_with;
-    use dexgrasp::scene::Hand;
-    let hand = Hand::builtin("tri3").unwrap();
+    use dexgrasp::scene::{Arm, Hand, Robot};
+    let robot = Robot {
+        hand: Hand::builtin("tri3").unwrap(),
+        arm: Arm::Sawyer,
+    };
     let ball = ObjectSpec::builtin("ball").unwrap();
     let dir = std::env::temp_dir().join(format!("dexgrasp-tri3-{}", std::process::id()));
     let task = TrialTask::Grasp(validated());
-    let report = run_trials_with("ball", &ball, &hand, 4, 0, &task, Some(&dir)).unwrap();
+    let report = run_trials_with("ball", &ball, &robot, 4, 0, &task, Some(&dir)).unwrap();
     assert_eq!(report.success_rate, 1.0, "{:?}", report.trial_list);
     let path = dir.join("ball_0000.grasp.json");
     let record = dexgrasp::record::GraspRecord::read(&path).unwrap();
     assert_eq!(record.hand.as_ref().unwrap().name, "tri3");
     assert_eq!(record.joints.hand.len(), 8);
+    let again = dexgrasp::record::replay(&record).unwrap();
+    assert!(again.agrees && again.identical, "{:?}", again.replayed);
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+/// Our Allegro floating (no arm, the palm on six servoed virtual joints):
+/// randomised balls and cubes are lifted and held, and a record rebuilds the
+/// floating scene and replays the same.
+#[test]
+fn a_floating_hand_grasps_randomised_balls_and_cubes() {
+    use dexgrasp::experiments::run_trials_with;
+    use dexgrasp::scene::{Arm, FLOAT_JOINTS, Hand, Robot};
+    let robot = Robot {
+        hand: Hand::allegro().unwrap(),
+        arm: Arm::Floating,
+    };
+    let dir = std::env::temp_dir().join(format!("dexgrasp-floating-{}", std::process::id()));
+    let task = TrialTask::Grasp(validated());
+    for name in ["ball", "cube"] {
+        let object = ObjectSpec::builtin(name).unwrap();
+        let report = run_trials_with(name, &object, &robot, 4, 0, &task, Some(&dir)).unwrap();
+        assert_eq!(report.success_rate, 1.0, "{name}: {:?}", report.trial_list);
+    }
+    let record = dexgrasp::record::GraspRecord::read(&dir.join("cube_0000.grasp.json")).unwrap();
+    assert_eq!(record.joints.arm, FLOAT_JOINTS);
     let again = dexgrasp::record::replay(&record).unwrap();
     assert!(again.agrees && again.identical, "{:?}", again.replayed);
     std::fs::remove_dir_all(&dir).ok();

@@ -5,6 +5,7 @@ use std::path::PathBuf;
 use clap::{Args, Parser, Subcommand, ValueEnum};
 
 use dexgrasp::ik::IkSettings;
+use dexgrasp::scene::Arm;
 use dexgrasp::synthesis::SynthesisSettings;
 
 /// Multi-fingered grasping in MuJoCo: an Allegro hand on a Sawyer arm.
@@ -176,6 +177,9 @@ pub enum Command {
         /// Output folder.
         #[arg(long, default_value = "out")]
         out: PathBuf,
+        /// The hand, and what carries it.
+        #[command(flatten)]
+        robot: RobotArgs,
     },
 }
 
@@ -234,10 +238,22 @@ pub struct SceneArgs {
     /// th_tip, their *_tip_geom geoms and joints ff_j0 … th_j3).
     #[arg(long, value_name = "FILE.xml", conflicts_with_all = ["object", "mass", "friction", "pose"])]
     pub model: Option<PathBuf>,
+    /// The hand, and what carries it.
+    #[command(flatten)]
+    pub robot: RobotArgs,
+}
+
+/// The robot: a hand and what carries it.
+#[derive(Debug, Args)]
+pub struct RobotArgs {
     /// The hand: one of ours (allegro_right, tri3) or a description file
     /// (TOML, docs/formats.md "Hand description") [default: allegro_right].
     #[arg(long, value_name = "NAME|FILE.toml")]
     pub hand: Option<PathBuf>,
+    /// What carries the hand: our Sawyer arm, or floating (no arm: the palm
+    /// driven in 6 DoF by virtual joints; docs/hands.md).
+    #[arg(long, default_value = "sawyer", value_name = "sawyer|floating")]
+    pub arm: Arm,
 }
 
 #[derive(Debug, Subcommand)]
@@ -270,6 +286,10 @@ pub enum DatasetCommand {
         /// Grasps per chunk file (the unit of resumption).
         #[arg(long, default_value_t = dexgrasp::dataset::DEFAULT_CHUNK)]
         chunk: usize,
+        /// The hand, and what carries it (a floating hand approaches from all
+        /// around: azimuth ±180°).
+        #[command(flatten)]
+        robot: RobotArgs,
         /// Print the shard's report as JSON.
         #[arg(long)]
         json: bool,
@@ -322,10 +342,9 @@ pub enum BenchCommand {
         /// on the same grasps.
         #[arg(long, value_enum, default_value = "ours", conflicts_with = "place")]
         protocol: Protocol,
-        /// The hand on our arm: one of ours (allegro_right, tri3) or a
-        /// description file naming one of our hand models [default: allegro_right].
-        #[arg(long, value_name = "NAME|FILE.toml")]
-        hand: Option<PathBuf>,
+        /// The hand, and what carries it.
+        #[command(flatten)]
+        robot: RobotArgs,
         /// Print JSON.
         #[arg(long)]
         json: bool,
@@ -345,6 +364,9 @@ pub enum BenchCommand {
         /// The dataset's folder (a fresh one; default: a temporary folder, removed after).
         #[arg(long, value_name = "DIR")]
         out: Option<PathBuf>,
+        /// The hand, and what carries it (see `dataset run --help`).
+        #[command(flatten)]
+        robot: RobotArgs,
         /// Print JSON.
         #[arg(long)]
         json: bool,

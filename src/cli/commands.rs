@@ -16,12 +16,12 @@ use dexgrasp::experiments::{PlaceOptions, PlaceRun, TrialTask, progress_bar, run
 use dexgrasp::files::{MAX_JSON_BYTES, read_text_capped, write_atomic};
 use dexgrasp::ik::{IkResult, IkSettings, IkSolver, JointSelection, TargetSet};
 use dexgrasp::record::{GraspRecord, Verdict, export_dexgraspbench, replay};
-use dexgrasp::scene::{Hand, JointValues, Marker, ObjectSpec, Renderer, Scene};
+use dexgrasp::scene::{Arm, Hand, JointValues, Marker, ObjectSpec, Renderer, Robot, Scene};
 use dexgrasp::validate::ValidationSettings;
 
 use super::args::{
-    BenchCommand, Command, DatasetCommand, ExportCommand, HandCommand, Protocol, RunArgs,
-    SceneArgs, SynthesisArgs,
+    BenchCommand, Command, DatasetCommand, ExportCommand, HandCommand, Protocol, RobotArgs,
+    RunArgs, SceneArgs, SynthesisArgs,
 };
 use dexgrasp::synthesis::{Approach, SynthesisSettings};
 
@@ -98,8 +98,12 @@ pub fn dispatch(command: Command) -> anyhow::Result<()> {
                 grasps,
                 seed,
                 out,
+                robot,
                 json,
-            } => bench_dataset_cmd(&object, grasps, seed, out.as_deref(), json),
+            } => {
+                let spec = dataset_spec(&object, grasps, seed, &robot_of(&robot)?)?;
+                bench_dataset_cmd(spec, out.as_deref(), json)
+            }
             BenchCommand::Ik {
                 n,
                 seed,
@@ -125,10 +129,10 @@ pub fn dispatch(command: Command) -> anyhow::Result<()> {
                 seed,
                 records,
                 protocol,
-                hand,
+                robot,
                 json,
             } => {
-                let hand = hand_of(hand.as_deref())?;
+                let robot = robot_of(&robot)?;
                 let synthesis = SynthesisSettings {
                     approaches: approaches(&approach)?,
                     ..SynthesisSettings::default()
@@ -149,7 +153,7 @@ pub fn dispatch(command: Command) -> anyhow::Result<()> {
                 let records = records.as_deref();
                 bench_grasp_cmd(
                     (&object, objects),
-                    &hand,
+                    &robot,
                     trials,
                     &task,
                     seed,
@@ -179,18 +183,19 @@ pub fn dispatch(command: Command) -> anyhow::Result<()> {
                 shard,
                 records,
                 chunk,
+                robot,
                 json,
             } => {
                 let specs = match objects {
                     Some(path) => read_object_list(&path)?,
                     None => object,
                 };
-                let shard = shard.parse()?;
-                dataset_run_cmd(&specs, grasps, seed, &out, shard, records, chunk, json)
+                let spec = dataset_spec(&specs, grasps, seed, &robot_of(&robot)?)?;
+                dataset_run_cmd(spec, (&out, shard.parse()?, chunk), records, json)
             }
             DatasetCommand::Merge { dir, plots, json } => dataset_merge_cmd(&dir, plots, json),
         },
-        Command::Demo { out } => demo_cmd(out),
+        Command::Demo { out, robot } => demo_cmd(out, robot_of(&robot)?),
     }
 }
 
@@ -238,12 +243,24 @@ fn hand_of(hand: Option<&std::path::Path>) -> anyhow::Result<Hand> {
     })
 }
 
-/// The scene the arguments describe, with the hand of `--hand` (else our Allegro's).
+/// The robot of `--hand` (else our Allegro) and `--arm`.
+fn robot_of(args: &RobotArgs) -> anyhow::Result<Robot> {
+    Ok(Robot {
+        hand: hand_of(args.hand.as_deref())?,
+        arm: args.arm,
+    })
+}
+
+/// The scene the arguments describe, with the robot of `--hand` and `--arm`
+/// (`--arm` does not apply to a `--model` scene, which has its own).
 fn scene(args: &SceneArgs) -> anyhow::Result<Scene> {
-    let hand = hand_of(args.hand.as_deref())?;
+    let robot = robot_of(&args.robot)?;
     Ok(match &args.model {
-        Some(path) => Scene::load_with(path, &hand)?,
-        None => Scene::build_with(&object_spec(args)?, &hand)?,
+        Some(_) if robot.arm != Arm::Sawyer => {
+            bail!("--arm applies to our composed scene, not to a --model scene (it has its own)")
+        }
+        Some(path) => Scene::load_with(path, &robot.hand)?,
+        None => Scene::of_robot(&object_spec(args)?, &robot)?,
     })
 }
 
@@ -334,9 +351,10 @@ fn render_cmd(
     Ok(())
 }
 
-fn demo_cmd(out: std::path::PathBuf) -> anyhow::Result<()> {
+fn demo_cmd(out: std::path::PathBuf, robot: Robot) -> anyhow::Result<()> {
     let options = DemoOptions {
         out,
+        robot: Some(robot),
         ..DemoOptions::default()
     };
     let summary = run_demo(&options)?;
@@ -814,7 +832,7 @@ fn sweep_cmd(
 
 fn bench_grasp_cmd(
     (object, objects): (&str, Option<&std::path::Path>),
-    hand: &Hand,
+    robot: &Robot,
     trials: usize,
     task: &TrialTask,
     seed: u64,
@@ -840,7 +858,7 @@ fn bench_grasp_cmd(
         .collect::<Result<Vec<_>, _>>()?;
     let reports = parsed
         .iter()
-        .map(|(name, spec)| run_trials_with(name, spec, hand, trials, seed, task, records))
+        .map(|(name, spec)| run_trials_with(name, spec, robot, trials, seed, task, records))
         .collect::<Result<Vec<_>, _>>()?;
     if as_json {
         let text = if reports.len() == 1 {
@@ -956,18 +974,14 @@ fn replay_cmd(path: &std::path::Path, protocol: Protocol, as_json: bool) -> anyh
     Ok(())
 }
 
-/// `dexgrasp dataset run`: one shard, with a progress bar; the report at the end.
-#[allow(clippy::too_many_arguments)]
-fn dataset_run_cmd(
+/// The dataset of `grasps` grasps per object of `specs` (each parsed, its
+/// paths made absolute), made by `robot` with `seed`, in one shard.
+fn dataset_spec(
     specs: &[String],
     grasps: usize,
     seed: u64,
-    out: &std::path::Path,
-    shard: Shard,
-    records: bool,
-    chunk: usize,
-    as_json: bool,
-) -> anyhow::Result<()> {
+    robot: &Robot,
+) -> anyhow::Result<DatasetSpec> {
     let objects = specs
         .iter()
         .enumerate()
@@ -977,10 +991,21 @@ fn dataset_run_cmd(
                 .with_context(|| format!("object {} of the list (`{s}`)", i + 1))
         })
         .collect::<anyhow::Result<Vec<_>>>()?;
+    Ok(DatasetSpec::new(objects, grasps, seed).with_robot(robot))
+}
+
+/// `dexgrasp dataset run`: one shard of `spec` split into `shard.count`
+/// shards of `chunk`-grasp chunks, with a progress bar; the report at the end.
+fn dataset_run_cmd(
+    spec: DatasetSpec,
+    (out, shard, chunk): (&std::path::Path, Shard, usize),
+    records: bool,
+    as_json: bool,
+) -> anyhow::Result<()> {
     let spec = DatasetSpec {
         shards: shard.count,
         chunk,
-        ..DatasetSpec::new(objects, grasps, seed)
+        ..spec
     };
     let bar = progress_bar(spec.shard_units(shard).count() as u64, "grasps");
     bar.set_message(format!("shard {}/{}", shard.index, shard.count));
@@ -1025,9 +1050,7 @@ fn dataset_merge_cmd(dir: &std::path::Path, plots: bool, as_json: bool) -> anyho
 
 /// `dexgrasp bench dataset`: the rate, the physics limit and their ratio.
 fn bench_dataset_cmd(
-    objects: &[String],
-    grasps: usize,
-    seed: u64,
+    spec: DatasetSpec,
     out: Option<&std::path::Path>,
     as_json: bool,
 ) -> anyhow::Result<()> {
@@ -1040,11 +1063,7 @@ fn bench_dataset_cmd(
             dir.display()
         );
     }
-    let objects = objects
-        .iter()
-        .map(|s| ObjectSpec::parse(s).map(|o| o.spec))
-        .collect::<Result<Vec<_>, _>>()?;
-    let result = bench_dataset(&DatasetSpec::new(objects, grasps, seed), dir);
+    let result = bench_dataset(&spec, dir);
     if out.is_none() {
         let _ = std::fs::remove_dir_all(&temporary);
     }

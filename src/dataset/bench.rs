@@ -89,7 +89,10 @@ pub fn bench_dataset(spec: &DatasetSpec, dir: &Path) -> Result<DatasetBench, Dat
         }
     }
     let step_us = steps_us.iter().sum::<f64>() / steps_us.len().max(1) as f64;
-    let timestep = Scene::build(&objects[0])?.model().opt().timestep;
+    let timestep = Scene::of_robot(&objects[0], &spec.robot()?)?
+        .model()
+        .opt()
+        .timestep;
     let mean_steps = report.mean_simulated_seconds / timestep;
     let threads = rayon::current_num_threads();
     let physics_limit = threads as f64 / (mean_steps * step_us * 1e-6);
@@ -118,10 +121,10 @@ pub fn bench_dataset(spec: &DatasetSpec, dir: &Path) -> Result<DatasetBench, Dat
 /// The step time \[µs\] of object `o`'s first grasp whose validation ran: its
 /// final state restored and stepped.
 fn step_time(spec: &DatasetSpec, o: usize) -> Result<Option<f64>, DatasetError> {
-    let objects = spec.check()?;
+    let (objects, robot) = (spec.check()?, spec.robot()?);
     for g in 0..spec.grasps_per_object {
         let unit = (o * spec.grasps_per_object + g) as u64;
-        let record: GraspRecord = super::grasp_record(spec, &objects, unit)?;
+        let record: GraspRecord = super::grasp_record(spec, (&robot, &objects), unit)?;
         let Some(Outcome::Grasp { settings, .. }) = &record.outcome else {
             continue;
         };

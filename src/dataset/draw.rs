@@ -8,6 +8,7 @@ use rand::RngExt;
 use serde::{Deserialize, Serialize};
 
 use crate::math::Vec3;
+use crate::scene::Arm;
 use crate::random::seeded_rng;
 use crate::synthesis::Approach;
 
@@ -47,6 +48,19 @@ impl Default for DrawSettings {
 }
 
 impl DrawSettings {
+    /// The draws for a hand on `arm`: the defaults for the Sawyer (azimuth
+    /// within ±60° of +x, the directions it reaches), approaches from all
+    /// around (azimuth ±180°) for a floating hand.
+    pub fn for_arm(arm: Arm) -> Self {
+        match arm {
+            Arm::Sawyer => Self::default(),
+            Arm::Floating => Self {
+                azimuth_deg: 180.0,
+                ..Self::default()
+            },
+        }
+    }
+
     /// Checks every range: finite, ordered, the jitter ≤ 0.1 m, scales in
     /// [0.1, 10], the azimuth ≤ 180°, elevations in [0°, 90°], the roll ≤ 180°.
     pub fn validate(&self) -> Result<(), String> {

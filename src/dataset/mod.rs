@@ -35,8 +35,8 @@ pub use store::{DATASET_FORMAT, DATASET_VERSION, Manifest, chunk_path, read_parq
 pub use summary::{DISTINCT_ANGLE_DEG, DISTINCT_JOINTS, DISTINCT_POSITION, ObjectSummary, Summary};
 
 use crate::experiments::{ExperimentError, GraspOptions, run_grasp};
-use crate::record::JointNames;
-use crate::scene::{ObjectSpec, Scene};
+use crate::record::{HandRecord, JointNames};
+use crate::scene::{Arm, Hand, ObjectSpec, Robot, Scene};
 use crate::synthesis::SynthesisSettings;
 use crate::validate::ValidationSettings;
 
@@ -143,6 +143,14 @@ pub struct DatasetSpec {
     pub synthesis: SynthesisSettings,
     /// Validation settings.
     pub validation: ValidationSettings,
+    /// What carries the hand; default (and in manifests written before it
+    /// existed) the Sawyer.
+    #[serde(default)]
+    pub arm: Arm,
+    /// The hand's description; `None` (the default, and in manifests written
+    /// before it existed) is our Allegro's.
+    #[serde(default)]
+    pub hand: Option<HandRecord>,
 }
 
 impl DatasetSpec {
@@ -158,7 +166,35 @@ impl DatasetSpec {
             draw: DrawSettings::default(),
             synthesis: SynthesisSettings::default(),
             validation: ValidationSettings::default(),
+            arm: Arm::Sawyer,
+            hand: None,
         }
+    }
+
+    /// This dataset made by `robot`, with the draws for its arm
+    /// ([`DrawSettings::for_arm`]).
+    pub fn with_robot(self, robot: &Robot) -> Self {
+        Self {
+            arm: robot.arm,
+            hand: Some(HandRecord::of(&robot.hand)),
+            draw: DrawSettings::for_arm(robot.arm),
+            ..self
+        }
+    }
+
+    /// The robot that makes the grasps: the hand (its text checked against
+    /// its hash) on the arm.
+    pub fn robot(&self) -> Result<Robot, DatasetError> {
+        let hand = match &self.hand {
+            Some(record) => record
+                .hand()
+                .map_err(|e| DatasetError::Bad(e.to_string()))?,
+            None => Hand::allegro()?,
+        };
+        Ok(Robot {
+            hand,
+            arm: self.arm,
+        })
     }
 
     /// Checks the sizes and settings, and parses every object (an unknown or
@@ -318,7 +354,8 @@ pub fn run_shard_with(
         )));
     }
     let objects = spec.check()?;
-    let first = Scene::build(&objects[0])?;
+    let robot = spec.robot()?;
+    let first = Scene::of_robot(&objects[0], &robot)?;
     let manifest = Manifest {
         format: DATASET_FORMAT.into(),
         version: DATASET_VERSION,
@@ -358,7 +395,7 @@ pub fn run_shard_with(
         })
         .par_bridge()
         .try_for_each(|(p, k, u)| -> Result<(), DatasetError> {
-            let row = grasp_unit(spec, &objects, u, records.then_some(dir))?;
+            let row = grasp_unit(spec, (&robot, &objects), u, records.then_some(dir))?;
             progress(done.fetch_add(1, Ordering::Relaxed) + 1);
             lock(&p.rows)[k] = Some(row);
             if p.left.fetch_sub(1, Ordering::AcqRel) == 1 {
@@ -415,14 +452,14 @@ fn lock<T>(m: &Mutex<T>) -> std::sync::MutexGuard<'_, T> {
 /// the draw, and no joint vectors), not an error.
 fn grasp_unit(
     spec: &DatasetSpec,
-    objects: &[ObjectSpec],
+    (robot, objects): (&Robot, &[ObjectSpec]),
     u: u64,
     records: Option<&Path>,
 ) -> Result<GraspRow, DatasetError> {
     let g = spec.grasps_per_object as u64;
     let (o, i) = ((u / g) as u32, (u % g) as u32);
     let started = Instant::now();
-    let result = grasp_record(spec, objects, u);
+    let result = grasp_record(spec, (robot, objects), u);
     let total_ms = started.elapsed().as_secs_f64() * 1e3;
     match result {
         Ok(record) => {
@@ -474,17 +511,18 @@ fn drawn_object(
     Ok((object, draw))
 }
 
-/// Unit `u`: its object and draw, the grasp synthesised and validated, as a
-/// grasp record (which `dexgrasp replay` runs again).
+/// Unit `u`: its object and draw, the grasp synthesised and validated by
+/// `robot` (the spec's, [`DatasetSpec::robot`]) as a grasp record (which
+/// `dexgrasp replay` runs again).
 pub fn grasp_record(
     spec: &DatasetSpec,
-    objects: &[ObjectSpec],
+    (robot, objects): (&Robot, &[ObjectSpec]),
     u: u64,
 ) -> Result<crate::record::GraspRecord, DatasetError> {
     let g = spec.grasps_per_object as u64;
     let (o, i) = ((u / g) as usize, (u % g) as usize);
     let (object, draw) = drawn_object(spec, &objects[o], i)?;
-    let scene = crate::experiments::resting(drawn_scene(&object)?)?;
+    let scene = crate::experiments::resting(drawn_scene(&object, robot)?)?;
     let options = GraspOptions {
         synthesis: SynthesisSettings {
             approaches: vec![draw.approach.clone()],
@@ -502,20 +540,23 @@ thread_local! {
     static SCENES: std::cell::RefCell<Vec<Scene>> = const { std::cell::RefCell::new(Vec::new()) };
 }
 
-/// The scene of a drawn object: [`Scene::build`]'s, made by redrawing this
-/// thread's last scene of the same shape kind ([`Scene::redrawn`]: the same
-/// model, byte for byte) when there is one, else composed and kept.
-fn drawn_scene(object: &ObjectSpec) -> Result<Scene, DatasetError> {
+/// The scene of a drawn object made by `robot`: [`Scene::of_robot`]'s, made
+/// by redrawing this thread's last scene of the same robot and shape kind
+/// ([`Scene::redrawn`]: the same model, byte for byte) when there is one, else
+/// composed and kept.
+fn drawn_scene(object: &ObjectSpec, robot: &Robot) -> Result<Scene, DatasetError> {
     SCENES.with_borrow_mut(|scenes| {
-        for template in scenes.iter() {
+        let same_robot =
+            |t: &Scene| t.arm() == Some(robot.arm) && t.hand().hash() == robot.hand.hash();
+        for template in scenes.iter().filter(|t| same_robot(t)) {
             if let Some(scene) = template.redrawn(object)? {
                 return Ok(scene);
             }
         }
-        let scene = Scene::build(object)?;
+        let scene = Scene::of_robot(object, robot)?;
         let kind = |s: &Scene| s.object().and_then(ObjectSpec::primitive_kind);
         if object.primitive_kind().is_some() {
-            scenes.retain(|t| kind(t) != kind(&scene));
+            scenes.retain(|t| !same_robot(t) || kind(t) != kind(&scene));
             scenes.push(scene.clone());
         }
         Ok(scene)

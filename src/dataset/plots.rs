@@ -109,13 +109,14 @@ pub fn grasp_grid(
         height: h * objects.len() as u32,
         rgb: vec![255; (w * columns as u32 * h * objects.len() as u32 * 3) as usize],
     };
+    let robot = spec.robot()?;
     for (o, base) in objects.iter().enumerate() {
         let rows = (0..batch.num_rows())
             .filter(|&r| object_index.value(r) as usize == o && success.value(r))
             .take(columns);
         for (c, r) in rows.enumerate() {
             let (object, _) = drawn_object(spec, base, grasp_index.value(r) as usize)?;
-            let scene = Scene::build(&object)?;
+            let scene = Scene::of_robot(&object, &robot)?;
             let mut qpos = scene.start().qpos.clone();
             let hs = scene.handles();
             for (j, v) in hs.arm_joints.iter().zip(floats(arm.value(r).as_ref())) {

@@ -12,10 +12,10 @@ use super::{
     run_ik_figures, run_place,
 };
 use super::{
-    GraspOptions, GraspRun, SweepRow, TrialReport, run_grasp, run_sweep, run_trials,
+    GraspOptions, GraspRun, SweepRow, TrialReport, run_grasp, run_sweep, run_trials_with,
     sweep_markdown, sweep_plot, trials_markdown,
 };
-use crate::scene::{Image, ObjectSpec, Renderer, Scene};
+use crate::scene::{Image, ObjectSpec, Renderer, Robot, Scene};
 use crate::validate::ValidationSettings;
 use crate::validate::{HoldReport, hold_start};
 
@@ -81,6 +81,8 @@ pub struct DemoOptions {
     pub height: u32,
     /// Simulated hold time \[s\].
     pub hold_seconds: f64,
+    /// The robot; `None` (the default): our Allegro on our Sawyer.
+    pub robot: Option<Robot>,
 }
 
 impl Default for DemoOptions {
@@ -90,6 +92,7 @@ impl Default for DemoOptions {
             width: 640,
             height: 480,
             hold_seconds: 2.0,
+            robot: None,
         }
     }
 }
@@ -114,6 +117,10 @@ pub struct ObjectDemo {
 pub struct DemoSummary {
     /// The machine it ran on.
     pub machine: String,
+    /// The hand's name.
+    pub hand: String,
+    /// What carried it (`sawyer`, `floating`).
+    pub arm: String,
     /// Per-object results.
     pub objects: Vec<ObjectDemo>,
     /// The seed's IK experiments.
@@ -133,6 +140,10 @@ pub struct DemoSummary {
 /// Runs the demo and writes `report.md`, `demo.json`, scenes and pictures into `options.out`.
 pub fn run_demo(options: &DemoOptions) -> Result<DemoSummary, ExperimentError> {
     let started = Instant::now();
+    let robot = match &options.robot {
+        Some(robot) => robot.clone(),
+        None => Robot::allegro()?,
+    };
     std::fs::create_dir_all(&options.out).map_err(|e| ExperimentError::io(&options.out, e))?;
     let pebble = options.out.join("pebble.obj");
     crate::files::write_atomic(&pebble, |w| w.write_all(pebble_obj().as_bytes()))?;
@@ -156,7 +167,7 @@ pub fn run_demo(options: &DemoOptions) -> Result<DemoSummary, ExperimentError> {
         let name = object.label.clone();
         let name = name.as_str();
         bar.set_message(format!("{name}: scene, hold, grasp, pictures"));
-        let scene = Scene::build(&object)?;
+        let scene = Scene::of_robot(&object, &robot)?;
         let scene_file = format!("scene_{name}.xml");
         scene.export(&options.out.join(&scene_file))?;
         let hold = hold_start(&scene, options.hold_seconds)?;
@@ -190,13 +201,13 @@ pub fn run_demo(options: &DemoOptions) -> Result<DemoSummary, ExperimentError> {
     let mut placements = Vec::new();
     for name in ["ball", "cube"] {
         bar.set_message(format!("{name} into the container"));
-        let scene = Scene::build(&ObjectSpec::builtin(name)?)?;
+        let scene = Scene::of_robot(&ObjectSpec::builtin(name)?, &robot)?;
         let dir = pictures_skipped.is_none().then_some(place_dir.as_path());
         placements.push(run_place(&scene, &PlaceOptions::default(), dir)?);
         bar.inc(1);
     }
     bar.set_message("IK figures");
-    let ball = Scene::build(&ObjectSpec::builtin("ball")?)?;
+    let ball = Scene::of_robot(&ObjectSpec::builtin("ball")?, &robot)?;
     let pictures_dir = pictures_skipped.is_none().then_some(options.out.as_path());
     let ik_figures = run_ik_figures(&ball, pictures_dir)?;
     bar.inc(1);
@@ -208,9 +219,10 @@ pub fn run_demo(options: &DemoOptions) -> Result<DemoSummary, ExperimentError> {
     let trials = ["ball", "cube"]
         .iter()
         .map(|n| {
-            run_trials(
+            run_trials_with(
                 n,
                 &ObjectSpec::builtin(n)?,
+                &robot,
                 DEMO_TRIALS,
                 0,
                 &TrialTask::Grasp(grasp_options.clone()),
@@ -222,6 +234,8 @@ pub fn run_demo(options: &DemoOptions) -> Result<DemoSummary, ExperimentError> {
     bar.finish_and_clear();
     let summary = DemoSummary {
         machine: machine(),
+        hand: robot.hand.name().to_string(),
+        arm: robot.arm.name().to_string(),
         objects,
         ik_figures,
         height_table,
@@ -266,11 +280,12 @@ fn report(summary: &DemoSummary) -> Report {
         summary.machine, summary.seconds
     ));
     r.section("Holding the start posture");
-    r.paragraph(
-        "The Sawyer arm with the Allegro hand at the course's start posture, position servos \
-         holding it; the object rests on the table. Drift is the palm site's distance from \
-         where it started.",
-    );
+    r.paragraph(&format!(
+        "The hand `{}` on the arm `{}` at its start posture, position servos holding it; \
+         the object rests on the table. Drift is the palm site's distance from where it \
+         started.",
+        summary.hand, summary.arm
+    ));
     let rows: Vec<Vec<String>> = summary
         .objects
         .iter()

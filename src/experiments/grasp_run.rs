@@ -10,7 +10,7 @@ use serde::Serialize;
 use super::ExperimentError;
 use super::files::OutputDir;
 use crate::record::{GraspRecord, Outcome};
-use crate::scene::{Data, Scene, SceneSource};
+use crate::scene::{Data, Scene};
 use crate::synthesis::{SynthesisResult, SynthesisSettings, synthesize};
 use crate::validate::{
     DexGraspBenchReport, Grasp, Stage, TrajectorySample, ValidationReport, ValidationSettings,
@@ -190,11 +190,11 @@ fn write_files(
 /// 0.5 mm from where it was placed; otherwise (and for a loaded `--model`
 /// scene) the scene itself.
 pub fn resting(scene: Scene) -> Result<Scene, ExperimentError> {
-    if !matches!(scene.source(), SceneSource::Composed { .. }) {
+    let Some(arm) = scene.arm() else {
         return Ok(scene);
-    }
+    };
     match settled_object(&scene)? {
-        Some(object) => Ok(Scene::build_with(&object, scene.hand())?),
+        Some(object) => Ok(Scene::build_on(&object, scene.hand(), arm)?),
         None => Ok(scene),
     }
 }

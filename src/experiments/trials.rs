@@ -23,7 +23,7 @@ use super::{
 use crate::math::{Vec3, wxyz};
 use crate::random::{self, seeded_rng};
 use crate::record::TrialKey;
-use crate::scene::{Hand, ObjectSpec, Scene};
+use crate::scene::{ObjectSpec, Robot, Scene};
 use crate::synthesis::SynthesisResult;
 
 /// What each trial does.
@@ -202,7 +202,7 @@ impl TrialDraw {
 /// `{label}_{index:04}.grasp.json`.
 fn run_trial(
     base: &ObjectSpec,
-    hand: &Hand,
+    robot: &Robot,
     task: &TrialTask,
     seed: u64,
     index: usize,
@@ -222,7 +222,7 @@ fn run_trial(
         .with_pose(position, Some(wxyz(&turn)))?
         .with_mass(mass)?
         .with_friction(friction)?;
-    let scene = super::resting(Scene::build_with(&object, hand)?)?;
+    let scene = super::resting(Scene::of_robot(&object, robot)?)?;
     let trial = Trial {
         index,
         position,
@@ -315,17 +315,16 @@ pub fn run_trials(
     task: &TrialTask,
     records: Option<&Path>,
 ) -> Result<TrialReport, ExperimentError> {
-    let hand = Hand::allegro()?;
-    run_trials_with(name, object, &hand, trials, seed, task, records)
+    run_trials_with(name, object, &Robot::allegro()?, trials, seed, task, records)
 }
 
 /// Runs `trials` randomised trials of `object` (the label `name` in the
-/// report) with `hand` on our arm; with `records`, writes every trial's grasp
+/// report) with `robot` (a hand and its arm); with `records`, writes every trial's grasp
 /// record into that folder (created if needed) as `{label}_{index:04}.grasp.json`.
 pub fn run_trials_with(
     name: &str,
     object: &ObjectSpec,
-    hand: &Hand,
+    robot: &Robot,
     trials: usize,
     seed: u64,
     task: &TrialTask,
@@ -340,7 +339,7 @@ pub fn run_trials_with(
     let list = (0..trials)
         .into_par_iter()
         .map(|i| {
-            let t = run_trial(object, hand, task, seed, i, records);
+            let t = run_trial(object, robot, task, seed, i, records);
             bar.inc(1);
             t
         })

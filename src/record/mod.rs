@@ -308,8 +308,9 @@ impl GraspRecord {
     pub fn scene(&self) -> Result<Scene, RecordError> {
         let hand = self.hand()?;
         let scene = match (&self.scene, &self.object) {
-            (SceneSource::Composed { .. }, Some(object)) => {
-                Scene::build_with(&object.object()?, &hand)?
+            (SceneSource::Composed { arm, .. }, Some(object)) => {
+                let arm = arm.parse().map_err(RecordError::Mismatch)?;
+                Scene::build_on(&object.object()?, &hand, arm)?
             }
             (SceneSource::Composed { .. }, None) => {
                 return Err(RecordError::Mismatch(

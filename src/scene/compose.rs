@@ -5,6 +5,7 @@
 
 use mujoco_rs::prelude::{Attach, MjModel, MjSpec, SpecItem};
 
+use super::arm::{Arm, floating_mount_mjcf};
 use super::container::ContainerSpec;
 use super::hand::Hand;
 use super::handles::{Handles, OBJECT};
@@ -22,8 +23,6 @@ pub const HAND_MODELS: [(&str, &str); 2] = [("allegro_right", ALLEGRO_MJCF), ("t
 
 /// World position of the Sawyer base \[m\] (the course's scene).
 pub const ARM_BASE: [f64; 3] = [0.34, -0.26, 0.91];
-/// The course's start posture of the arm, joints `right_j0` … `right_j6` \[rad\].
-pub const ARM_START: [f64; 7] = [0.0, -0.8, 0.0, 2.0, 0.0, -1.2, 3.2];
 /// Name of the keyframe that holds the start state.
 pub const START_KEY: &str = "start";
 
@@ -33,8 +32,13 @@ pub const START_KEY: &str = "start";
 /// compared with it in `docs/benchmarks.md`, "Time step".
 const OPTION: &str = r#"<option timestep="0.004" integrator="implicitfast" cone="elliptic" impratio="10" solver="Newton"/>"#;
 
-/// The world MJCF: everything except the robot.
-fn world_mjcf(object: &ObjectSpec, container: &ContainerSpec) -> Result<String, SceneError> {
+/// The world MJCF: everything except the robot; the Sawyer's pedestal with
+/// the site `arm_mount` on top when `pedestal`, else that site at the origin.
+fn world_mjcf(
+    object: &ObjectSpec,
+    container: &ContainerSpec,
+    pedestal: bool,
+) -> Result<String, SceneError> {
     let [bx, by, bz] = ARM_BASE;
     let o = object.world_position();
     Ok(format!(
@@ -59,10 +63,7 @@ fn world_mjcf(object: &ObjectSpec, container: &ContainerSpec) -> Result<String, 
   <worldbody>
     <light name="key" pos="1.2 -1.0 3.0" dir="-0.2 0.3 -1" directional="true" diffuse="0.6 0.6 0.6" castshadow="true"/>
     <geom name="floor" type="plane" size="3 3 0.05" material="floor"/>
-    <body name="pedestal" pos="{bx} {by} 0">
-      <geom name="pedestal" type="cylinder" size="0.12 {ph}" pos="0 0 {ph}" material="pedestal"/>
-      <site name="arm_mount" pos="0 0 {bz}"/>
-    </body>
+    {pedestal}
     <body name="table" pos="1.0 -0.2 0.45">
       <geom name="table" type="box" size="0.3 0.6 0.45" friction="0.8 0.005 0.0001" material="table"/>
     </body>
@@ -75,7 +76,17 @@ fn world_mjcf(object: &ObjectSpec, container: &ContainerSpec) -> Result<String, 
   </worldbody>
 </mujoco>
 "#,
-        ph = bz / 2.0,
+        pedestal = if pedestal {
+            format!(
+                r#"<body name="pedestal" pos="{bx} {by} 0">
+      <geom name="pedestal" type="cylinder" size="0.12 {ph}" pos="0 0 {ph}" material="pedestal"/>
+      <site name="arm_mount" pos="0 0 {bz}"/>
+    </body>"#,
+                ph = bz / 2.0
+            )
+        } else {
+            r#"<site name="arm_mount"/>"#.to_string()
+        },
         container = container.body_mjcf(),
         object = object.body_mjcf()?,
         object_asset = object.asset_mjcf(),
@@ -273,19 +284,24 @@ pub(crate) struct Composed {
     pub mjcf: String,
 }
 
-/// Builds the spec of the whole scene (robot, world, object, container),
-/// adds the `start` keyframe and compiles it.
+/// Builds the spec of the whole scene (robot, world, object, container): the
+/// hand on the Sawyer at its pedestal, or on the floating mount at the world's
+/// origin; adds the `start` keyframe and compiles it.
 pub(crate) fn compose(
     object: &ObjectSpec,
     container: &ContainerSpec,
     description: &Hand,
+    arm: Arm,
 ) -> Result<Composed, SceneError> {
-    let mut spec = parse(&world_mjcf(object, container)?, "scene")?;
-    let mut arm = parse(SAWYER_MJCF, "sawyer.xml")?;
+    let mut spec = parse(&world_mjcf(object, container, arm == Arm::Sawyer)?, "scene")?;
     let (mut hand, _) = hand_spec(description)?;
-    attach_at_site(&mut arm, "hand_mount", &mut hand)?;
-    attach_at_site(&mut spec, "arm_mount", &mut arm)?;
-    finish(spec, &ARM_START, object, description)
+    let mut carrier = match arm {
+        Arm::Sawyer => parse(SAWYER_MJCF, "sawyer.xml")?,
+        Arm::Floating => parse(&floating_mount_mjcf(description)?, "floating mount")?,
+    };
+    attach_at_site(&mut carrier, "hand_mount", &mut hand)?;
+    attach_at_site(&mut spec, "arm_mount", &mut carrier)?;
+    finish(spec, arm.start(), object, description)
 }
 
 /// Compiles `spec` once to resolve its handles (`hand` checked against it),

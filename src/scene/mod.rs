@@ -10,6 +10,7 @@
 //! user's MJCF. Either way a [`Hand`] description says which of the model's
 //! sites, geoms, joints and actuators make the hand; our Allegro's is the default.
 
+mod arm;
 mod compose;
 mod contacts;
 mod container;
@@ -42,10 +43,11 @@ use mujoco_rs::prelude::{MjData, MjModel, MjSpec, MjtObjBase};
 use crate::math;
 
 pub use compose::{
-    ALLEGRO_MJCF, ARM_BASE, ARM_START, DEXGRASPBENCH_CONDIM, DEXGRASPBENCH_FRICTION,
+    ALLEGRO_MJCF, ARM_BASE, DEXGRASPBENCH_CONDIM, DEXGRASPBENCH_FRICTION,
     DEXGRASPBENCH_HAND_SOLIMP, DEXGRASPBENCH_HAND_SOLREF, DEXGRASPBENCH_OBJECT_MASS,
     HAND_FREE_JOINT, HAND_MOCAP, HAND_MODELS, SAWYER_MJCF, START_KEY, TRI3_MJCF,
 };
+pub use arm::{ARM_START, ARMS, Arm, FLOAT_JOINTS, FLOAT_START, Robot};
 pub use contacts::{ContactDepth, GeomSet, contact_depth};
 pub use container::ContainerSpec;
 pub use decompose::{
@@ -241,10 +243,10 @@ pub struct Scene {
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(tag = "kind", rename_all = "snake_case")]
 pub enum SceneSource {
-    /// Composed by [`Scene::build`]: our arm and hand models (by name) with the
-    /// table, the container and the object.
+    /// Composed by [`Scene::build_on`]: our arm and hand models (by name) with
+    /// the table, the container and the object.
     Composed {
-        /// The arm model (`sawyer`).
+        /// What carries the hand ([`Arm`]: `sawyer` or `floating`).
         arm: String,
         /// The hand model (`allegro_right`, `tri3`).
         hand: String,
@@ -272,11 +274,18 @@ impl Scene {
     /// [`Scene::build`] with the hand model that `hand` names (`model`: our
     /// Allegro or our three-digit hand), its names checked against it.
     pub fn build_with(object: &ObjectSpec, hand: &Hand) -> Result<Self, SceneError> {
+        Self::build_on(object, hand, Arm::Sawyer)
+    }
+
+    /// [`Scene::build_with`] with the hand carried by `arm`: our Sawyer, or the
+    /// floating mount ([`Arm::Floating`]: six servoed virtual joints, no arm,
+    /// the same table, container and object).
+    pub fn build_on(object: &ObjectSpec, hand: &Hand, arm: Arm) -> Result<Self, SceneError> {
         logging::route_mujoco_messages();
         let container = ContainerSpec::default();
-        let composed = compose::compose(object, &container, hand)?;
+        let composed = compose::compose(object, &container, hand, arm)?;
         let source = SceneSource::Composed {
-            arm: "sawyer".into(),
+            arm: arm.name().into(),
             hand: hand.description().model.clone().unwrap_or_default(),
         };
         Ok(Self::of_composed(
@@ -410,6 +419,16 @@ impl Scene {
     /// Where the model came from.
     pub fn source(&self) -> &SceneSource {
         &self.source
+    }
+
+    /// What carries the hand in a composed scene; `None` for the other sources.
+    pub fn arm(&self) -> Option<Arm> {
+        Arm::of_source(&self.source)
+    }
+
+    /// The composed scene of `robot` with `object` ([`Scene::build_on`]).
+    pub fn of_robot(object: &ObjectSpec, robot: &Robot) -> Result<Self, SceneError> {
+        Self::build_on(object, &robot.hand, robot.arm)
     }
 
     /// The compiled model.

@@ -10,7 +10,7 @@ use mujoco_rs::mujoco_c::{
 };
 use mujoco_rs::prelude::{MjModel, MjtGeomBase, MjtObjBase};
 
-use super::compose::{self, ARM_START, START_KEY};
+use super::compose::{self, START_KEY};
 use super::object::ObjectSpec;
 use super::{Scene, SceneError, SceneSource, Start};
 
@@ -83,7 +83,10 @@ impl Scene {
             // that it parses back to itself).
             model.cam_pos_mut()[cam][..2].copy_from_slice(&[p[0] - 0.25, p[1]]);
         }
-        let start = Start::posture(&model, &self.handles, &ARM_START, object)?;
+        let arm = self
+            .arm()
+            .ok_or(SceneError::Internal("a redrawn scene was composed"))?;
+        let start = Start::posture(&model, &self.handles, arm.start(), object)?;
         let nq = model.ffi().nq as usize;
         let key =
             model
@@ -111,7 +114,10 @@ impl Scene {
         let (Some(object), Some(container)) = (&self.object, &self.container) else {
             return "<!-- no MJCF: the scene has no composed object -->".into();
         };
-        compose::compose(object, container, &self.hand)
+        let Some(arm) = self.arm() else {
+            return "<!-- no MJCF: the scene has no composed robot -->".into();
+        };
+        compose::compose(object, container, &self.hand, arm)
             .map(|c| c.mjcf)
             .unwrap_or_else(|e| format!("<!-- no MJCF: {e} -->"))
     }
