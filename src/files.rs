@@ -66,6 +66,26 @@ impl FileError {
     }
 }
 
+/// `target` as a path relative to the folder `from` (both made absolute
+/// first, `..` where they part), for a file that names another by a relative
+/// path; `target` as given when either cannot be made absolute.
+pub fn relative_path(target: &Path, from: &Path) -> std::path::PathBuf {
+    let (Ok(target_abs), Ok(from)) = (std::fs::canonicalize(target), std::fs::canonicalize(from))
+    else {
+        return target.to_path_buf();
+    };
+    let (t, f): (Vec<_>, Vec<_>) = (target_abs.components().collect(), from.components().collect());
+    let common = t.iter().zip(&f).take_while(|(a, b)| a == b).count();
+    let mut path = std::path::PathBuf::new();
+    for _ in common..f.len() {
+        path.push("..");
+    }
+    for c in &t[common..] {
+        path.push(c);
+    }
+    path
+}
+
 /// The bytes of the file at `path`, at most `limit` of them; `kind` names the file in the
 /// error (e.g. "JSON file").
 ///
@@ -257,6 +277,22 @@ mod tests {
             .collect();
         v.sort();
         v
+    }
+
+    #[test]
+    fn relative_paths_climb_to_the_common_folder() {
+        let dir = TempDir::new("relative");
+        std::fs::create_dir_all(dir.0.join("model/meshes")).unwrap();
+        std::fs::create_dir_all(dir.0.join("descriptions")).unwrap();
+        let target = dir.0.join("model/hand.xml");
+        std::fs::write(&target, "").unwrap();
+        assert_eq!(
+            relative_path(&target, &dir.0.join("descriptions")),
+            Path::new("../model/hand.xml")
+        );
+        assert_eq!(relative_path(&target, &dir.0.join("model")), Path::new("hand.xml"));
+        let missing = dir.0.join("missing.xml");
+        assert_eq!(relative_path(&missing, &dir.0), missing);
     }
 
     #[test]

@@ -221,7 +221,13 @@ fn object_spec(args: &SceneArgs) -> anyhow::Result<ObjectSpec> {
 
 /// Drafts a hand description: prints it, or writes it to `out` and prints the guesses.
 fn hand_describe_cmd(model: &std::path::Path, out: Option<&std::path::Path>) -> anyhow::Result<()> {
-    let draft = dexgrasp::scene::describe_hand(model)?;
+    // The description names the model relative to its own folder.
+    let folder = match out.and_then(|p| p.parent()) {
+        Some(f) if !f.as_os_str().is_empty() => f,
+        _ => std::path::Path::new("."),
+    };
+    let named = dexgrasp::files::relative_path(model, folder);
+    let draft = dexgrasp::scene::describe_hand(model, &named.display().to_string())?;
     match out {
         None => print!("{}", draft.text),
         Some(path) => {

@@ -45,6 +45,10 @@ pub struct HandRecord {
     pub hash: String,
     /// The description's TOML text.
     pub description: String,
+    /// The hand's MJCF file (absolute) when its `model` names one; absent for
+    /// our hand models.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub model_file: Option<String>,
 }
 
 impl HandRecord {
@@ -54,6 +58,7 @@ impl HandRecord {
             name: hand.name().to_string(),
             hash: hand.hash(),
             description: hand.text().to_string(),
+            model_file: hand.model_file().map(|p| p.display().to_string()),
         }
     }
 
@@ -70,7 +75,10 @@ impl HandRecord {
                 self.hash
             )));
         }
-        Ok(hand)
+        Ok(match &self.model_file {
+            Some(file) => hand.with_model_file(file.into()),
+            None => hand,
+        })
     }
 }
 

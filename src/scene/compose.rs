@@ -3,6 +3,8 @@
 //! the pedestal's `arm_mount` site, and the Allegro hand at the arm's
 //! `hand_mount` site. The composed spec gets a keyframe `start` and is compiled.
 
+use std::path::Path;
+
 use mujoco_rs::prelude::{Attach, MjModel, MjSpec, SpecItem};
 
 use super::arm::{Arm, floating_mount_mjcf};
@@ -250,30 +252,104 @@ pub(crate) fn compose_floating(
     finish(spec, &[], object, description)
 }
 
-/// The hand model that `description` names ([`HAND_MODELS`]), parsed and
-/// readied for it ([`Hand::prepare`]), and the name of its root body (the
-/// world's first child).
+/// The hand model that `description` names: one of ours ([`HAND_MODELS`]) or
+/// the user's MJCF file ([`Hand::model_file`], read by [`user_hand`]); parsed
+/// and readied for it ([`Hand::prepare`]), and the name of its root body (the
+/// world's first child), which must not have a free joint (the arm or the
+/// floating mount carries the hand).
 pub(crate) fn hand_spec(description: &Hand) -> Result<(MjSpec, String), SceneError> {
+    let read = || -> Result<MjSpec, SceneError> {
+        match description.model_file() {
+            Some(path) => user_hand(path),
+            None => {
+                let (name, mjcf) = our_hand_model(description)?;
+                parse(mjcf, name)
+            }
+        }
+    };
+    let mut alone = read()?;
+    let model = compile(&mut alone)?;
+    let root = model
+        .id_to_name(mujoco_rs::prelude::MjtObjBase::mjOBJ_BODY, 1)
+        .ok_or_else(|| SceneError::Hand {
+            hand: description.name().to_string(),
+            reason: "its model has no body".into(),
+        })?
+        .to_string();
+    if model.body_jntnum()[1] > 0
+        && model.jnt_type()[model.body_jntadr()[1] as usize]
+            == mujoco_rs::prelude::MjtJoint::mjJNT_FREE
+    {
+        return Err(SceneError::Hand {
+            hand: description.name().to_string(),
+            reason: format!(
+                "its root body `{root}` has a free joint; remove it (the arm or the floating mount carries the hand)"
+            ),
+        });
+    }
+    let mut hand = read()?;
+    description.prepare(&mut hand)?;
+    Ok((hand, root))
+}
+
+/// Our hand model that the description's `model` names; the error lists them.
+fn our_hand_model(description: &Hand) -> Result<(&'static str, &'static str), SceneError> {
     let valid: Vec<&str> = HAND_MODELS.iter().map(|(n, _)| *n).collect();
     let wanted = description.description().model.as_deref();
-    let (name, mjcf) = HAND_MODELS
+    HAND_MODELS
         .iter()
         .find(|(n, _)| Some(*n) == wanted)
+        .copied()
         .ok_or_else(|| SceneError::Hand {
             hand: description.name().to_string(),
             reason: format!(
-                "`model = {wanted:?}` is not one of our hand models (valid: {}); a hand of your own goes in a --model scene",
+                "`model = {wanted:?}` is not one of our hand models (valid: {}) nor an MJCF file (FILE.xml, relative to the description's folder)",
                 valid.join(", ")
             ),
-        })?;
-    let mut alone = parse(mjcf, name)?;
-    let root = compile(&mut alone)?
-        .id_to_name(mujoco_rs::prelude::MjtObjBase::mjOBJ_BODY, 1)
-        .ok_or(SceneError::Internal("a hand model's root body has a name"))?
-        .to_string();
-    let mut hand = parse(mjcf, name)?;
-    description.prepare(&mut hand)?;
-    Ok((hand, root))
+        })
+}
+
+/// A user's hand model read from `path` (at most
+/// [`MAX_MODEL_BYTES`](crate::files::MAX_MODEL_BYTES)), its `<include>`s and
+/// asset files resolved against the file's folder: every mesh, height field,
+/// skin and texture file is made absolute (with the compiler's `meshdir` and
+/// `texturedir`), so that the hand attaches anywhere and an exported scene
+/// loads in stock MuJoCo.
+pub(crate) fn user_hand(path: &Path) -> Result<MjSpec, SceneError> {
+    crate::files::read_text_capped(path, crate::files::MAX_MODEL_BYTES, "hand model")?;
+    let mut spec = MjSpec::from_xml(path).map_err(|e| {
+        SceneError::Model(format!("{}: {}", path.display(), super::one_line(&e.to_string())))
+    })?;
+    let folder = path.parent().unwrap_or(Path::new("."));
+    let (meshdir, texturedir) = (
+        folder.join(spec.compiler().meshdir()),
+        folder.join(spec.compiler().texturedir()),
+    );
+    let absolute = |dir: &Path, file: &str| -> Option<String> {
+        (!file.is_empty() && Path::new(file).is_relative())
+            .then(|| dir.join(file).display().to_string())
+    };
+    for mesh in spec.mesh_iter_mut() {
+        if let Some(f) = absolute(&meshdir, mesh.file()) {
+            mesh.set_file(&f);
+        }
+    }
+    for hfield in spec.hfield_iter_mut() {
+        if let Some(f) = absolute(&meshdir, hfield.file()) {
+            hfield.set_file(&f);
+        }
+    }
+    for skin in spec.skin_iter_mut() {
+        if let Some(f) = absolute(&meshdir, skin.file()) {
+            skin.set_file(&f);
+        }
+    }
+    for texture in spec.texture_iter_mut() {
+        if let Some(f) = absolute(&texturedir, texture.file()) {
+            texture.set_file(&f);
+        }
+    }
+    Ok(spec)
 }
 
 /// The composed, compiled scene before it is wrapped in a [`super::Scene`].

@@ -6,7 +6,7 @@
 use std::f64::consts::FRAC_1_SQRT_2;
 use std::path::Path;
 
-use mujoco_rs::prelude::{MjData, MjModel, MjSpec, MjtJoint, MjtObjBase};
+use mujoco_rs::prelude::{MjData, MjModel, MjtJoint, MjtObjBase};
 
 use super::SceneError;
 use super::hand::{Axis, MAX_DIGITS, MIN_DIGITS};
@@ -37,22 +37,23 @@ struct Chain {
 }
 
 /// Drafts a description of the hand in the MJCF file `path` (see the module
-/// docs and `docs/hands.md`). Errors: the file unreadable, MuJoCo rejecting
-/// it, no palm with 2 to 5 jointed chains ending in collision geoms.
-pub fn describe_hand(path: &Path) -> Result<HandDraft, SceneError> {
-    let text = crate::files::read_text_capped(path, crate::files::MAX_MODEL_BYTES, "model file")?;
-    let mut spec = MjSpec::from_xml_string(&text).map_err(|e| {
-        SceneError::Model(format!(
-            "{}: {}",
-            path.display(),
-            super::one_line(&e.to_string())
-        ))
-    })?;
-    let model = super::compose::compile(&mut spec)?;
+/// docs and `docs/hands.md`), its asset files taken from the file's folder;
+/// the draft's `model` is `model` (the file as the description will name
+/// it: relative to the description's folder). Errors: the file unreadable,
+/// MuJoCo rejecting it, no palm with 2 to 5 jointed chains ending in
+/// collision geoms.
+pub fn describe_hand(path: &Path, model: &str) -> Result<HandDraft, SceneError> {
+    let mut spec = super::compose::user_hand(path)?;
+    let compiled = super::compose::compile(&mut spec)?;
     let stem = path
         .file_stem()
         .map_or("hand".into(), |s| s.to_string_lossy().to_string());
-    draft(&model, &stem)
+    let mut drafted = draft(&compiled, &stem)?;
+    let name = format!("name = \"{stem}\"\n");
+    drafted.text = drafted
+        .text
+        .replacen(&name, &format!("{name}model = {model:?}\n"), 1);
+    Ok(drafted)
 }
 
 fn name(model: &MjModel, kind: MjtObjBase, id: usize) -> String {
@@ -469,7 +470,7 @@ mod tests {
 
     fn allegro_draft() -> HandDraft {
         let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/models/allegro_right.xml");
-        describe_hand(&path).unwrap()
+        describe_hand(&path, "x.xml").unwrap()
     }
 
     #[test]
@@ -491,10 +492,7 @@ mod tests {
         assert_eq!(fingers(&d.squeeze), fingers(&o.squeeze));
         assert!(draft.guesses.len() >= 8 && draft.text.starts_with("# guess: palm body `palm`"));
         // The draft, naming our model, fits the composed scene.
-        let text = draft.text.replace(
-            "name = \"allegro_right\"",
-            "name = \"allegro_right\"\nmodel = \"allegro_right\"",
-        );
+        let text = draft.text.replace("model = \"x.xml\"", "model = \"allegro_right\"");
         let drafted = Hand::parse(&text, "draft.toml").unwrap();
         Scene::build_with(&ObjectSpec::builtin("ball").unwrap(), &drafted).unwrap();
     }
@@ -509,7 +507,7 @@ mod tests {
             r#"<mujoco><worldbody><body name="a"><joint name="j"/><geom size="0.1"/></body></worldbody></mujoco>"#,
         )
         .unwrap();
-        let e = describe_hand(&path).unwrap_err().to_string();
+        let e = describe_hand(&path, "x.xml").unwrap_err().to_string();
         assert!(
             e.contains("no two jointed chains branch") && !e.contains('\n'),
             "{e}"
@@ -520,7 +518,7 @@ mod tests {
     #[test]
     fn our_three_digit_hand_is_drafted_as_described() {
         let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/models/tri3.xml");
-        let drafted = Hand::parse(&describe_hand(&path).unwrap().text, "tri3 draft").unwrap();
+        let drafted = Hand::parse(&describe_hand(&path, "x.xml").unwrap().text, "tri3 draft").unwrap();
         let ours = Hand::builtin("tri3").unwrap();
         let (d, o) = (drafted.description(), ours.description());
         assert_eq!(

@@ -8,7 +8,7 @@
 //! [`ALLEGRO_HAND`].
 
 use std::collections::{BTreeMap, BTreeSet};
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use mujoco_rs::prelude::{MjModel, MjSpec, MjtObjBase, SpecItem};
 use serde::{Deserialize, Serialize};
@@ -155,8 +155,9 @@ pub struct CloseSpec {
 pub struct HandDescription {
     /// The hand's name.
     pub name: String,
-    /// Which of our hand models it describes (`allegro_right`, `tri3`), for
-    /// composing it on our arm or floating; `None`: a hand of a `--model` scene.
+    /// The hand model, for composing it on our arm or floating: one of ours
+    /// (`allegro_right`, `tri3`) or an MJCF file (`*.xml`, relative to the
+    /// description's folder); `None`: a hand of a `--model` scene.
     #[serde(default)]
     pub model: Option<String>,
     /// The palm frame.
@@ -182,6 +183,13 @@ pub struct HandDescription {
 pub struct Hand {
     description: HandDescription,
     text: String,
+    /// The MJCF file that `model` names, absolute, when it names one.
+    model_file: Option<PathBuf>,
+}
+
+/// Whether a description's `model` names an MJCF file rather than one of our models.
+fn names_a_file(model: &str) -> bool {
+    model.ends_with(".xml") || model.ends_with(".mjcf")
 }
 
 impl Hand {
@@ -234,13 +242,43 @@ impl Hand {
         Ok(Self {
             description,
             text: text.to_string(),
+            model_file: None,
         })
     }
 
-    /// Reads and checks a description file (at most [`MAX_HAND_BYTES`]).
+    /// Reads and checks a description file (at most [`MAX_HAND_BYTES`]); a
+    /// `model` that names an MJCF file is taken from the file's folder and
+    /// must exist.
     pub fn read(path: &Path) -> Result<Self, SceneError> {
         let text = crate::files::read_text_capped(path, MAX_HAND_BYTES, "hand description")?;
-        Self::parse(&text, &path.display().to_string())
+        let what = path.display().to_string();
+        let hand = Self::parse(&text, &what)?;
+        match hand.description.model.as_deref() {
+            Some(model) if names_a_file(model) => {
+                let folder = path.parent().unwrap_or(Path::new("."));
+                let file = folder.join(model);
+                let absolute = std::fs::canonicalize(&file).map_err(|e| {
+                    hand_error(&what, format!("model `{model}`: {}: {e}", file.display()))
+                })?;
+                Ok(hand.with_model_file(absolute))
+            }
+            _ => Ok(hand),
+        }
+    }
+
+    /// This hand with its model read from `file` (an MJCF file; a record's
+    /// hand names the file it was made with).
+    pub fn with_model_file(self, file: PathBuf) -> Self {
+        Self {
+            model_file: Some(file),
+            ..self
+        }
+    }
+
+    /// The MJCF file of a hand whose `model` names one (absolute); `None` for
+    /// our models and for hands of `--model` scenes.
+    pub fn model_file(&self) -> Option<&Path> {
+        self.model_file.as_deref()
     }
 
     /// The description.

@@ -1,0 +1,129 @@
+//! A hand of the user's, brought as an MJCF file and a description: composed on
+//! our arm and floating, its asset files found from its own folder, its grasps
+//! recorded and replayed, its scene exported and loaded again.
+
+use std::path::{Path, PathBuf};
+
+use dexgrasp::experiments::{GraspOptions, TrialTask, run_trials_with};
+use dexgrasp::record::{GraspRecord, replay};
+use dexgrasp::scene::{Arm, Hand, ObjectSpec, Robot, Scene, TRI3_HAND, TRI3_MJCF};
+use dexgrasp::validate::ValidationSettings;
+
+fn temp_dir(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("dexgrasp-hands-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+/// A unit cube as OBJ text, scaled to `half` \[m\].
+fn cube_obj(half: f64) -> String {
+    let mut text = String::new();
+    for i in 0..8 {
+        let s = |bit: usize| if i & bit == 0 { -half } else { half };
+        text += &format!("v {} {} {}\n", s(1), s(2), s(4));
+    }
+    for f in [
+        [1, 3, 4, 2],
+        [5, 6, 8, 7],
+        [1, 2, 6, 5],
+        [3, 7, 8, 4],
+        [1, 5, 7, 3],
+        [2, 4, 8, 6],
+    ] {
+        text += &format!("f {} {} {} {}\n", f[0], f[1], f[2], f[3]);
+    }
+    text
+}
+
+/// Our three-digit hand as a user would have it: its MJCF in `dir/model/`
+/// with a visual mesh in `dir/model/meshes/` (the compiler's `meshdir`), and
+/// a description in `dir/descriptions/` naming the file by a relative path.
+fn users_hand(dir: &Path) -> PathBuf {
+    let model = dir.join("model");
+    std::fs::create_dir_all(model.join("meshes")).unwrap();
+    std::fs::write(model.join("meshes/knuckle.obj"), cube_obj(0.006)).unwrap();
+    let mjcf = TRI3_MJCF
+        .replacen(
+            r#"<compiler angle="radian" autolimits="true"/>"#,
+            r#"<compiler angle="radian" autolimits="true" meshdir="meshes"/>"#,
+            1,
+        )
+        .replacen(
+            "<asset>",
+            r#"<asset>
+    <mesh name="knuckle" file="knuckle.obj"/>"#,
+            1,
+        )
+        .replacen(
+            r#"<site name="tri_palm""#,
+            r#"<geom name="knuckle" type="mesh" mesh="knuckle" contype="0" conaffinity="0" group="1" mass="0.001" pos="-0.01 0 -0.05"/>
+      <site name="tri_palm""#,
+            1,
+        );
+    assert!(mjcf.contains("knuckle.obj") && mjcf.contains(r#"mesh="knuckle""#));
+    std::fs::write(model.join("my_tri.xml"), mjcf).unwrap();
+    let descriptions = dir.join("descriptions");
+    std::fs::create_dir_all(&descriptions).unwrap();
+    let text = TRI3_HAND
+        .replacen(r#"name = "tri3""#, r#"name = "my_tri""#, 1)
+        .replacen(r#"model = "tri3""#, r#"model = "../model/my_tri.xml""#, 1);
+    let path = descriptions.join("my_tri.toml");
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
+#[test]
+fn a_users_hand_file_composes_grasps_and_replays_on_the_arm_and_floating() {
+    let dir = temp_dir("users");
+    let hand = Hand::read(&users_hand(&dir)).unwrap();
+    assert!(hand.model_file().unwrap().ends_with("model/my_tri.xml"));
+    let ball = ObjectSpec::builtin("ball").unwrap();
+    let task = TrialTask::Grasp(GraspOptions {
+        validation: Some(ValidationSettings::default()),
+        ..GraspOptions::default()
+    });
+    for arm in [Arm::Sawyer, Arm::Floating] {
+        let scene = Scene::build_on(&ball, &hand, arm).unwrap();
+        assert_eq!(scene.handles().hand_joints.len(), 8);
+        // The export names the mesh by its absolute path: stock MuJoCo loads it anywhere.
+        let export = dir.join(format!("scene_{arm}.xml"));
+        scene.export(&export).unwrap();
+        let loaded = Scene::load_with(&export, &hand).unwrap();
+        assert_eq!(loaded.model().ffi().nmesh, scene.model().ffi().nmesh);
+        let robot = Robot {
+            hand: hand.clone(),
+            arm,
+        };
+        let records = dir.join(format!("records_{arm}"));
+        let report = run_trials_with("ball", &ball, &robot, 3, 0, &task, Some(&records)).unwrap();
+        assert_eq!(report.success_rate, 1.0, "{arm}: {:?}", report.trial_list);
+        let record = GraspRecord::read(&records.join("ball_0000.grasp.json")).unwrap();
+        let again = replay(&record).unwrap();
+        assert!(again.agrees && again.identical, "{arm}: {:?}", again.replayed);
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn a_users_hand_file_that_is_missing_or_floats_freely_is_one_clear_error() {
+    let dir = temp_dir("bad");
+    let path = users_hand(&dir);
+    std::fs::remove_file(dir.join("model/my_tri.xml")).unwrap();
+    let e = Hand::read(&path).unwrap_err().to_string();
+    assert!(e.contains("model `../model/my_tri.xml`") && !e.contains('\n'), "{e}");
+    // A root body on a free joint (as a floating hand's file may have it).
+    let floating = TRI3_MJCF.replacen(
+        r#"<body name="tri_palm" childclass="tri" gravcomp="1">"#,
+        r#"<body name="tri_palm" childclass="tri" gravcomp="1"><freejoint name="root"/>"#,
+        1,
+    );
+    std::fs::write(dir.join("model/my_tri.xml"), floating).unwrap();
+    let hand = Hand::read(&path).unwrap();
+    let ball = ObjectSpec::builtin("ball").unwrap();
+    let e = Scene::build_on(&ball, &hand, Arm::Floating)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("root body `tri_palm` has a free joint"), "{e}");
+    std::fs::remove_dir_all(&dir).ok();
+}
