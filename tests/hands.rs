@@ -106,7 +106,7 @@ fn a_users_hand_file_composes_grasps_and_replays_on_the_arm_and_floating() {
 }
 
 #[test]
-fn a_users_hand_file_that_is_missing_or_floats_freely_is_one_clear_error() {
+fn a_users_hand_that_is_missing_floats_freely_or_sits_inside_the_arm_is_one_clear_error() {
     let dir = temp_dir("bad");
     let path = users_hand(&dir);
     std::fs::remove_file(dir.join("model/my_tri.xml")).unwrap();
@@ -125,5 +125,23 @@ fn a_users_hand_file_that_is_missing_or_floats_freely_is_one_clear_error() {
         .unwrap_err()
         .to_string();
     assert!(e.contains("root body `tri_palm` has a free joint"), "{e}");
+    // A link of the hand that reaches back to the Sawyer's forearm link
+    // (`right_l4`, 36 cm behind the palm at the start posture).
+    let forearm = TRI3_MJCF.replacen(
+        r#"<site name="tri_palm""#,
+        r#"<geom name="forearm" type="sphere" size="0.04" pos="-0.174 -0.158 -0.294"/>
+      <site name="tri_palm""#,
+        1,
+    );
+    std::fs::write(dir.join("model/my_tri.xml"), forearm).unwrap();
+    let hand = Hand::read(&path).unwrap();
+    let e = Scene::build_on(&ball, &hand, Arm::Sawyer)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("the hand is inside the arm: geoms `") && e.contains("forearm") && !e.contains('\n'),
+        "{e}"
+    );
+    Scene::build_on(&ball, &hand, Arm::Floating).unwrap();
     std::fs::remove_dir_all(&dir).ok();
 }

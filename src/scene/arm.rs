@@ -15,7 +15,7 @@ use nalgebra::{Matrix3, Quaternion, Rotation3, UnitQuaternion};
 
 use super::compose::{compile, hand_spec};
 use super::object::{TABLE_SPOT_XY, TABLE_TOP_Z, fmt_list};
-use super::{Hand, SceneError, SceneSource};
+use super::{GeomId, GeomSet, Hand, Scene, SceneError, SceneSource};
 use crate::math::{Vec3, wxyz};
 
 /// The course's start posture of the Sawyer, joints `right_j0` … `right_j6` \[rad\].
@@ -111,6 +111,49 @@ impl std::str::FromStr for Arm {
 impl std::fmt::Display for Arm {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.write_str(self.name())
+    }
+}
+
+/// Deepest overlap \[m\] of the hand with the arm that is allowed at the start.
+pub const MAX_MOUNT_OVERLAP: f64 = 0.001;
+
+/// Checks that the hand does not sit inside the arm at the start posture: no
+/// contact deeper than [`MAX_MOUNT_OVERLAP`] between a hand geom and a geom of
+/// the arm (the robot's geoms outside the hand), as MuJoCo's collision finds
+/// them: the hand's root with the arm link it is mounted on and that link's
+/// parent are never tested (MuJoCo's parent filter on weld bodies). The
+/// error names the two geoms and the depth.
+pub(crate) fn check_mount(scene: &Scene) -> Result<(), SceneError> {
+    let (model, handles) = (scene.model(), scene.handles());
+    let hand = GeomSet::hand(model, handles);
+    let arm = GeomSet::robot(model, handles).difference(&hand);
+    let data = scene.start_data();
+    let name = |g: i32| {
+        model
+            .id_to_name(MjtObjBase::mjOBJ_GEOM, g as usize)
+            .map_or(format!("#{g}"), str::to_string)
+    };
+    let deepest = data
+        .contact()
+        .iter()
+        .filter(|c| c.geom1 >= 0 && c.geom2 >= 0 && -c.dist > MAX_MOUNT_OVERLAP)
+        .filter(|c| {
+            let (a, b) = (GeomId(c.geom1 as usize), GeomId(c.geom2 as usize));
+            (hand.contains(a) && arm.contains(b)) || (hand.contains(b) && arm.contains(a))
+        })
+        .max_by(|a, b| (-a.dist).total_cmp(&-b.dist));
+    match deepest {
+        None => Ok(()),
+        Some(c) => Err(SceneError::Hand {
+            hand: scene.hand().name().to_string(),
+            reason: format!(
+                "at its mount the hand is inside the arm: geoms `{}` and `{}` overlap by {:.1} mm at the start posture (at most {:.0} mm); mount it elsewhere or float it (--arm floating)",
+                name(c.geom1),
+                name(c.geom2),
+                -c.dist * 1e3,
+                MAX_MOUNT_OVERLAP * 1e3
+            ),
+        }),
     }
 }
 

@@ -72,6 +72,18 @@ impl GeomSet {
         self.member.get(geom.0).copied().unwrap_or(false)
     }
 
+    /// The geoms in this set and not in `other`.
+    pub fn difference(&self, other: &Self) -> Self {
+        Self {
+            member: self
+                .member
+                .iter()
+                .zip(&other.member)
+                .map(|(a, b)| *a && !*b)
+                .collect(),
+        }
+    }
+
     /// The geoms in this set or in `other`.
     pub fn union(&self, other: &Self) -> Self {
         Self {

@@ -288,13 +288,9 @@ impl Scene {
             arm: arm.name().into(),
             hand: hand.description().model.clone().unwrap_or_default(),
         };
-        Ok(Self::of_composed(
-            composed,
-            hand,
-            object.clone(),
-            Some(container),
-            source,
-        ))
+        let scene = Self::of_composed(composed, hand, object.clone(), Some(container), source);
+        arm::check_mount(&scene)?;
+        Ok(scene)
     }
 
     /// The scene of a composition of ours.
