@@ -226,6 +226,10 @@ fn hand_describe_cmd(model: &std::path::Path, out: Option<&std::path::Path>) -> 
         Some(f) if !f.as_os_str().is_empty() => f,
         _ => std::path::Path::new("."),
     };
+    if let Some(parent) = out.and_then(|p| p.parent()) {
+        std::fs::create_dir_all(parent)
+            .with_context(|| format!("creating {}", parent.display()))?;
+    }
     let named = dexgrasp::files::relative_path(model, folder);
     let draft = dexgrasp::scene::describe_hand(model, &named.display().to_string())?;
     match out {
@@ -290,6 +294,7 @@ fn scene_cmd(
         "hand_joints": h.hand_joints.iter().map(|j| &j.name).collect::<Vec<_>>(),
         "palm": data.site_xpos()[h.palm.0],
         "hand": scene.hand().name(),
+        "arm": scene.arm().map(|a| a.name()),
         "digits": scene.hand().description().digits.iter().map(|d| &d.name).collect::<Vec<_>>(),
         "object_position": object,
         "object_parts": scene.object().map(|o| o.parts.len()),

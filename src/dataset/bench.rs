@@ -9,7 +9,7 @@ use serde::Serialize;
 use super::{DatasetError, DatasetSpec, Shard, merge, run_shard};
 use crate::experiments::machine;
 use crate::record::{GraspRecord, Outcome};
-use crate::scene::Scene;
+use crate::scene::{Arm, Scene};
 use crate::validate::{step_clock, validate_grasp};
 
 /// Steps timed per object for the step time (three runs, the fastest kept).
@@ -20,6 +20,8 @@ const TIMED_STEPS: usize = 500;
 pub struct DatasetBench {
     /// The machine.
     pub machine: String,
+    /// What carried the hand (`sawyer`, `floating`).
+    pub arm: Arm,
     /// Threads the dataset ran on.
     pub threads: usize,
     /// Grasps.
@@ -99,6 +101,7 @@ pub fn bench_dataset(spec: &DatasetSpec, dir: &Path) -> Result<DatasetBench, Dat
     let rate = report.grasps_run as f64 / seconds;
     Ok(DatasetBench {
         machine: machine(),
+        arm: spec.arm,
         threads,
         grasps: report.units,
         valid: report.grasps_valid,

@@ -116,6 +116,10 @@ impl Rate {
 pub struct TrialReport {
     /// The object spec.
     pub object: String,
+    /// The hand's name.
+    pub hand: String,
+    /// What carried it (`sawyer`, `floating`).
+    pub arm: String,
     /// Trials.
     pub trials: usize,
     /// Seed.
@@ -346,10 +350,10 @@ pub fn run_trials_with(
         .collect::<Result<Vec<_>, _>>()?;
     bar.finish_and_clear();
     let wall = started.elapsed().as_secs_f64();
-    Ok(summarise(name, seed, list, wall))
+    Ok(summarise(name, robot, seed, list, wall))
 }
 
-fn summarise(name: &str, seed: u64, list: Vec<Trial>, wall: f64) -> TrialReport {
+fn summarise(name: &str, robot: &Robot, seed: u64, list: Vec<Trial>, wall: f64) -> TrialReport {
     let n = list.len();
     let successes = list.iter().filter(|t| t.success).count();
     let full = list
@@ -402,6 +406,8 @@ fn summarise(name: &str, seed: u64, list: Vec<Trial>, wall: f64) -> TrialReport 
     });
     TrialReport {
         object: name.to_string(),
+        hand: robot.hand.name().to_string(),
+        arm: robot.arm.name().to_string(),
         trials: n,
         seed,
         success_rate: success_ci.rate,
@@ -642,7 +648,8 @@ mod tests {
             trial(3, Some(4), Some(false)),
             trial(4, None, None),
         ];
-        let report = summarise("cube", 0, list, 1.0);
+        let robot = Robot::allegro().unwrap();
+        let report = summarise("cube", &robot, 0, list, 1.0);
         assert_eq!(report.dexgraspbench_rate, Some(0.4));
         assert_eq!(report.protocol_disagreements, Some(vec![1, 2]));
         let table = trials_markdown(&[report]);
@@ -650,7 +657,7 @@ mod tests {
             table.contains("| 40.0 % [") && table.contains("| 2 [1, 2] |"),
             "{table}"
         );
-        let ours_only = summarise("cube", 0, vec![trial(0, Some(6), None)], 1.0);
+        let ours_only = summarise("cube", &robot, 0, vec![trial(0, Some(6), None)], 1.0);
         assert_eq!(ours_only.dexgraspbench_ci.map(|r| r.rate), None);
         assert_eq!(ours_only.protocol_disagreements, None);
     }

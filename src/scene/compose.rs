@@ -256,7 +256,8 @@ pub(crate) fn compose_floating(
 /// the user's MJCF file ([`Hand::model_file`], read by [`user_hand`]); parsed
 /// and readied for it ([`Hand::prepare`]), and the name of its root body (the
 /// world's first child), which must not have a free joint (the arm or the
-/// floating mount carries the hand).
+/// floating mount carries the hand); the root's own pose in its file is
+/// dropped, so that the mount places it.
 pub(crate) fn hand_spec(description: &Hand) -> Result<(MjSpec, String), SceneError> {
     let read = || -> Result<MjSpec, SceneError> {
         match description.model_file() {
@@ -288,6 +289,12 @@ pub(crate) fn hand_spec(description: &Hand) -> Result<(MjSpec, String), SceneErr
         });
     }
     let mut hand = read()?;
+    // The mount places the root body: its own pose in its file is dropped.
+    if let Some(body) = hand.body_mut(&root) {
+        *body.pos_mut() = [0.0; 3];
+        *body.quat_mut() = [1.0, 0.0, 0.0, 0.0];
+        body.alt_mut().type_ = mujoco_rs::wrappers::mj_editing::MjtOrientation::mjORIENTATION_QUAT;
+    }
     description.prepare(&mut hand)?;
     Ok((hand, root))
 }
@@ -317,6 +324,8 @@ fn our_hand_model(description: &Hand) -> Result<(&'static str, &'static str), Sc
 /// loads in stock MuJoCo.
 pub(crate) fn user_hand(path: &Path) -> Result<MjSpec, SceneError> {
     crate::files::read_text_capped(path, crate::files::MAX_MODEL_BYTES, "hand model")?;
+    let path = &std::fs::canonicalize(path)
+        .map_err(|e| SceneError::Model(format!("{}: {e}", path.display())))?;
     let mut spec = MjSpec::from_xml(path).map_err(|e| {
         SceneError::Model(format!("{}: {}", path.display(), super::one_line(&e.to_string())))
     })?;
@@ -349,6 +358,8 @@ pub(crate) fn user_hand(path: &Path) -> Result<MjSpec, SceneError> {
             texture.set_file(&f);
         }
     }
+    spec.compiler_mut().set_meshdir("");
+    spec.compiler_mut().set_texturedir("");
     Ok(spec)
 }
 

@@ -49,11 +49,21 @@ pub fn describe_hand(path: &Path, model: &str) -> Result<HandDraft, SceneError> 
         .file_stem()
         .map_or("hand".into(), |s| s.to_string_lossy().to_string());
     let mut drafted = draft(&compiled, &stem)?;
-    let name = format!("name = \"{stem}\"\n");
+    let name = format!("name = {stem:?}\n");
     drafted.text = drafted
         .text
         .replacen(&name, &format!("{name}model = {model:?}\n"), 1);
     Ok(drafted)
+}
+
+/// A name as a TOML key: bare when it is only ASCII letters, digits, `_` and
+/// `-`, else quoted (`"robot0:A_FFJ2"`).
+fn toml_key(name: &str) -> String {
+    let bare = !name.is_empty()
+        && name
+            .chars()
+            .all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-');
+    if bare { name.to_string() } else { format!("{name:?}") }
 }
 
 fn name(model: &MjModel, kind: MjtObjBase, id: usize) -> String {
@@ -324,18 +334,18 @@ fn palm_toml(
         Some(s) => {
             let n = name(model, MjtObjBase::mjOBJ_SITE, s);
             guesses.push(format!("palm site `{n}`: the palm body's site"));
-            format!("site = \"{n}\"")
+            format!("site = {n:?}")
         }
         None => {
             guesses.push(format!(
                 "palm.body `{palm_name}`: the palm body has no site; one is added at its origin"
             ));
-            format!("body = \"{palm_name}\"")
+            format!("body = {palm_name:?}")
         }
     };
     guesses.push("palm.shift = 0: no shift across the palm (tune it to centre the opposing digit on the others)".into());
     format!(
-        "name = \"{stem}\"\n\n[palm]\n{frame}\nnormal = \"{}\"\nfingers = \"{}\"\nshift = 0.0\n",
+        "name = {stem:?}\n\n[palm]\n{frame}\nnormal = \"{}\"\nfingers = \"{}\"\nshift = 0.0\n",
         normal.label(),
         fingers.label()
     )
@@ -362,7 +372,7 @@ fn opposing_digit(dirs: &[Vec3]) -> usize {
 
 fn quoted(names: impl Iterator<Item = String>) -> String {
     names
-        .map(|n| format!("\"{n}\""))
+        .map(|n| format!("{n:?}"))
         .collect::<Vec<_>>()
         .join(", ")
 }
@@ -391,7 +401,7 @@ fn digit_toml(model: &MjModel, d: &Chain, guesses: &mut Vec<String>) -> String {
     );
     let opposes = if d.opposes { "opposes = true\n" } else { "" };
     format!(
-        "\n[[digit]]\nname = \"{}\"\nsite = \"{site}\"\ngeoms = [\"{geom}\"]\njoints = [{joints}]\n{opposes}",
+        "\n[[digit]]\nname = {:?}\nsite = {site:?}\ngeoms = [{geom:?}]\njoints = [{joints}]\n{opposes}",
         d.name
     )
 }
@@ -401,7 +411,7 @@ fn open_toml(model: &MjModel, joints: &[usize], guesses: &mut Vec<String>) -> St
     for &j in joints {
         let v = open_value(model, j);
         if v != 0.0 {
-            text += &format!("{} = {v}\n", name(model, MjtObjBase::mjOBJ_JOINT, j));
+            text += &format!("{} = {v}\n", toml_key(&name(model, MjtObjBase::mjOBJ_JOINT, j)));
         }
     }
     guesses.push(
@@ -446,7 +456,7 @@ fn close_toml(
         if axis.dot(&reference).abs() >= FRAC_1_SQRT_2 {
             let toward = (closed_value(model, j) - open_value(model, j)).signum();
             let actuator = name(model, MjtObjBase::mjOBJ_ACTUATOR, a);
-            squeeze += &format!("{actuator} = {}\n", size * toward);
+            squeeze += &format!("{} = {}\n", toml_key(&actuator), size * toward);
         }
     }
     guesses.push(format!(

@@ -525,8 +525,13 @@ pub(crate) fn resolve_parts(
             opposes: spec.opposes,
         });
     }
-    for name in d.open.keys() {
-        hand_joint(name, "open")?;
+    for (name, &v) in &d.open {
+        let (lo, hi) = hand_joints[hand_joint(name, "open")?].range;
+        if !(lo - 1e-9..=hi + 1e-9).contains(&v) {
+            return Err(err(format!(
+                "open.{name} = {v} is outside the joint's range [{lo}, {hi}]"
+            )));
+        }
     }
     let open = hand_joints
         .iter()

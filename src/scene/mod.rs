@@ -108,13 +108,18 @@ pub enum SceneError {
         /// What is wrong, naming the valid choices.
         reason: String,
     },
-    /// A model whose arm does not have the expected number of joints.
-    #[error("expected {expected} arm joints on the chain to the palm, found {found}")]
+    /// A model whose arm does not have the expected number of joints: the
+    /// hand model has joints between its root body and its palm (a wrist).
+    #[error(
+        "expected {expected} arm joints on the chain to the palm, found {found} ({joints}): joints between a hand model's root body and its palm (a wrist) are not supported; remove them from the hand model or make the palm its root"
+    )]
     ArmJoints {
         /// How many the posture has.
         expected: usize,
         /// How many the model has.
         found: usize,
+        /// Their names, comma-separated.
+        joints: String,
     },
     /// A joint-values file that does not fit the model.
     #[error("joint values: {0}")]
@@ -183,9 +188,11 @@ impl Start {
         object: &ObjectSpec,
     ) -> Result<Self, SceneError> {
         if handles.arm_joints.len() != arm.len() {
+            let names: Vec<&str> = handles.arm_joints.iter().map(|j| j.name.as_str()).collect();
             return Err(SceneError::ArmJoints {
                 expected: arm.len(),
                 found: handles.arm_joints.len(),
+                joints: names.join(", "),
             });
         }
         let mut qpos = model.qpos0().to_vec();
@@ -734,6 +741,11 @@ mod tests {
                 "th_j1 = 0.3",
                 "right_j1 = 0.3",
                 "open: `right_j1` is not a hinge or slide joint of the hand",
+            ),
+            (
+                "th_j1 = 0.3",
+                "th_j1 = 5.0",
+                "open.th_j1 = 5 is outside the joint's range [",
             ),
             (
                 "drive = \"position\"",
