@@ -277,6 +277,18 @@ pub(crate) fn hand_spec(description: &Hand) -> Result<(MjSpec, String), SceneErr
             reason: "its model has no body".into(),
         })?
         .to_string();
+    let world_bodies = (1..model.ffi().nbody as usize)
+        .filter(|&b| model.body_parentid()[b] == 0)
+        .count();
+    if world_bodies > 1 || model.body_geomnum()[0] > 0 {
+        return Err(SceneError::Hand {
+            hand: description.name().to_string(),
+            reason: format!(
+                "its model's world holds more than the hand ({world_bodies} bodies, {} geoms): give a file whose world holds only the hand's root body (a hand file, not a scene that includes it)",
+                model.body_geomnum()[0]
+            ),
+        });
+    }
     if model.body_jntnum()[1] > 0
         && model.jnt_type()[model.body_jntadr()[1] as usize]
             == mujoco_rs::prelude::MjtJoint::mjJNT_FREE
