@@ -96,6 +96,15 @@ fn a_floating_hands_dataset_is_the_same_on_any_shard_count() {
     assert_eq!(manifest.joints.arm[0], "float_x");
     assert_eq!(manifest.spec.draw.azimuth_deg, 180.0);
     assert_eq!(manifest.spec.robot().unwrap(), robot);
+    // The same dataset on the Sawyer is another dataset: refused, naming why.
+    let on_the_arm = DatasetSpec {
+        arm: Arm::Sawyer,
+        ..floating(1)
+    };
+    let e = run_shard(&on_the_arm, &dir_one, Shard { index: 0, count: 1 }, &|_| {})
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("its hand is carried by `floating`, not `sawyer`"), "{e}");
 }
 
 /// Chunk files written so far in `dir`'s only shard.

@@ -658,7 +658,7 @@ fn grasp_cmd(
             v.contacts
         );
         if let Some(f) = &v.failure {
-            println!("failure: {}", serde_json::to_string(f)?);
+            println!("failure: {f}");
         }
         if let Some(l) = &v.lift {
             println!(
@@ -751,7 +751,7 @@ fn print_place(run: &PlaceRun) -> anyhow::Result<()> {
         p.fall_seconds
     );
     if let Some(f) = &p.failure {
-        println!("failure: {}", serde_json::to_string(f)?);
+        println!("failure: {f}");
     }
     Ok(())
 }

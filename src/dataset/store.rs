@@ -109,8 +109,30 @@ impl Manifest {
                 "it is split into {} shards, not {}",
                 a.shards, b.shards
             ))
+        } else if a.arm != b.arm {
+            Some(format!("its hand is carried by `{}`, not `{}`", a.arm, b.arm))
+        } else if a.hand != b.hand {
+            let name = |h: &Option<crate::record::HandRecord>| {
+                h.as_ref().map_or("allegro_right".to_string(), |h| h.name.clone())
+            };
+            Some(format!(
+                "its hand is `{}` (another description than `{}`)",
+                name(&a.hand),
+                name(&b.hand)
+            ))
         } else if existing != self {
-            Some("its settings differ".into())
+            let setting = [
+                ("chunk", a.chunk != b.chunk),
+                ("draw", a.draw != b.draw),
+                ("synthesis", a.synthesis != b.synthesis),
+                ("validation", a.validation != b.validation),
+            ]
+            .iter()
+            .filter(|(_, d)| *d)
+            .map(|(n, _)| *n)
+            .collect::<Vec<_>>()
+            .join(", ");
+            Some(format!("its settings differ ({setting})"))
         } else {
             None
         };
