@@ -90,9 +90,18 @@ pub fn relative_path(target: &Path, from: &Path) -> std::path::PathBuf {
 /// error (e.g. "JSON file").
 ///
 /// # Errors
-/// [`FileError::Folder`] for a folder, [`FileError::TooLarge`] when the file holds more than
-/// `limit` bytes (only `limit + 1` are ever read), [`FileError::Io`] otherwise.
+/// [`FileError::Folder`] for a folder, [`FileError::NotRegular`] for a FIFO or a socket
+/// (which would block), [`FileError::TooLarge`] when the file holds more than `limit` bytes
+/// (only `limit + 1` are ever read), [`FileError::Io`] otherwise.
 pub fn read_capped(path: &Path, limit: u64, kind: &'static str) -> Result<Vec<u8>, FileError> {
+    use std::os::unix::fs::FileTypeExt;
+    // Opening a FIFO or a socket would wait for a writer: refused before it is opened.
+    let kind_of = std::fs::metadata(path).map_err(|e| FileError::io(path, e))?;
+    if kind_of.file_type().is_fifo() || kind_of.file_type().is_socket() {
+        return Err(FileError::NotRegular {
+            path: path.display().to_string(),
+        });
+    }
     let file = std::fs::File::open(path).map_err(|e| FileError::io(path, e))?;
     let meta = file.metadata().map_err(|e| FileError::io(path, e))?;
     if meta.is_dir() {
@@ -335,6 +344,13 @@ mod tests {
             assert!(e.to_string().contains("larger than the 16 MiB"), "{e}");
             assert!(start.elapsed().as_secs() < 5);
             let e = check_regular(Path::new("/dev/zero"), MAX_MODEL_BYTES, "model").unwrap_err();
+            assert!(matches!(e, FileError::NotRegular { .. }), "{e}");
+            // A FIFO with no writer: refused, not waited on.
+            let dir = TempDir::new("fifo");
+            let fifo = dir.0.join("model.xml");
+            let made = std::process::Command::new("mkfifo").arg(&fifo).status().unwrap();
+            assert!(made.success());
+            let e = read_capped(&fifo, MAX_MODEL_BYTES, "model").unwrap_err();
             assert!(matches!(e, FileError::NotRegular { .. }), "{e}");
         }
     }
