@@ -616,7 +616,7 @@ fn endless_inputs_are_capped() {
         ),
         (
             &["scene", "--model", zero],
-            "larger than the 64 MiB allowed for a model file",
+            "/dev/zero: is not a regular file",
         ),
         (
             &["scene", "--object", "mesh:/dev/zero"],

@@ -329,15 +329,13 @@ fn our_hand_model(description: &Hand) -> Result<(&'static str, &'static str), Sc
 }
 
 /// A user's hand model read from `path` (at most
-/// [`MAX_MODEL_BYTES`](crate::files::MAX_MODEL_BYTES)), its `<include>`s and
+/// [`MAX_MODEL_BYTES`](crate::files::MAX_MODEL_BYTES) with its includes), its `<include>`s and
 /// asset files resolved against the file's folder: every mesh, height field,
 /// skin and texture file is made absolute (with the compiler's `meshdir` and
 /// `texturedir`), so that the hand attaches anywhere and an exported scene
 /// loads in stock MuJoCo.
 pub(crate) fn user_hand(path: &Path) -> Result<MjSpec, SceneError> {
-    crate::files::read_text_capped(path, crate::files::MAX_MODEL_BYTES, "hand model")?;
-    let path = &std::fs::canonicalize(path)
-        .map_err(|e| SceneError::Model(format!("{}: {e}", path.display())))?;
+    let path = &super::model_file::checked_model_file(path, "hand model")?;
     let mut spec = MjSpec::from_xml(path).map_err(|e| {
         SceneError::Model(format!("{}: {}", path.display(), super::one_line(&e.to_string())))
     })?;

@@ -36,9 +36,9 @@ pub(crate) struct MjcfObject {
 
 /// Reads the object of the MJCF file at `path`.
 pub(crate) fn read(path: &Path) -> Result<MjcfObject, SceneError> {
-    // MuJoCo reads the file itself, without a limit: only a regular file of at most
-    // MAX_MODEL_BYTES goes to it.
-    crate::files::check_regular(path, crate::files::MAX_MODEL_BYTES, "model file")?;
+    // MuJoCo reads the file itself, without a limit: only regular files of at most
+    // MAX_MODEL_BYTES, includes and all, go to it.
+    let path = &super::model_file::checked_model_file(path, "model file")?;
     logging::route_mujoco_messages();
     let model_error = |e: &dyn std::fmt::Display| {
         SceneError::Model(format!("{}: {}", path.display(), one_line(&e.to_string())))

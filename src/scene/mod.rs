@@ -24,6 +24,7 @@ mod logging;
 mod mesh;
 mod mesh_object;
 mod mjcf_object;
+mod model_file;
 mod object;
 mod pairs;
 mod procedural;
@@ -66,6 +67,7 @@ pub use handles::{
 };
 pub use kinematics::{GeomDistance, Kinematics};
 pub use mesh::{TriangleMesh, WELD_TOLERANCE};
+pub use model_file::MAX_INCLUDES;
 pub use mesh_object::{DecompositionReport, ObjectSurface};
 pub use object::{
     BUILTIN_OBJECTS, MAX_EXTENT, MAX_MASS, MAX_POSITION, ObjectSpec, Part, SHAPE_SPECS, Shape,
@@ -371,21 +373,21 @@ impl Scene {
         Self::load_with(path, &Hand::allegro()?)
     }
 
-    /// Loads a user's scene from an MJCF file, its hand described by `hand`;
-    /// the start state is its keyframe `start` if it has one, else `qpos0`. A
+    /// Loads a user's scene from an MJCF file, its hand described by `hand`
+    /// (its includes and assets taken from the file's folder); the start state
+    /// is its keyframe `start` if it has one, else `qpos0`. A
     /// `container` body as dexgrasp exports it becomes the scene's
     /// [`Scene::container`].
     ///
     /// # Errors
-    /// [`SceneError::File`] for a file over [`MAX_MODEL_BYTES`](crate::files::MAX_MODEL_BYTES)
-    /// (64 MiB) or a folder, [`SceneError::Model`] when MuJoCo rejects it,
+    /// [`SceneError::File`] for a file (with its includes) over
+    /// [`MAX_MODEL_BYTES`](crate::files::MAX_MODEL_BYTES) (64 MiB), a folder or a FIFO, [`SceneError::Model`] when MuJoCo rejects it,
     /// [`SceneError::BadTimestep`] for a timestep outside [[`MIN_TIMESTEP`],
     /// [`MAX_TIMESTEP`]], [`SceneError::Hand`] when the hand does not fit it.
     pub fn load_with(path: &Path, hand: &Hand) -> Result<Self, SceneError> {
         logging::route_mujoco_messages();
-        let text =
-            crate::files::read_text_capped(path, crate::files::MAX_MODEL_BYTES, "model file")?;
-        let mut spec = MjSpec::from_xml_string(&text).map_err(|e| {
+        let file = model_file::checked_model_file(path, "model file")?;
+        let mut spec = MjSpec::from_xml(&file).map_err(|e| {
             SceneError::Model(format!("{}: {}", path.display(), one_line(&e.to_string())))
         })?;
         hand.prepare(&mut spec)?;
