@@ -25,7 +25,9 @@ use rand::RngExt;
 fn main() -> anyhow::Result<()> {
     let (trials, hand, objects) = arguments()?;
     let settings = SynthesisSettings::default();
-    println!("| object | trials | closed | median ms | p95 ms | mean ms | CPU ms | per CPU s | digest |");
+    println!(
+        "| object | trials | closed | median ms | p95 ms | mean ms | CPU ms | per CPU s | digest |"
+    );
     println!("|---|---|---|---|---|---|---|---|---|");
     let mut all = Vec::new();
     for (label, spec) in &objects {

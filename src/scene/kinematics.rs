@@ -28,6 +28,25 @@ impl GeomDistance {
     }
 }
 
+/// A box in the world frame: centre \[m\], unit axes, half-sizes along them \[m\].
+struct OrientedBox {
+    centre: Vec3,
+    axes: [Vec3; 3],
+    half: [f64; 3],
+}
+
+impl OrientedBox {
+    /// How far the box reaches from its centre along the unit direction u,
+    /// Σₖ eₖ|u·rₖ| \[m\].
+    fn reach(&self, u: &Vec3) -> f64 {
+        self.axes
+            .iter()
+            .zip(self.half)
+            .map(|(r, e)| e * u.dot(r).abs())
+            .sum()
+    }
+}
+
 /// A scratch `mjData` for kinematic queries: set `qpos`, then read site poses
 /// and Jacobians. No dynamics are computed.
 pub struct Kinematics {
@@ -112,32 +131,92 @@ impl Kinematics {
         }
     }
 
+    /// A lower bound on the distance between geoms `a` and `b` \[m\]: the
+    /// larger of [`Kinematics::sphere_gap`] and [`Kinematics::box_gap`]. The
+    /// broad phase: when it is at least t, so is the distance.
+    pub fn bounding_gap(&self, a: GeomId, b: GeomId) -> f64 {
+        self.sphere_gap(a, b).max(self.box_gap(a, b))
+    }
+
+    /// Whether geoms `a` and `b` are at least `t` \[m\] apart by their bounding
+    /// volumes ([`Kinematics::bounding_gap`] ≥ t), the cheap sphere bound
+    /// tried first.
+    pub fn apart(&self, a: GeomId, b: GeomId, t: f64) -> bool {
+        self.sphere_gap(a, b) >= t || self.box_gap(a, b) >= t
+    }
+
     /// A lower bound on the distance between geoms `a` and `b` \[m\] from their
     /// bounding spheres (centre x, radius `geom_rbound` r): ‖x_a − x_b‖ − r_a − r_b;
     /// with a plane (point x_p, normal n its local z) and another geom,
-    /// n·(x − x_p) − r, the sphere's height above it; −∞ for two planes. The
-    /// broad phase: when it is at least t, so is the distance.
-    pub fn bounding_gap(&self, a: GeomId, b: GeomId) -> f64 {
-        let model = self.data.model();
-        let plane = |g: GeomId| model.geom_type()[g.0] == MjtGeomBase::mjGEOM_PLANE;
-        let (xpos, xmat, rbound) = (
-            self.data.geom_xpos(),
-            self.data.geom_xmat(),
-            model.geom_rbound(),
-        );
-        let above = |p: GeomId, g: GeomId| {
-            let m = xmat[p.0];
-            let normal = Vec3::new(m[2], m[5], m[8]);
-            normal.dot(&(Vec3::from(xpos[g.0]) - Vec3::from(xpos[p.0]))) - rbound[g.0]
-        };
-        match (plane(a), plane(b)) {
-            (true, true) => f64::NEG_INFINITY,
-            (true, false) => above(a, b),
-            (false, true) => above(b, a),
-            (false, false) => {
+    /// n·(x − x_p) − r, the sphere's height above it; −∞ for two planes.
+    pub fn sphere_gap(&self, a: GeomId, b: GeomId) -> f64 {
+        let rbound = self.data.model().geom_rbound();
+        let xpos = self.data.geom_xpos();
+        match (self.plane_normal(a), self.plane_normal(b)) {
+            (Some(_), Some(_)) => f64::NEG_INFINITY,
+            (Some(n), None) => {
+                n.dot(&(Vec3::from(xpos[b.0]) - Vec3::from(xpos[a.0]))) - rbound[b.0]
+            }
+            (None, Some(n)) => {
+                n.dot(&(Vec3::from(xpos[a.0]) - Vec3::from(xpos[b.0]))) - rbound[a.0]
+            }
+            (None, None) => {
                 let centres = Vec3::from(xpos[a.0]) - Vec3::from(xpos[b.0]);
                 centres.norm() - rbound[a.0] - rbound[b.0]
             }
+        }
+    }
+
+    /// A lower bound on the distance between geoms `a` and `b` \[m\] from their
+    /// oriented bounding boxes (`geom_aabb` in each geom's frame: centre c,
+    /// half-sizes e, axes rₖ): the largest separation of the two boxes'
+    /// projections, |u·(c_a − c_b)| − Σₖ e_{a,k}|u·r_{a,k}| − Σₖ e_{b,k}|u·r_{b,k}|,
+    /// over the unit axes u along the centre line and the six box axes
+    /// (each a separating-axis bound, since ‖p − q‖ ≥ u·(p − q)); with a plane
+    /// (point x_p, normal n), n·(c − x_p) − Σₖ eₖ|n·rₖ|, the box's height above
+    /// it; −∞ for two planes.
+    pub fn box_gap(&self, a: GeomId, b: GeomId) -> f64 {
+        let (pa, pb) = (self.plane_normal(a), self.plane_normal(b));
+        match (pa, pb) {
+            (Some(_), Some(_)) => f64::NEG_INFINITY,
+            (Some(n), None) | (None, Some(n)) => {
+                let (plane, other) = if pa.is_some() { (a, b) } else { (b, a) };
+                let bx = self.bounding_box(other);
+                n.dot(&(bx.centre - Vec3::from(self.data.geom_xpos()[plane.0]))) - bx.reach(&n)
+            }
+            (None, None) => {
+                let (ba, bb) = (self.bounding_box(a), self.bounding_box(b));
+                let between = ba.centre - bb.centre;
+                let line = between.try_normalize(1e-12);
+                line.iter()
+                    .chain(&ba.axes)
+                    .chain(&bb.axes)
+                    .map(|u| u.dot(&between).abs() - ba.reach(u) - bb.reach(u))
+                    .fold(f64::NEG_INFINITY, f64::max)
+            }
+        }
+    }
+
+    /// A plane geom's world normal (its local z), `None` for any other geom.
+    fn plane_normal(&self, g: GeomId) -> Option<Vec3> {
+        (self.data.model().geom_type()[g.0] == MjtGeomBase::mjGEOM_PLANE).then(|| {
+            let m = self.data.geom_xmat()[g.0];
+            Vec3::new(m[2], m[5], m[8])
+        })
+    }
+
+    /// The geom's `geom_aabb` in the world frame.
+    fn bounding_box(&self, g: GeomId) -> OrientedBox {
+        let m = self.data.geom_xmat()[g.0];
+        let [cx, cy, cz, ex, ey, ez] = self.data.model().geom_aabb()[g.0];
+        let axes = [0, 1, 2].map(|k| Vec3::new(m[k], m[3 + k], m[6 + k]));
+        OrientedBox {
+            centre: Vec3::from(self.data.geom_xpos()[g.0])
+                + axes[0] * cx
+                + axes[1] * cy
+                + axes[2] * cz,
+            axes,
+            half: [ex, ey, ez],
         }
     }
 
@@ -276,6 +355,49 @@ mod tests {
         let geoms = &scene.handles().object.as_ref().unwrap().geoms;
         let h = |u: &Vec3| kin.union_support(geoms, u).unwrap();
         (h(&u) + h(&-u), h(&u) - u.dot(&Vec3::from(centre)))
+    }
+
+    /// The broad phase's bounds never exceed the distance, between every hand
+    /// geom and every part of the decomposed mug and the table, with the hand
+    /// open and with every hand joint at mid-range; the box bound is the
+    /// tighter for the table's pairs (its sphere is as wide as the table).
+    #[test]
+    fn bounding_gaps_bound_the_distance_from_below() {
+        let scene = Scene::build(&ObjectSpec::parse("mug").unwrap()).unwrap();
+        let h = scene.handles();
+        let table = h.table.unwrap();
+        let others: Vec<GeomId> = h
+            .object
+            .as_ref()
+            .unwrap()
+            .geoms
+            .iter()
+            .copied()
+            .chain([table])
+            .collect();
+        let mut kin = Kinematics::new(&scene);
+        let mut flexed = scene.start().qpos.clone();
+        for j in &h.hand_joints {
+            flexed[j.qpos_adr] = 0.5 * (j.range.0 + j.range.1);
+        }
+        let mut tighter = 0;
+        for q in [scene.start().qpos.clone(), flexed] {
+            kin.set_qpos_frames(&q);
+            for &a in &h.hand_geoms {
+                for &b in &others {
+                    let d = kin.geom_distance(a, b, 10.0).distance;
+                    let (sphere, boxed) = (kin.sphere_gap(a, b), kin.box_gap(a, b));
+                    assert!(
+                        sphere <= d + 1e-12 && boxed <= d + 1e-12,
+                        "{a:?}, {b:?}: {sphere}, {boxed} > {d}"
+                    );
+                    assert_eq!(kin.bounding_gap(a, b), sphere.max(boxed));
+                    assert_eq!(kin.apart(a, b, d), sphere.max(boxed) >= d);
+                    tighter += usize::from(b == table && boxed > sphere + 0.1);
+                }
+            }
+        }
+        assert_eq!(tighter, 2 * h.hand_geoms.len());
     }
 
     #[test]

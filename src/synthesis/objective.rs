@@ -154,12 +154,13 @@ impl HandGeometry {
     }
 
     /// The distance from `geom` to the object's nearest part (exact: a part
-    /// whose bounding sphere is farther than the best distance so far is skipped).
+    /// whose bounding volumes ([`Kinematics::apart`]) are farther than the best
+    /// distance so far is skipped).
     fn nearest_part(&self, kin: &mut Kinematics, geom: GeomId) -> (GeomDistance, GeomId) {
         let first = self.object[0];
         let mut best = (kin.geom_distance(geom, first, TIP_RANGE), first);
         for &part in &self.object[1..] {
-            if kin.bounding_gap(geom, part) >= best.0.distance {
+            if kin.apart(geom, part, best.0.distance) {
                 continue;
             }
             let d = kin.geom_distance(geom, part, TIP_RANGE);
@@ -176,7 +177,8 @@ impl HandGeometry {
     /// threshold t: t = −allowance for hand–hand and hand–object pairs, t =
     /// table clearance for hand–table pairs and for hand–object pairs of links
     /// that may not touch (the description's `touch`). Pairs whose
-    /// bounding spheres are at least t apart are skipped unqueried. Each row's
+    /// bounding volumes are at least t apart ([`Kinematics::apart`]: spheres,
+    /// then oriented boxes) are skipped unqueried. Each row's
     /// gradient is analytic, ∂d/∂q = sᵀ(J_a(p_a) − J_b(p_b))
     /// ([`Kinematics::distance_gradient`]).
     pub fn residuals(&self, kin: &mut Kinematics, settings: &SynthesisSettings) -> Residuals {
@@ -195,7 +197,7 @@ impl HandGeometry {
                 }
                 _ => -settings.penetration_allowance,
             };
-            if kin.bounding_gap(p.hand, p.other) >= threshold {
+            if kin.apart(p.hand, p.other, threshold) {
                 continue;
             }
             let d = kin.geom_distance(p.hand, p.other, PENALTY_RANGE);
@@ -224,7 +226,7 @@ impl HandGeometry {
             .pairs
             .iter()
             .filter_map(|p| {
-                if kin.bounding_gap(p.hand, p.other) >= 0.0 {
+                if kin.apart(p.hand, p.other, 0.0) {
                     return None;
                 }
                 let d = kin.geom_distance(p.hand, p.other, PENALTY_RANGE).distance;
