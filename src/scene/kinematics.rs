@@ -297,12 +297,19 @@ impl Kinematics {
     /// Whether `joint` moves `site`: the joint's body is the site's body or one
     /// of its ancestors.
     pub fn joint_moves_site(&self, joint: JointId, site: SiteId) -> bool {
+        let body = self.data.model().site_bodyid()[site.0];
+        self.joint_moves_body(joint, BodyId(body as usize))
+    }
+
+    /// Whether `joint` moves `body`: the joint's body is `body` or one of its
+    /// ancestors.
+    pub fn joint_moves_body(&self, joint: JointId, body: BodyId) -> bool {
         let model = self.data.model();
-        let body = model.jnt_bodyid()[joint.0];
+        let moved = model.jnt_bodyid()[joint.0];
         let parent = model.body_parentid();
-        let mut b = model.site_bodyid()[site.0];
+        let mut b = body.0 as i32;
         loop {
-            if b == body {
+            if b == moved {
                 return true;
             }
             if b == 0 {

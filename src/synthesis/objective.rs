@@ -73,6 +73,20 @@ pub(crate) struct Residuals {
     pub deepest: f64,
 }
 
+/// One digit's contact at a configuration: its nearest contact geom, the
+/// signed distance from it to the object's nearest part, and that part.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Tip {
+    geom: GeomId,
+    distance: GeomDistance,
+    part: GeomId,
+}
+
+/// Every digit's [`Tip`], in digit order; empty when a digit has no contact
+/// geom.
+#[derive(Debug, Clone)]
+pub(crate) struct Tips(Vec<Tip>);
+
 /// Search radius of the penalty distance queries \[m\]: beyond it a pair is clear.
 const PENALTY_RANGE: f64 = 0.02;
 /// Search radius of the fingertip distance queries \[m\].
@@ -135,22 +149,60 @@ impl HandGeometry {
         self.digits.len()
     }
 
-    /// Each digit's nearest contact geom, its distance to the object's nearest
-    /// part at the kinematics' configuration, and that part.
-    fn tip_distances(&self, kin: &mut Kinematics) -> Vec<(GeomId, GeomDistance, GeomId)> {
-        self.digits
+    /// Every digit's contact at the kinematics' configuration.
+    pub fn tips(&self, kin: &mut Kinematics) -> Tips {
+        Tips(
+            (0..self.digits.len())
+                .map(|digit| self.tip(kin, digit))
+                .collect::<Option<_>>()
+                .unwrap_or_default(),
+        )
+    }
+
+    /// Recomputes the contacts of `digits` only, at the kinematics'
+    /// configuration, keeping the others': exact when no other digit's
+    /// geoms moved since `tips` was computed ([`HandGeometry::digits_moved`]).
+    pub fn retip(&self, kin: &mut Kinematics, tips: &mut Tips, digits: &[usize]) {
+        for &digit in digits {
+            if let (Some(slot), Some(tip)) = (tips.0.get_mut(digit), self.tip(kin, digit)) {
+                *slot = tip;
+            }
+        }
+    }
+
+    /// Digit `digit`'s nearest contact geom, its distance to the object's
+    /// nearest part and that part; `None` when the digit has no contact geom.
+    fn tip(&self, kin: &mut Kinematics, digit: usize) -> Option<Tip> {
+        self.digits[digit]
+            .0
             .iter()
-            .map(|(geoms, _)| {
-                geoms
-                    .iter()
-                    .map(|&g| {
-                        let (d, part) = self.nearest_part(kin, g);
-                        (g, d, part)
-                    })
-                    .min_by(|a, b| a.1.distance.total_cmp(&b.1.distance))
+            .map(|&geom| {
+                let (distance, part) = self.nearest_part(kin, geom);
+                Tip {
+                    geom,
+                    distance,
+                    part,
+                }
             })
-            .collect::<Option<_>>()
-            .unwrap_or_default()
+            .min_by(|a, b| a.distance.distance.total_cmp(&b.distance.distance))
+    }
+
+    /// For each hand joint (in [`HandGeometry::joints`]' order), the digits
+    /// whose contact geoms it moves.
+    pub fn digits_moved(&self, kin: &Kinematics) -> Vec<Vec<usize>> {
+        self.joints
+            .iter()
+            .map(|j| {
+                (0..self.digits.len())
+                    .filter(|&d| {
+                        self.digits[d]
+                            .0
+                            .iter()
+                            .any(|&g| kin.joint_moves_body(j.id, kin.geom_body(g)))
+                    })
+                    .collect()
+            })
+            .collect()
     }
 
     /// The distance from `geom` to the object's nearest part (exact: a part
@@ -171,7 +223,8 @@ impl HandGeometry {
         best
     }
 
-    /// Stacked residuals r and Jacobian ∂r/∂q (hand joints): √β (dᵢ − g) for
+    /// Stacked residuals r and Jacobian ∂r/∂q (hand joints) at the kinematics'
+    /// configuration, whose digits' contacts are `tips`: √β (dᵢ − g) for
     /// the digits (dᵢ from each digit's nearest contact geom), then one row
     /// √(10β)·min(0, d − t) per hand pair whose distance d is below its
     /// threshold t: t = −allowance for hand–hand and hand–object pairs, t =
@@ -181,13 +234,19 @@ impl HandGeometry {
     /// then oriented boxes) are skipped unqueried. Each row's
     /// gradient is analytic, ∂d/∂q = sᵀ(J_a(p_a) − J_b(p_b))
     /// ([`Kinematics::distance_gradient`]).
-    pub fn residuals(&self, kin: &mut Kinematics, settings: &SynthesisSettings) -> Residuals {
+    pub fn residuals(
+        &self,
+        kin: &mut Kinematics,
+        settings: &SynthesisSettings,
+        tips: &Tips,
+    ) -> Residuals {
         let wt = settings.beta.sqrt();
         let wp = (PENALTY_WEIGHT * settings.beta).sqrt();
         let mut rows: Vec<(f64, f64, GeomDistance, GeomId, GeomId)> = Vec::new();
         let mut deepest = 0.0_f64;
-        for (tip, d, part) in self.tip_distances(kin) {
-            rows.push((wt * (d.distance - settings.gap), wt, d, tip, part));
+        for t in &tips.0 {
+            let d = t.distance;
+            rows.push((wt * (d.distance - settings.gap), wt, d, t.geom, t.part));
         }
         for p in &self.pairs {
             let threshold = match p.kind {
@@ -245,43 +304,54 @@ impl HandGeometry {
         found
     }
 
-    /// The digits' contacts as the quality module sees them: position on the
-    /// object's surface, normal pointing into the object.
-    pub fn contacts(&self, kin: &mut Kinematics) -> Option<Vec<Contact>> {
-        self.tip_distances(kin)
+    /// The digits' contacts `tips` as the quality module sees them: position
+    /// on the object's surface, normal pointing into the object.
+    pub fn contacts(&self, tips: &Tips) -> Option<Vec<Contact>> {
+        tips.0
             .iter()
-            .map(|(_, d, _)| {
-                let inward = -d.separating_direction()?;
-                Contact::new(d.on_second, inward, None).ok()
+            .map(|t| {
+                let inward = -t.distance.separating_direction()?;
+                Contact::new(t.distance.on_second, inward, None).ok()
             })
             .collect()
     }
 
-    /// Q+ of the fingertip contacts (torques about the object's centre, scale 1).
-    pub fn q_plus(&self, kin: &mut Kinematics, settings: &SynthesisSettings) -> Option<f64> {
-        let g = self.grasp_matrix(kin, settings)?;
+    /// Q+ of the fingertip contacts `tips` (torques about the object's centre,
+    /// scale 1).
+    pub fn q_plus(
+        &self,
+        kin: &Kinematics,
+        settings: &SynthesisSettings,
+        tips: &Tips,
+    ) -> Option<f64> {
+        let g = self.grasp_matrix(kin, settings, tips)?;
         Some(q_plus(&g))
     }
 
-    fn grasp_matrix(
+    /// G of the contacts `tips` (μ and m of `settings`), torques about the
+    /// object's centre with scale 1; `None` when a contact is undefined.
+    pub fn grasp_matrix(
         &self,
-        kin: &mut Kinematics,
+        kin: &Kinematics,
         settings: &SynthesisSettings,
+        tips: &Tips,
     ) -> Option<GraspMatrix> {
-        let contacts = self.contacts(kin)?;
+        let contacts = self.contacts(tips)?;
         let cone = FrictionCone::new(settings.mu, settings.cone_edges).ok()?;
         let centre = kin.body_position(self.object_body);
         GraspMatrix::new(&contacts, &cone, &centre, 1.0).ok()
     }
 
-    /// All metrics of the fingertip contacts; `None` when a fingertip's contact
-    /// normal is undefined (it is farther than 1 m away, or on the surface exactly).
+    /// All metrics of the fingertip contacts `tips`; `None` when a fingertip's
+    /// contact normal is undefined (it is farther than 1 m away, or on the
+    /// surface exactly).
     pub fn quality(
         &self,
-        kin: &mut Kinematics,
+        kin: &Kinematics,
         settings: &SynthesisSettings,
+        tips: &Tips,
     ) -> Result<Option<GraspQuality>, SynthesisError> {
-        let Some(g) = self.grasp_matrix(kin, settings) else {
+        let Some(g) = self.grasp_matrix(kin, settings, tips) else {
             return Ok(None);
         };
         let directions = DirectionSet::new(settings.q_minus_directions)?;
@@ -308,17 +378,18 @@ impl HandGeometry {
             .fold(PENALTY_RANGE, f64::min)
     }
 
-    /// Per-digit distances, for the report.
-    pub fn fingers(&self, kin: &mut Kinematics) -> Vec<FingerContact> {
+    /// Per-digit distances of the contacts `tips`, for the report.
+    pub fn fingers(&self, kin: &Kinematics, tips: &Tips) -> Vec<FingerContact> {
         let (x, q) = kin.body_pose(self.object_body);
         let into_object = crate::math::unit_quaternion(q)
             .unwrap_or_default()
             .inverse();
         let to_object = |p: &Vec3| (into_object * (p - Vec3::from(x))).into();
-        self.tip_distances(kin)
+        tips.0
             .iter()
+            .map(|t| &t.distance)
             .zip(&self.digits)
-            .map(|((_, d, _), (_, site))| FingerContact {
+            .map(|(d, (_, site))| FingerContact {
                 site: site.clone(),
                 distance: d.distance,
                 penetration: (-d.distance).max(0.0),
@@ -367,18 +438,20 @@ mod tests {
         settings: &SynthesisSettings,
         rows: Option<usize>,
     ) {
-        kin.set_qpos(q);
-        let at = geometry.residuals(kin, settings);
+        let mut residuals = |kin: &mut Kinematics, q: &[f64]| {
+            kin.set_qpos(q);
+            let tips = geometry.tips(kin);
+            geometry.residuals(kin, settings, &tips)
+        };
+        let at = residuals(kin, q);
         let h = 1e-6;
         for (c, j) in geometry.joints.iter().enumerate() {
             let mut plus = q.to_vec();
             plus[j.qpos_adr] += h;
             let mut minus = q.to_vec();
             minus[j.qpos_adr] -= h;
-            kin.set_qpos(&plus);
-            let rp = geometry.residuals(kin, settings).r;
-            kin.set_qpos(&minus);
-            let rm = geometry.residuals(kin, settings).r;
+            let rp = residuals(kin, &plus).r;
+            let rm = residuals(kin, &minus).r;
             if rows.is_none() {
                 assert_eq!((rp.len(), rm.len()), (at.r.len(), at.r.len()));
             }
@@ -489,7 +562,8 @@ mod tests {
         let q = fingers_pushed_together(&scene);
         let mut kin = Kinematics::new(&scene);
         kin.set_qpos(&q);
-        let at = geometry.residuals(&mut kin, &settings);
+        let tips = geometry.tips(&mut kin);
+        let at = geometry.residuals(&mut kin, &settings, &tips);
         assert!(at.r.len() > 10, "{} rows", at.r.len());
         assert!(at.deepest > 0.01);
         assert_jacobian_matches_differences(&geometry, &mut kin, &q, &settings, None);

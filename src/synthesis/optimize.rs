@@ -7,10 +7,10 @@ use std::time::Instant;
 
 use nalgebra::DVector;
 
-use super::objective::{HandGeometry, Residuals};
+use super::objective::{HandGeometry, Residuals, Tips};
 use super::pregrasp::{Approach, pregrasp};
 use super::{SynthesisError, SynthesisResult, SynthesisSettings};
-use crate::quality::{DirectionSet, FrictionCone, GraspMatrix, q_minus};
+use crate::quality::{DirectionSet, q_minus};
 use crate::scene::{Kinematics, RobotJoint, Scene};
 
 /// Largest change of one joint in one step \[rad\].
@@ -38,6 +38,8 @@ struct Evaluation {
     residuals: Residuals,
     /// The closure value C of the active term.
     closure: f64,
+    /// The digits' contacts.
+    tips: Tips,
 }
 
 /// The state of the optimisation in hand-joint coordinates.
@@ -47,6 +49,8 @@ struct Hand<'a> {
     kinematics: Kinematics,
     base: Vec<f64>,
     directions: DirectionSet,
+    /// For each hand joint, the digits it moves ([`HandGeometry::digits_moved`]).
+    moves: Vec<Vec<usize>>,
 }
 
 impl Hand<'_> {
@@ -85,51 +89,52 @@ impl Hand<'_> {
         )
     }
 
-    /// The closure value at `x` for the active term: 0 without one, else Q+
-    /// (1 when the contacts are undefined).
-    fn closure(&mut self, x: &DVector<f64>, term: Closure) -> f64 {
-        if term == Closure::None {
-            return 0.0;
-        }
-        self.set_frames(x);
-        self.closure_here(term)
-    }
-
-    /// The closure value at the kinematics' configuration.
-    fn closure_here(&mut self, term: Closure) -> f64 {
+    /// The closure value of the active term for the contacts `tips`: 0
+    /// without one, else Q+ (1 when the contacts are undefined).
+    fn closure_of(&self, term: Closure, tips: &Tips) -> f64 {
         match term {
             Closure::None => 0.0,
             Closure::QPlus => self
                 .geometry
-                .q_plus(&mut self.kinematics, self.settings)
+                .q_plus(&self.kinematics, self.settings, tips)
                 .unwrap_or(1.0),
         }
     }
 
-    /// Q− at `x`, `None` when it is not available.
-    fn q_minus_at(&mut self, x: &DVector<f64>) -> Option<f64> {
-        self.set(x);
-        let contacts = self.geometry.contacts(&mut self.kinematics)?;
-        let cone = FrictionCone::new(self.settings.mu, self.settings.cone_edges).ok()?;
-        let centre = self.kinematics.body_position(self.geometry.object_body);
-        let g = GraspMatrix::new(&contacts, &cone, &centre, 1.0).ok()?;
+    /// Q− of the contacts `tips`, `None` when it is not available.
+    fn q_minus_of(&self, tips: &Tips) -> Option<f64> {
+        let g = self
+            .geometry
+            .grasp_matrix(&self.kinematics, self.settings, tips)?;
         q_minus(&g, &self.directions).ok()?.value()
     }
 
-    /// L = ½‖r‖² + γ·C, the residuals and the closure value C, at `x`.
+    /// L = ½‖r‖² + γ·C, the residuals, the closure value C and the contacts, at `x`.
     fn evaluate(&mut self, x: &DVector<f64>, term: Closure) -> Evaluation {
         self.set(x);
-        let closure = self.closure_here(term);
-        let residuals = self.geometry.residuals(&mut self.kinematics, self.settings);
+        let tips = self.geometry.tips(&mut self.kinematics);
+        let closure = self.closure_of(term, &tips);
+        let residuals = self
+            .geometry
+            .residuals(&mut self.kinematics, self.settings, &tips);
         Evaluation {
             loss: 0.5 * residuals.r.norm_squared() + self.settings.gamma * closure,
             residuals,
             closure,
+            tips,
         }
     }
 
-    /// Forward-difference gradient of the closure term.
-    fn closure_gradient(&mut self, x: &DVector<f64>, term: Closure, c0: f64) -> DVector<f64> {
+    /// Forward-difference gradient of the closure term at `at`'s point `x`:
+    /// (C(x + h·eᵢ) − C(x)) / h, h = [`FD_STEP`]. A step of joint i moves only
+    /// the digits it drives, so only their contacts are recomputed; the
+    /// others' are `at`'s, exactly what a full evaluation would give.
+    fn closure_gradient(
+        &mut self,
+        x: &DVector<f64>,
+        term: Closure,
+        at: &Evaluation,
+    ) -> DVector<f64> {
         let mut g = DVector::zeros(x.len());
         if term == Closure::None {
             return g;
@@ -137,7 +142,11 @@ impl Hand<'_> {
         for i in 0..x.len() {
             let mut xi = x.clone();
             xi[i] += FD_STEP;
-            g[i] = (self.closure(&xi, term) - c0) / FD_STEP;
+            self.set_frames(&xi);
+            let mut tips = at.tips.clone();
+            self.geometry
+                .retip(&mut self.kinematics, &mut tips, &self.moves[i]);
+            g[i] = (self.closure_of(term, &tips) - at.closure) / FD_STEP;
         }
         g
     }
@@ -301,12 +310,15 @@ fn synthesize_at(
     let started = Instant::now();
     let pre = pregrasp(scene, approach, settings)?;
     let geometry = HandGeometry::new(scene)?;
+    let kinematics = Kinematics::new(scene);
+    let moves = geometry.digits_moved(&kinematics);
     let mut hand = Hand {
         geometry: &geometry,
         settings,
-        kinematics: Kinematics::new(scene),
+        kinematics,
         base: pre.qpos.clone(),
         directions: DirectionSet::new(settings.q_minus_directions)?,
+        moves,
     };
     let mut x = DVector::from_iterator(
         geometry.joints.len(),
@@ -334,7 +346,7 @@ fn synthesize_at(
                 // The necessary condition holds with no pair too deep: Q−
                 // decides, and this height is done.
                 closed = hand
-                    .q_minus_at(&x)
+                    .q_minus_of(&now.tips)
                     .is_some_and(|q| q <= -settings.q_minus_margin);
                 history.push(now.loss);
                 break;
@@ -344,7 +356,7 @@ fn synthesize_at(
             now = hand.evaluate(&x, term);
         }
         let (r, jac) = (&now.residuals.r, &now.residuals.jac);
-        let g = jac.tr_mul(r) + hand.closure_gradient(&x, term, now.closure) * settings.gamma;
+        let g = jac.tr_mul(r) + hand.closure_gradient(&x, term, &now) * settings.gamma;
         let mut a = jac.tr_mul(jac);
         for i in 0..x.len() {
             a[(i, i)] += lambda;
@@ -374,8 +386,9 @@ fn synthesize_at(
     }
     let (opening, pregrasp_clearance) = open_hand(&mut hand, &preshape, &x);
     hand.set(&x);
-    let quality = geometry.quality(&mut hand.kinematics, settings)?;
-    let fingers = geometry.fingers(&mut hand.kinematics);
+    let tips = geometry.tips(&mut hand.kinematics);
+    let quality = geometry.quality(&hand.kinematics, settings, &tips)?;
+    let fingers = geometry.fingers(&hand.kinematics, &tips);
     let penetrating_pairs = geometry.penetrations(&mut hand.kinematics, scene);
     let deepest = penetrating_pairs.first();
     let max_pair_penetration = deepest.map_or(0.0, |p| p.depth);
