@@ -3,7 +3,8 @@
 //! each synthesised once with the default settings; it prints the median,
 //! 95th percentile and mean wall-clock time [ms], the mean CPU time of the
 //! thread [ms] and syntheses per CPU second, the successes, and a digest of
-//! every result (FNV-1a over the success flags and the bits of `qpos`), so
+//! every result (FNV-1a over the success flags, the iterations and the bits
+//! of `qpos`, Q+, Q− and ε), so
 //! that two builds can be checked for identical answers.
 //!
 //! `cargo bench --bench synthesis -- [--trials N] [--hand NAME] OBJECT…`
@@ -166,11 +167,15 @@ impl Fnv {
         }
     }
 
-    /// The success flag, the iterations and every `qpos` value's bits.
+    /// The success flag, the iterations, the bits of every `qpos` value and
+    /// of Q+, Q− and ε.
     fn result(&mut self, r: &SynthesisResult) {
         self.bytes(&[u8::from(r.success)]);
         self.bytes(&r.iterations.to_le_bytes());
-        for v in &r.qpos {
+        let metrics = r.quality.as_ref().map_or([f64::NAN; 3], |q| {
+            [q.q_plus, q.q_minus.unwrap_or(f64::NAN), q.epsilon]
+        });
+        for v in r.qpos.iter().chain(&metrics) {
             self.bytes(&v.to_bits().to_le_bytes());
         }
     }

@@ -7,7 +7,9 @@ use serde::{Deserialize, Serialize};
 
 use super::{SynthesisError, SynthesisSettings};
 use crate::math::Vec3;
-use crate::quality::{Contact, DirectionSet, FrictionCone, GraspMatrix, evaluate_matrix, q_plus};
+use crate::quality::{
+    Contact, DirectionSet, FrictionCone, GraspMatrix, evaluate_matrix, q_minus, q_plus,
+};
 use crate::scene::{
     BodyId, GeomDistance, GeomId, GeomPair, Kinematics, ObjectSurface, PairKind, RobotJoint, Scene,
 };
@@ -46,6 +48,15 @@ pub struct GraspQuality {
     pub mu: f64,
     /// Torque scale of G [1/m].
     pub torque_scale: f64,
+}
+
+/// Q+ and Q− of the digits' contacts: what the search decides and ranks
+/// its attempts by (see [`GraspQuality`] for the fields).
+#[derive(Debug, Clone)]
+pub(crate) struct Verdict {
+    pub q_plus: f64,
+    pub q_minus: Option<f64>,
+    pub q_minus_reason: Option<String>,
 }
 
 /// A hand pair that overlaps at the answer.
@@ -340,6 +351,26 @@ impl HandGeometry {
         let cone = FrictionCone::new(settings.mu, settings.cone_edges).ok()?;
         let centre = kin.body_position(self.object_body);
         GraspMatrix::new(&contacts, &cone, &centre, 1.0).ok()
+    }
+
+    /// Q+ and Q− (μ, m and K of `settings`) of the fingertip contacts `tips`;
+    /// `None` when a contact is undefined, an error when Q−'s LPs fail.
+    pub fn verdict(
+        &self,
+        kin: &Kinematics,
+        settings: &SynthesisSettings,
+        tips: &Tips,
+    ) -> Result<Option<Verdict>, SynthesisError> {
+        let Some(g) = self.grasp_matrix(kin, settings, tips) else {
+            return Ok(None);
+        };
+        let directions = DirectionSet::new(settings.q_minus_directions)?;
+        let q_minus = q_minus(&g, &directions)?;
+        Ok(Some(Verdict {
+            q_plus: q_plus(&g),
+            q_minus: q_minus.value(),
+            q_minus_reason: q_minus.reason().map(str::to_owned),
+        }))
     }
 
     /// All metrics of the fingertip contacts `tips`; `None` when a fingertip's

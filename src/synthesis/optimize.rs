@@ -7,7 +7,7 @@ use std::time::Instant;
 
 use nalgebra::DVector;
 
-use super::objective::{HandGeometry, Residuals, Tips};
+use super::objective::{HandGeometry, Residuals, Tips, Verdict};
 use super::pregrasp::{Approach, pregrasp};
 use super::{SynthesisError, SynthesisResult, SynthesisSettings};
 use crate::quality::{DirectionSet, q_minus};
@@ -183,7 +183,7 @@ pub fn synthesize(
     settings.validate()?;
     let started = Instant::now();
     let approaches = candidates(scene, &settings.approaches);
-    let mut best: Option<(Rank, SynthesisResult)> = None;
+    let mut best: Option<(Rank, Attempt)> = None;
     let heights = if settings.distance_search {
         distances(settings.height)
     } else {
@@ -195,24 +195,43 @@ pub fn synthesize(
             ..settings.clone()
         };
         for (index, candidate) in approaches.iter().enumerate() {
-            let result = candidate.synthesize(scene, &attempt)?;
-            if result.success {
-                return Ok(finished(result, settings, started));
+            let tried = candidate.synthesize(scene, &attempt)?;
+            if tried.result.success {
+                return finished(scene, tried, settings, started);
             }
             let rank = Rank {
-                q_minus: q_minus_of(&result),
+                q_minus: tried.q_minus(),
                 approach: index,
                 farther: Reverse(step),
             };
             if best.as_ref().is_none_or(|(b, _)| rank < *b) {
-                best = Some((rank, result));
+                best = Some((rank, tried));
             }
         }
     }
-    let (_, result) = best.ok_or_else(|| {
+    let (_, tried) = best.ok_or_else(|| {
         SynthesisError::BadSettings("approaches must name at least one approach".into())
     })?;
-    Ok(finished(result, settings, started))
+    finished(scene, tried, settings, started)
+}
+
+/// One synthesis at one distance: its result without the metrics
+/// (`quality` is `None`), and the Q+ and Q− that rank it. The full metrics
+/// (ε, rank, force closure) are computed for the chosen answer alone
+/// ([`finished`]).
+struct Attempt {
+    result: SynthesisResult,
+    verdict: Option<Verdict>,
+}
+
+impl Attempt {
+    /// Its Q−, +∞ when it is missing.
+    fn q_minus(&self) -> f64 {
+        self.verdict
+            .as_ref()
+            .and_then(|v| v.q_minus)
+            .unwrap_or(f64::INFINITY)
+    }
 }
 
 /// One approach of the search and its turn to the object's narrowest width
@@ -231,14 +250,14 @@ impl Candidate {
         &self,
         scene: &Scene,
         attempt: &SynthesisSettings,
-    ) -> Result<SynthesisResult, SynthesisError> {
+    ) -> Result<Attempt, SynthesisError> {
         let plain = synthesize_at(scene, &self.approach, attempt)?;
         let Some(turned) = &self.turned else {
             return Ok(plain);
         };
         let turned = synthesize_at(scene, turned, attempt)?;
         let stronger =
-            (turned.success, -q_minus_of(&turned)) >= (plain.success, -q_minus_of(&plain));
+            (turned.result.success, -turned.q_minus()) >= (plain.result.success, -plain.q_minus());
         Ok(if stronger { turned } else { plain })
     }
 }
@@ -258,15 +277,24 @@ fn candidates(scene: &Scene, approaches: &[Approach]) -> Vec<Candidate> {
         .collect()
 }
 
-/// The chosen result, with the whole search's time and the starting distance asked for.
+/// The chosen attempt's result with the metrics of its contacts
+/// ([`HandGeometry::quality`] at its `qpos`), the whole search's time and the
+/// starting distance asked for.
 fn finished(
-    mut result: SynthesisResult,
+    scene: &Scene,
+    tried: Attempt,
     settings: &SynthesisSettings,
     started: Instant,
-) -> SynthesisResult {
+) -> Result<SynthesisResult, SynthesisError> {
+    let mut result = tried.result;
+    let geometry = HandGeometry::new(scene)?;
+    let mut kinematics = Kinematics::new(scene);
+    kinematics.set_qpos(&result.qpos);
+    let tips = geometry.tips(&mut kinematics);
+    result.quality = geometry.quality(&kinematics, settings, &tips)?;
     result.synthesis_ms = started.elapsed().as_secs_f64() * 1e3;
     result.starting_height = settings.height;
-    result
+    Ok(result)
 }
 
 /// The palm distances searched \[m\]: H − k·1 cm for k = 0, 1, … while at
@@ -293,20 +321,12 @@ struct Rank {
     farther: Reverse<usize>,
 }
 
-/// The result's Q−, +∞ when it is missing.
-fn q_minus_of(r: &SynthesisResult) -> f64 {
-    r.quality
-        .as_ref()
-        .and_then(|q| q.q_minus)
-        .unwrap_or(f64::INFINITY)
-}
-
 /// One synthesis from the pre-grasp at `settings.height`.
 fn synthesize_at(
     scene: &Scene,
     approach: &Approach,
     settings: &SynthesisSettings,
-) -> Result<SynthesisResult, SynthesisError> {
+) -> Result<Attempt, SynthesisError> {
     let started = Instant::now();
     let pre = pregrasp(scene, approach, settings)?;
     let geometry = HandGeometry::new(scene)?;
@@ -387,7 +407,7 @@ fn synthesize_at(
     let (opening, pregrasp_clearance) = open_hand(&mut hand, &preshape, &x);
     hand.set(&x);
     let tips = geometry.tips(&mut hand.kinematics);
-    let quality = geometry.quality(&hand.kinematics, settings, &tips)?;
+    let verdict = geometry.verdict(&hand.kinematics, settings, &tips)?;
     let fingers = geometry.fingers(&hand.kinematics, &tips);
     let penetrating_pairs = geometry.penetrations(&mut hand.kinematics, scene);
     let deepest = penetrating_pairs.first();
@@ -405,9 +425,9 @@ fn synthesize_at(
     let success = closed
         && pre.converged
         && pregrasp_clearance >= 0.0
-        && quality
+        && verdict
             .as_ref()
-            .is_some_and(|q| q.q_minus.is_some_and(|v| v < 0.0))
+            .is_some_and(|v| v.q_minus.is_some_and(|q| q < 0.0))
         && max_pair_penetration <= settings.pair_tolerance
         && off_surface.is_none();
     let reason = (!success).then(|| {
@@ -438,15 +458,15 @@ fn synthesize_at(
         failure_reason(
             &pre,
             contact_iteration,
-            quality.as_ref(),
+            verdict.as_ref(),
             settings.q_minus_margin,
         )
     });
     let h = scene.handles();
-    Ok(SynthesisResult {
+    let result = SynthesisResult {
         success,
         reason,
-        quality,
+        quality: None,
         fingers,
         penetrating_pairs,
         max_pair_penetration,
@@ -472,7 +492,8 @@ fn synthesize_at(
         opening,
         qpos,
         pregrasp: pre,
-    })
+    };
+    Ok(Attempt { result, verdict })
 }
 
 /// Openings α tried for the open hand at the pre-grasp, q_open = q_grasp +
@@ -499,7 +520,7 @@ fn open_hand(hand: &mut Hand, preshape: &DVector<f64>, grasp: &DVector<f64>) -> 
 fn failure_reason(
     pre: &super::PreGrasp,
     contact_iteration: Option<usize>,
-    quality: Option<&super::GraspQuality>,
+    verdict: Option<&Verdict>,
     margin: f64,
 ) -> String {
     if !pre.converged {
@@ -511,16 +532,16 @@ fn failure_reason(
     if contact_iteration.is_none() {
         return "the fingertips cannot all reach the object's surface from this pre-grasp".into();
     }
-    let Some(quality) = quality else {
+    let Some(verdict) = verdict else {
         return "the fingertip contacts are undefined (a fingertip lies exactly on the surface)"
             .into();
     };
-    match &quality.q_minus_reason {
+    match &verdict.q_minus_reason {
         Some(why) => format!("no force closure: Q− not available ({why})"),
         None => format!(
             "no force closure with margin: Q− = {:.3e} is not ≤ −{margin:.0e} (Q+ = {:.3e})",
-            quality.q_minus.unwrap_or(f64::NAN),
-            quality.q_plus
+            verdict.q_minus.unwrap_or(f64::NAN),
+            verdict.q_plus
         ),
     }
 }
