@@ -142,7 +142,7 @@ impl Kinematics {
     /// volumes ([`Kinematics::bounding_gap`] ≥ t), the cheap sphere bound
     /// tried first.
     pub fn apart(&self, a: GeomId, b: GeomId, t: f64) -> bool {
-        self.sphere_gap(a, b) >= t || self.box_gap(a, b) >= t
+        self.sphere_gap(a, b) >= t || self.box_separation(a, b, t) >= t
     }
 
     /// A lower bound on the distance between geoms `a` and `b` \[m\] from their
@@ -176,6 +176,12 @@ impl Kinematics {
     /// (point x_p, normal n), n·(c − x_p) − Σₖ eₖ|n·rₖ|, the box's height above
     /// it; −∞ for two planes.
     pub fn box_gap(&self, a: GeomId, b: GeomId) -> f64 {
+        self.box_separation(a, b, f64::INFINITY)
+    }
+
+    /// [`Kinematics::box_gap`], or the first separation found that reaches
+    /// `stop` (the axes tried in order, the centre line first).
+    fn box_separation(&self, a: GeomId, b: GeomId, stop: f64) -> f64 {
         let (pa, pb) = (self.plane_normal(a), self.plane_normal(b));
         match (pa, pb) {
             (Some(_), Some(_)) => f64::NEG_INFINITY,
@@ -188,11 +194,14 @@ impl Kinematics {
                 let (ba, bb) = (self.bounding_box(a), self.bounding_box(b));
                 let between = ba.centre - bb.centre;
                 let line = between.try_normalize(1e-12);
-                line.iter()
-                    .chain(&ba.axes)
-                    .chain(&bb.axes)
-                    .map(|u| u.dot(&between).abs() - ba.reach(u) - bb.reach(u))
-                    .fold(f64::NEG_INFINITY, f64::max)
+                let mut largest = f64::NEG_INFINITY;
+                for u in line.iter().chain(&ba.axes).chain(&bb.axes) {
+                    largest = largest.max(u.dot(&between).abs() - ba.reach(u) - bb.reach(u));
+                    if largest >= stop {
+                        break;
+                    }
+                }
+                largest
             }
         }
     }

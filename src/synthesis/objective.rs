@@ -216,22 +216,41 @@ impl HandGeometry {
             .collect()
     }
 
-    /// The distance from `geom` to the object's nearest part (exact: a part
-    /// whose bounding volumes ([`Kinematics::apart`]) are farther than the best
-    /// distance so far is skipped).
+    /// The distance from `geom` to the object's nearest part, the part with
+    /// the lowest index on a tie. The parts are queried in the order of their
+    /// bounding spheres' gaps ([`Kinematics::sphere_gap`]); a part whose
+    /// bounding volumes are farther than the best distance so far
+    /// ([`Kinematics::apart`]) cannot be nearer and is skipped, and once a
+    /// sphere is, so are the rest.
     fn nearest_part(&self, kin: &mut Kinematics, geom: GeomId) -> (GeomDistance, GeomId) {
-        let first = self.object[0];
-        let mut best = (kin.geom_distance(geom, first, TIP_RANGE), first);
-        for &part in &self.object[1..] {
-            if kin.apart(geom, part, best.0.distance) {
-                continue;
+        let mut order: Vec<(f64, usize)> = self
+            .object
+            .iter()
+            .enumerate()
+            .map(|(i, &part)| (kin.sphere_gap(geom, part), i))
+            .collect();
+        order.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+        let mut best: Option<(GeomDistance, usize)> = None;
+        for (gap, i) in order {
+            let part = self.object[i];
+            if let Some((nearest, _)) = &best {
+                if gap > nearest.distance {
+                    break;
+                }
+                if kin.apart(geom, part, nearest.distance.next_up()) {
+                    continue;
+                }
             }
             let d = kin.geom_distance(geom, part, TIP_RANGE);
-            if d.distance < best.0.distance {
-                best = (d, part);
+            let nearer = best.as_ref().is_none_or(|(nearest, j)| {
+                d.distance < nearest.distance || (d.distance == nearest.distance && i < *j)
+            });
+            if nearer {
+                best = Some((d, i));
             }
         }
-        best
+        let (d, i) = best.expect("an object has at least one part");
+        (d, self.object[i])
     }
 
     /// Stacked residuals r and Jacobian ∂r/∂q (hand joints) at the kinematics'
