@@ -1,6 +1,6 @@
 //! Forward kinematics and site Jacobians of a scene, for solvers.
 
-use mujoco_rs::prelude::MjtGeomBase;
+use mujoco_rs::prelude::{MjData, MjtGeomBase};
 use nalgebra::Rotation3;
 
 use super::{BodyId, Data, GeomId, JointId, RobotJoint, Scene, Shape, SiteId};
@@ -54,11 +54,16 @@ pub struct Kinematics {
 }
 
 impl Kinematics {
-    /// Kinematics of `scene`, starting at its start state.
+    /// Kinematics of `scene`, starting at its start configuration (poses and
+    /// Jacobians current, as after [`Kinematics::set_qpos`]). Nothing beyond
+    /// the kinematics is computed: no `mj_forward`, whose collision detection
+    /// costs more than the kinematics many times over.
     pub fn new(scene: &Scene) -> Self {
-        Self {
-            data: scene.start_data(),
-        }
+        let mut kinematics = Self {
+            data: MjData::new(scene.model().clone()),
+        };
+        kinematics.set_qpos(&scene.start().qpos);
+        kinematics
     }
 
     /// Number of degrees of freedom `nv` (columns of a Jacobian).
