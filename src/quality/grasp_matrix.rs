@@ -91,13 +91,11 @@ impl GraspMatrix {
                 value: torque_scale,
             });
         }
-        let wrenches: Vec<Wrench> = contacts
-            .iter()
-            .flat_map(|c| {
-                cone.edges(c)
-                    .map(|f| wrench(c.position(), &f, center, torque_scale))
-            })
-            .collect();
+        let mut wrenches = Vec::with_capacity(contacts.len() * cone.edge_count());
+        wrenches.extend(contacts.iter().flat_map(|c| {
+            cone.edges(c)
+                .map(|f| wrench(c.position(), &f, center, torque_scale))
+        }));
         // Finite inputs can still overflow in λ (p − c) × f; no metric runs on ∞ or NaN.
         if let Some(&value) = wrenches.iter().flatten().find(|v| !v.is_finite()) {
             return Err(QualityError::NonFinite {
@@ -130,6 +128,49 @@ impl GraspMatrix {
             columns,
             torque_scale: 1.0,
         })
+    }
+
+    /// Replaces the columns of contact `index` (columns index·m .. index·m + m,
+    /// m = `cone.edge_count()`) with those of `contact`: with the `cone` and
+    /// `center` that G was built with, the result is exactly what
+    /// [`GraspMatrix::new`] gives for the contacts with that one replaced, at
+    /// the cost of one contact's m columns.
+    ///
+    /// # Errors
+    /// [`QualityError::OutOfRange`] when G has no contact `index` of m
+    /// columns, [`QualityError::NonFinite`] when a new wrench is not finite
+    /// (G is then left unchanged).
+    pub fn replace_contact(
+        &mut self,
+        index: usize,
+        contact: &Contact,
+        cone: &FrictionCone,
+        center: &Vector3<f64>,
+    ) -> Result<(), QualityError> {
+        let m = cone.edge_count();
+        let contacts = self.columns.ncols() / m;
+        if index >= contacts {
+            return Err(QualityError::OutOfRange {
+                field: "contact index".into(),
+                value: index as f64,
+                min: 0.0,
+                max: contacts as f64 - 1.0,
+            });
+        }
+        let wrenches: Vec<Wrench> = cone
+            .edges(contact)
+            .map(|f| wrench(contact.position(), &f, center, self.torque_scale))
+            .collect();
+        if let Some(&value) = wrenches.iter().flatten().find(|v| !v.is_finite()) {
+            return Err(QualityError::NonFinite {
+                field: "wrenches",
+                value,
+            });
+        }
+        for (k, w) in wrenches.iter().enumerate() {
+            self.columns.set_column(index * m + k, w);
+        }
+        Ok(())
     }
 
     /// The columns g₀..g_{N−1}, a 6 × N matrix (rows: f \[N\], λτ).
@@ -191,6 +232,27 @@ mod tests {
         assert!((g.columns().column(4) - expected).norm() < 1e-15);
         // Two contacts cannot resist torque about the line through them: rank 5.
         assert_eq!(g.rank(), 5);
+    }
+
+    /// Replacing one contact's columns gives G of the new contacts exactly.
+    #[test]
+    fn a_replaced_contact_gives_the_matrix_built_afresh() {
+        let at =
+            |z: f64, n: Vector3<f64>| Contact::new(Vector3::new(0.1, 0.0, z), n, None).unwrap();
+        let (below, above) = (at(-1.0, Vector3::z()), at(1.0, -Vector3::z()));
+        let moved = at(0.9, Vector3::new(0.3, 0.0, -1.0));
+        let cone = FrictionCone::new(0.5, 8).unwrap();
+        let c = Vector3::new(0.0, 0.2, 0.0);
+        let mut g = GraspMatrix::new(&[below.clone(), above], &cone, &c, 2.0).unwrap();
+        g.replace_contact(1, &moved, &cone, &c).unwrap();
+        assert_eq!(
+            g,
+            GraspMatrix::new(&[below, moved], &cone, &c, 2.0).unwrap()
+        );
+        assert!(matches!(
+            g.replace_contact(2, &moved, &cone, &c),
+            Err(QualityError::OutOfRange { .. })
+        ));
     }
 
     #[test]

@@ -337,13 +337,7 @@ impl HandGeometry {
     /// The digits' contacts `tips` as the quality module sees them: position
     /// on the object's surface, normal pointing into the object.
     pub fn contacts(&self, tips: &Tips) -> Option<Vec<Contact>> {
-        tips.0
-            .iter()
-            .map(|t| {
-                let inward = -t.distance.separating_direction()?;
-                Contact::new(t.distance.on_second, inward, None).ok()
-            })
-            .collect()
+        tips.0.iter().map(contact).collect()
     }
 
     /// Q+ of the fingertip contacts `tips` (torques about the object's centre,
@@ -355,6 +349,29 @@ impl HandGeometry {
         tips: &Tips,
     ) -> Option<f64> {
         let g = self.grasp_matrix(kin, settings, tips)?;
+        Some(q_plus(&g))
+    }
+
+    /// Q+ of `base`, G of some contacts ([`HandGeometry::grasp_matrix`]),
+    /// with the contacts of `digits` replaced by theirs in `tips`
+    /// ([`GraspMatrix::replace_contact`]): exactly [`HandGeometry::q_plus`]
+    /// of `tips` when the other digits' contacts are `base`'s. `None` when a
+    /// replaced contact is undefined.
+    pub fn q_plus_replacing(
+        &self,
+        kin: &Kinematics,
+        settings: &SynthesisSettings,
+        base: &GraspMatrix,
+        tips: &Tips,
+        digits: &[usize],
+    ) -> Option<f64> {
+        let cone = FrictionCone::new(settings.mu, settings.cone_edges).ok()?;
+        let centre = kin.body_position(self.object_body);
+        let mut g = base.clone();
+        for &digit in digits {
+            let c = contact(tips.0.get(digit)?)?;
+            g.replace_contact(digit, &c, &cone, &centre).ok()?;
+        }
         Some(q_plus(&g))
     }
 
@@ -450,6 +467,14 @@ impl HandGeometry {
             })
             .collect()
     }
+}
+
+/// A digit's contact as the quality module sees it: the nearest point on
+/// the object, the normal pointing into the object; `None` when the
+/// points coincide (no normal).
+fn contact(t: &Tip) -> Option<Contact> {
+    let inward = -t.distance.separating_direction()?;
+    Contact::new(t.distance.on_second, inward, None).ok()
 }
 
 #[cfg(test)]

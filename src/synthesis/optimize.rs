@@ -127,8 +127,9 @@ impl Hand<'_> {
 
     /// Forward-difference gradient of the closure term at `at`'s point `x`:
     /// (C(x + h·eᵢ) − C(x)) / h, h = [`FD_STEP`]. A step of joint i moves only
-    /// the digits it drives, so only their contacts are recomputed; the
-    /// others' are `at`'s, exactly what a full evaluation would give.
+    /// the digits it drives, so only their contacts and their columns of G
+    /// are recomputed; the others' are `at`'s, exactly what a full
+    /// evaluation would give.
     fn closure_gradient(
         &mut self,
         x: &DVector<f64>,
@@ -139,14 +140,24 @@ impl Hand<'_> {
         if term == Closure::None {
             return g;
         }
+        let base = self
+            .geometry
+            .grasp_matrix(&self.kinematics, self.settings, &at.tips);
         for i in 0..x.len() {
             let mut xi = x.clone();
             xi[i] += FD_STEP;
             self.set_frames(&xi);
             let mut tips = at.tips.clone();
-            self.geometry
-                .retip(&mut self.kinematics, &mut tips, &self.moves[i]);
-            g[i] = (self.closure_of(term, &tips) - at.closure) / FD_STEP;
+            let moved = &self.moves[i];
+            self.geometry.retip(&mut self.kinematics, &mut tips, moved);
+            let closure = match &base {
+                Some(g) => self
+                    .geometry
+                    .q_plus_replacing(&self.kinematics, self.settings, g, &tips, moved)
+                    .unwrap_or(1.0),
+                None => self.closure_of(term, &tips),
+            };
+            g[i] = (closure - at.closure) / FD_STEP;
         }
         g
     }
