@@ -247,7 +247,7 @@ mod tests {
         g.replace_contact(1, &moved, &cone, &c).unwrap();
         assert_eq!(
             g,
-            GraspMatrix::new(&[below, moved], &cone, &c, 2.0).unwrap()
+            GraspMatrix::new(&[below, moved.clone()], &cone, &c, 2.0).unwrap()
         );
         assert!(matches!(
             g.replace_contact(2, &moved, &cone, &c),

@@ -137,17 +137,38 @@ impl Kinematics {
     }
 
     /// A lower bound on the distance between geoms `a` and `b` \[m\]: the
-    /// larger of [`Kinematics::sphere_gap`] and [`Kinematics::box_gap`]. The
-    /// broad phase: when it is at least t, so is the distance.
+    /// largest of [`Kinematics::sphere_gap`], [`Kinematics::box_gap`] and
+    /// [`Kinematics::support_gap`]. The broad phase: when it is at least t, so
+    /// is the distance.
     pub fn bounding_gap(&self, a: GeomId, b: GeomId) -> f64 {
-        self.sphere_gap(a, b).max(self.box_gap(a, b))
+        self.sphere_gap(a, b)
+            .max(self.box_gap(a, b))
+            .max(self.support_gap(a, b))
     }
 
-    /// Whether geoms `a` and `b` are at least `t` \[m\] apart by their bounding
-    /// volumes ([`Kinematics::bounding_gap`] ≥ t), the cheap sphere bound
-    /// tried first.
+    /// Whether geoms `a` and `b` are at least `t` \[m\] apart by their bounds
+    /// ([`Kinematics::bounding_gap`] ≥ t), tried cheapest first: spheres,
+    /// boxes, supports.
     pub fn apart(&self, a: GeomId, b: GeomId, t: f64) -> bool {
-        self.sphere_gap(a, b) >= t || self.box_separation(a, b, t) >= t
+        self.sphere_gap(a, b) >= t
+            || self.box_separation(a, b, t) >= t
+            || self.support_gap(a, b) >= t
+    }
+
+    /// A lower bound on the distance between geoms `a` and `b` \[m\] from their
+    /// exact support functions ([`Kinematics::geom_support`]) along the unit
+    /// u from b's centre to a's: −h_a(−u) − h_b(u), how far apart their
+    /// projections onto u lie. −∞ when the centres coincide or a geom has no
+    /// support function (planes, height fields, SDFs).
+    pub fn support_gap(&self, a: GeomId, b: GeomId) -> f64 {
+        let xpos = self.data.geom_xpos();
+        let Some(u) = (Vec3::from(xpos[a.0]) - Vec3::from(xpos[b.0])).try_normalize(1e-12) else {
+            return f64::NEG_INFINITY;
+        };
+        match (self.geom_support(a, &-u), self.geom_support(b, &u)) {
+            (Some(ha), Some(hb)) => -ha - hb,
+            _ => f64::NEG_INFINITY,
+        }
     }
 
     /// A lower bound on the distance between geoms `a` and `b` \[m\] from their
@@ -380,45 +401,42 @@ mod tests {
 
     /// The broad phase's bounds never exceed the distance, between every hand
     /// geom and every part of the decomposed mug and the table, with the hand
-    /// open and with every hand joint at mid-range; the box bound is the
-    /// tighter for the table's pairs (its sphere is as wide as the table).
+    /// open at the start and closed on the mug (a synthesised grasp); the box
+    /// bound is the tighter for the table's pairs (its sphere is as wide as
+    /// the table), and the support bound for some of the mug's.
     #[test]
     fn bounding_gaps_bound_the_distance_from_below() {
         let scene = Scene::build(&ObjectSpec::parse("mug").unwrap()).unwrap();
+        let grasp = crate::synthesis::synthesize(&scene, &Default::default()).unwrap();
+        assert!(grasp.success, "{:?}", grasp.reason);
         let h = scene.handles();
-        let table = h.table.unwrap();
-        let others: Vec<GeomId> = h
-            .object
-            .as_ref()
-            .unwrap()
-            .geoms
-            .iter()
-            .copied()
-            .chain([table])
-            .collect();
+        let (table, parts) = (h.table.unwrap(), &h.object.as_ref().unwrap().geoms);
         let mut kin = Kinematics::new(&scene);
-        let mut flexed = scene.start().qpos.clone();
-        for j in &h.hand_joints {
-            flexed[j.qpos_adr] = 0.5 * (j.range.0 + j.range.1);
-        }
-        let mut tighter = 0;
-        for q in [scene.start().qpos.clone(), flexed] {
-            kin.set_qpos_frames(&q);
+        let (mut boxes, mut supports) = (0, 0);
+        for q in [&scene.start().qpos, &grasp.qpos] {
+            kin.set_qpos_frames(q);
             for &a in &h.hand_geoms {
-                for &b in &others {
+                for &b in parts.iter().chain([&table]) {
                     let d = kin.geom_distance(a, b, 10.0).distance;
-                    let (sphere, boxed) = (kin.sphere_gap(a, b), kin.box_gap(a, b));
+                    let bounds = [
+                        kin.sphere_gap(a, b),
+                        kin.box_gap(a, b),
+                        kin.support_gap(a, b),
+                    ];
                     assert!(
-                        sphere <= d + 1e-12 && boxed <= d + 1e-12,
-                        "{a:?}, {b:?}: {sphere}, {boxed} > {d}"
+                        bounds.iter().all(|&g| g <= d + 1e-12),
+                        "{a:?}, {b:?}: {bounds:?} > {d}"
                     );
-                    assert_eq!(kin.bounding_gap(a, b), sphere.max(boxed));
-                    assert_eq!(kin.apart(a, b, d), sphere.max(boxed) >= d);
-                    tighter += usize::from(b == table && boxed > sphere + 0.1);
+                    let best = bounds.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+                    assert_eq!(kin.bounding_gap(a, b), best);
+                    assert_eq!(kin.apart(a, b, d), best >= d);
+                    boxes += usize::from(b == table && bounds[1] > bounds[0] + 0.1);
+                    supports += usize::from(b != table && bounds[2] > bounds[1].max(bounds[0]));
                 }
             }
         }
-        assert_eq!(tighter, 2 * h.hand_geoms.len());
+        assert_eq!(boxes, 2 * h.hand_geoms.len());
+        assert!(supports > 0);
     }
 
     #[test]

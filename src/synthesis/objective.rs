@@ -513,7 +513,7 @@ mod tests {
         settings: &SynthesisSettings,
         rows: Option<usize>,
     ) {
-        let mut residuals = |kin: &mut Kinematics, q: &[f64]| {
+        let residuals = |kin: &mut Kinematics, q: &[f64]| {
             kin.set_qpos(q);
             let tips = geometry.tips(kin);
             geometry.residuals(kin, settings, &tips)
