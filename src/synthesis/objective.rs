@@ -436,12 +436,16 @@ impl HandGeometry {
     }
 
     /// The smallest signed distance \[m\] between any hand geom and the object or
-    /// the table at the kinematics' configuration (searched up to 2 cm).
+    /// the table at the kinematics' configuration (searched up to 2 cm; a pair
+    /// whose bounds are 2 cm apart, [`Kinematics::apart`], is not queried).
     pub fn clearance(&self, kin: &mut Kinematics) -> f64 {
         self.pairs
             .iter()
             .filter(|p| matches!(p.kind, PairKind::LinkObject | PairKind::HandTable))
-            .map(|p| kin.geom_distance(p.hand, p.other, PENALTY_RANGE).distance)
+            .filter_map(|p| {
+                (!kin.apart(p.hand, p.other, PENALTY_RANGE))
+                    .then(|| kin.geom_distance(p.hand, p.other, PENALTY_RANGE).distance)
+            })
             .fold(PENALTY_RANGE, f64::min)
     }
 
