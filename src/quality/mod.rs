@@ -75,7 +75,7 @@ pub use error::{ContactError, QualityError};
 pub use grasp_matrix::{GraspMatrix, RANK_RTOL, Wrench, numerical_rank, wrench};
 pub use hull::MAX_HULL_RAYS;
 pub use q_minus::{QMinus, REACH_TOL, Reach, q_minus, reaches};
-pub use q_plus::{MinNormPoint, OPTIMALITY_RTOL, min_norm_point, q_plus};
+pub use q_plus::{MinNormPoint, OPTIMALITY_RTOL, min_norm_point, min_norm_point_from, q_plus};
 pub use report::{
     ContactInput, DEFAULT_CONE_EDGES, DEFAULT_MU, DEFAULT_TORQUE_SCALE, FORCE_CLOSURE_TOL,
     GraspInput, MAX_CONTACTS, MAX_COORDINATE, MAX_TORQUE_SCALE, MAX_WRENCHES, QualityReport,

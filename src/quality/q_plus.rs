@@ -45,12 +45,47 @@ pub fn q_plus(g: &GraspMatrix) -> f64 {
 /// steps, after which the current x (still a point of the hull, so ‖x‖ ≥ Q+) is returned.
 /// Cost: O(N) per major step plus a ≤ 7 × 7 Cholesky solve per minor step.
 pub fn min_norm_point(g: &GraspMatrix) -> MinNormPoint {
+    let norms2 = g.columns().column_iter().map(|c| c.norm_squared());
+    let start = argmin(norms2);
+    wolfe(g, ActiveSet::single(start))
+}
+
+/// [`min_norm_point`] started from the active set `start` (column indices
+/// and weights, e.g. [`MinNormPoint::weights`] of a nearby G): a minor cycle
+/// first moves the weights to the nearest point of that set's hull in this
+/// G, then the major steps go on as usual. The same point up to rounding,
+/// in fewer steps when G is near the one `start` came from. Indices beyond
+/// G and weights ≤ 0 are dropped (the rest renormalised); with none left, or
+/// when the set is affinely dependent in this G, it starts afresh.
+pub fn min_norm_point_from(g: &GraspMatrix, start: &[(usize, f64)]) -> MinNormPoint {
+    let usable: Vec<(usize, f64)> = start
+        .iter()
+        .copied()
+        .filter(|&(i, w)| i < g.n_wrenches() && w > 0.0)
+        .collect();
+    let total: f64 = usable.iter().map(|(_, w)| w).sum();
+    if usable.is_empty() || !total.is_finite() {
+        return min_norm_point(g);
+    }
+    let mut active = ActiveSet {
+        index: usable.iter().map(|(i, _)| *i).collect(),
+        weight: usable.iter().map(|(_, w)| w / total).collect(),
+    };
+    if active.minor_cycle(g).is_none() {
+        return min_norm_point(g);
+    }
+    wolfe(g, active)
+}
+
+/// Wolfe's major and minor steps from `active`, whose weights are positive
+/// and sum to 1.
+fn wolfe(g: &GraspMatrix, mut active: ActiveSet) -> MinNormPoint {
     let cols = g.columns();
-    let norms2: Vec<f64> = cols.column_iter().map(|c| c.norm_squared()).collect();
-    let scale = norms2.iter().copied().fold(0.0, f64::max);
-    let start = argmin(norms2.iter().copied());
-    let mut active = ActiveSet::single(start);
-    let mut x = Wrench::from(cols.column(start));
+    let scale = cols
+        .column_iter()
+        .map(|c| c.norm_squared())
+        .fold(0.0, f64::max);
+    let mut x = active.combination(g);
     for _ in 0..50 * (cols.ncols() + 7) {
         let j = argmin(cols.column_iter().map(|c| x.dot(&c)));
         let improvement = x.norm_squared() - x.dot(&cols.column(j));
@@ -249,6 +284,41 @@ mod tests {
         assert!(mnp.distance() < 1e-12);
         let total: f64 = mnp.weights.iter().map(|w| w.1).sum();
         assert!((total - 1.0).abs() < 1e-12);
+    }
+
+    /// Started from a nearby G's active set, from its own, or from nothing
+    /// usable, the min-norm point is the one found afresh.
+    #[test]
+    fn a_warm_start_finds_the_same_point() {
+        let at = |phi: f64| {
+            let p = Vector3::new(phi.cos(), phi.sin(), 2.0);
+            Contact::new(0.05 * p, -p, None).unwrap()
+        };
+        let cone = FrictionCone::new(0.5, 8).unwrap();
+        let g = |shift: f64| {
+            let contacts = [at(0.0), at(2.0 + shift), at(4.0)];
+            GraspMatrix::new(&contacts, &cone, &Vector3::zeros(), 1.0).unwrap()
+        };
+        let (near, moved) = (min_norm_point(&g(0.0)), g(0.01));
+        let cold = min_norm_point(&moved);
+        assert!(
+            cold.distance() > 0.1,
+            "three contacts above the centre: {}",
+            cold.distance()
+        );
+        for start in [
+            near.weights.clone(),
+            cold.weights.clone(),
+            vec![(99, 1.0)],
+            Vec::new(),
+        ] {
+            let warm = min_norm_point_from(&moved, &start);
+            assert!(
+                (warm.distance() - cold.distance()).abs() < 1e-12,
+                "{start:?}"
+            );
+            assert!((warm.weights.iter().map(|w| w.1).sum::<f64>() - 1.0).abs() < 1e-12);
+        }
     }
 
     #[test]

@@ -8,7 +8,8 @@ use serde::{Deserialize, Serialize};
 use super::{SynthesisError, SynthesisSettings};
 use crate::math::Vec3;
 use crate::quality::{
-    Contact, DirectionSet, FrictionCone, GraspMatrix, evaluate_matrix, q_minus, q_plus,
+    Contact, DirectionSet, FrictionCone, GraspMatrix, evaluate_matrix, min_norm_point_from,
+    q_minus, q_plus,
 };
 use crate::scene::{
     BodyId, GeomDistance, GeomId, GeomPair, Kinematics, ObjectSurface, PairKind, RobotJoint, Scene,
@@ -354,14 +355,15 @@ impl HandGeometry {
 
     /// Q+ of `base`, G of some contacts ([`HandGeometry::grasp_matrix`]),
     /// with the contacts of `digits` replaced by theirs in `tips`
-    /// ([`GraspMatrix::replace_contact`]): exactly [`HandGeometry::q_plus`]
-    /// of `tips` when the other digits' contacts are `base`'s. `None` when a
-    /// replaced contact is undefined.
+    /// ([`GraspMatrix::replace_contact`]): [`HandGeometry::q_plus`] of `tips`
+    /// (up to rounding) when the other digits' contacts are `base`'s, its
+    /// min-norm point started from `start`, the active set of `base`'s
+    /// ([`min_norm_point_from`]). `None` when a replaced contact is undefined.
     pub fn q_plus_replacing(
         &self,
         kin: &Kinematics,
         settings: &SynthesisSettings,
-        base: &GraspMatrix,
+        (base, start): (&GraspMatrix, &[(usize, f64)]),
         tips: &Tips,
         digits: &[usize],
     ) -> Option<f64> {
@@ -372,7 +374,7 @@ impl HandGeometry {
             let c = contact(tips.0.get(digit)?)?;
             g.replace_contact(digit, &c, &cone, &centre).ok()?;
         }
-        Some(q_plus(&g))
+        Some(min_norm_point_from(&g, start).distance())
     }
 
     /// G of the contacts `tips` (μ and m of `settings`), torques about the

@@ -10,7 +10,7 @@ use nalgebra::DVector;
 use super::objective::{HandGeometry, Residuals, Tips, Verdict};
 use super::pregrasp::{Approach, pregrasp};
 use super::{SynthesisError, SynthesisResult, SynthesisSettings};
-use crate::quality::{DirectionSet, q_minus};
+use crate::quality::{DirectionSet, min_norm_point, q_minus};
 use crate::scene::{Kinematics, RobotJoint, Scene};
 
 /// Largest change of one joint in one step \[rad\].
@@ -128,8 +128,9 @@ impl Hand<'_> {
     /// Forward-difference gradient of the closure term at `at`'s point `x`:
     /// (C(x + h·eᵢ) − C(x)) / h, h = [`FD_STEP`]. A step of joint i moves only
     /// the digits it drives, so only their contacts and their columns of G
-    /// are recomputed; the others' are `at`'s, exactly what a full
-    /// evaluation would give.
+    /// are recomputed (the others' are `at`'s, exactly what a full
+    /// evaluation would give), and each Q+ starts from the min-norm point's
+    /// active set at `x`.
     fn closure_gradient(
         &mut self,
         x: &DVector<f64>,
@@ -142,7 +143,11 @@ impl Hand<'_> {
         }
         let base = self
             .geometry
-            .grasp_matrix(&self.kinematics, self.settings, &at.tips);
+            .grasp_matrix(&self.kinematics, self.settings, &at.tips)
+            .map(|g| {
+                let start = min_norm_point(&g).weights;
+                (g, start)
+            });
         for i in 0..x.len() {
             let mut xi = x.clone();
             xi[i] += FD_STEP;
@@ -151,9 +156,9 @@ impl Hand<'_> {
             let moved = &self.moves[i];
             self.geometry.retip(&mut self.kinematics, &mut tips, moved);
             let closure = match &base {
-                Some(g) => self
+                Some((g, start)) => self
                     .geometry
-                    .q_plus_replacing(&self.kinematics, self.settings, g, &tips, moved)
+                    .q_plus_replacing(&self.kinematics, self.settings, (g, start), &tips, moved)
                     .unwrap_or(1.0),
                 None => self.closure_of(term, &tips),
             };
