@@ -65,8 +65,11 @@ fn main() -> anyhow::Result<()> {
     Ok(())
 }
 
-/// `--trials N`, `--hand NAME` and the objects (label, spec).
-fn arguments() -> anyhow::Result<(usize, Hand, Vec<(String, ObjectSpec)>)> {
+/// Objects by label.
+type Objects = Vec<(String, ObjectSpec)>;
+
+/// `--trials N`, `--hand NAME` and the objects.
+fn arguments() -> anyhow::Result<(usize, Hand, Objects)> {
     let mut trials = 20;
     let mut hand = Hand::allegro()?;
     let mut objects = Vec::new();
@@ -89,7 +92,7 @@ fn arguments() -> anyhow::Result<(usize, Hand, Vec<(String, ObjectSpec)>)> {
 }
 
 /// The specs of a file, one a line (`#` comments), mesh paths relative to its folder.
-fn objects_file(path: &Path) -> anyhow::Result<Vec<(String, ObjectSpec)>> {
+fn objects_file(path: &Path) -> anyhow::Result<Objects> {
     let text = std::fs::read_to_string(path).with_context(|| path.display().to_string())?;
     let folder = path.parent().unwrap_or(Path::new("."));
     text.lines()

@@ -441,14 +441,15 @@ impl HandGeometry {
     /// the table at the kinematics' configuration (searched up to 2 cm; a pair
     /// whose bounds are 2 cm apart, [`Kinematics::apart`], is not queried).
     pub fn clearance(&self, kin: &mut Kinematics) -> f64 {
-        self.pairs
-            .iter()
-            .filter(|p| matches!(p.kind, PairKind::LinkObject | PairKind::HandTable))
-            .filter_map(|p| {
-                (!kin.apart(p.hand, p.other, PENALTY_RANGE))
-                    .then(|| kin.geom_distance(p.hand, p.other, PENALTY_RANGE).distance)
-            })
-            .fold(PENALTY_RANGE, f64::min)
+        let mut least = PENALTY_RANGE;
+        for p in &self.pairs {
+            let near = matches!(p.kind, PairKind::LinkObject | PairKind::HandTable)
+                && !kin.apart(p.hand, p.other, PENALTY_RANGE);
+            if near {
+                least = least.min(kin.geom_distance(p.hand, p.other, PENALTY_RANGE).distance);
+            }
+        }
+        least
     }
 
     /// Per-digit distances of the contacts `tips`, for the report.
