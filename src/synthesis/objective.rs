@@ -7,7 +7,10 @@ use serde::{Deserialize, Serialize};
 
 use super::{SynthesisError, SynthesisSettings};
 use crate::math::Vec3;
-use crate::quality::{Contact, DirectionSet, FrictionCone, GraspMatrix, evaluate_matrix, q_plus};
+use crate::quality::{
+    Contact, DirectionSet, FrictionCone, GraspMatrix, evaluate_matrix, min_norm_point_from,
+    q_minus, q_plus,
+};
 use crate::scene::{
     BodyId, GeomDistance, GeomId, GeomPair, Kinematics, ObjectSurface, PairKind, RobotJoint, Scene,
 };
@@ -48,6 +51,15 @@ pub struct GraspQuality {
     pub torque_scale: f64,
 }
 
+/// Q+ and Q− of the digits' contacts: what the search decides and ranks
+/// its attempts by (see [`GraspQuality`] for the fields).
+#[derive(Debug, Clone)]
+pub(crate) struct Verdict {
+    pub q_plus: f64,
+    pub q_minus: Option<f64>,
+    pub q_minus_reason: Option<String>,
+}
+
 /// A hand pair that overlaps at the answer.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct PairPenetration {
@@ -72,6 +84,20 @@ pub(crate) struct Residuals {
     /// is skipped by the broad phase).
     pub deepest: f64,
 }
+
+/// One digit's contact at a configuration: its nearest contact geom, the
+/// signed distance from it to the object's nearest part, and that part.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Tip {
+    geom: GeomId,
+    distance: GeomDistance,
+    part: GeomId,
+}
+
+/// Every digit's [`Tip`], in digit order; empty when a digit has no contact
+/// geom.
+#[derive(Debug, Clone)]
+pub(crate) struct Tips(Vec<Tip>);
 
 /// Search radius of the penalty distance queries \[m\]: beyond it a pair is clear.
 const PENALTY_RANGE: f64 = 0.02;
@@ -135,57 +161,123 @@ impl HandGeometry {
         self.digits.len()
     }
 
-    /// Each digit's nearest contact geom, its distance to the object's nearest
-    /// part at the kinematics' configuration, and that part.
-    fn tip_distances(&self, kin: &mut Kinematics) -> Vec<(GeomId, GeomDistance, GeomId)> {
-        self.digits
-            .iter()
-            .map(|(geoms, _)| {
-                geoms
-                    .iter()
-                    .map(|&g| {
-                        let (d, part) = self.nearest_part(kin, g);
-                        (g, d, part)
-                    })
-                    .min_by(|a, b| a.1.distance.total_cmp(&b.1.distance))
-            })
-            .collect::<Option<_>>()
-            .unwrap_or_default()
+    /// Every digit's contact at the kinematics' configuration.
+    pub fn tips(&self, kin: &mut Kinematics) -> Tips {
+        Tips(
+            (0..self.digits.len())
+                .map(|digit| self.tip(kin, digit))
+                .collect::<Option<_>>()
+                .unwrap_or_default(),
+        )
     }
 
-    /// The distance from `geom` to the object's nearest part (exact: a part
-    /// whose bounding sphere is farther than the best distance so far is skipped).
-    fn nearest_part(&self, kin: &mut Kinematics, geom: GeomId) -> (GeomDistance, GeomId) {
-        let first = self.object[0];
-        let mut best = (kin.geom_distance(geom, first, TIP_RANGE), first);
-        for &part in &self.object[1..] {
-            if kin.bounding_gap(geom, part) >= best.0.distance {
-                continue;
-            }
-            let d = kin.geom_distance(geom, part, TIP_RANGE);
-            if d.distance < best.0.distance {
-                best = (d, part);
+    /// Recomputes the contacts of `digits` only, at the kinematics'
+    /// configuration, keeping the others': exact when no other digit's
+    /// geoms moved since `tips` was computed ([`HandGeometry::digits_moved`]).
+    pub fn retip(&self, kin: &mut Kinematics, tips: &mut Tips, digits: &[usize]) {
+        for &digit in digits {
+            if let (Some(slot), Some(tip)) = (tips.0.get_mut(digit), self.tip(kin, digit)) {
+                *slot = tip;
             }
         }
-        best
     }
 
-    /// Stacked residuals r and Jacobian ∂r/∂q (hand joints): √β (dᵢ − g) for
+    /// Digit `digit`'s nearest contact geom, its distance to the object's
+    /// nearest part and that part; `None` when the digit has no contact geom.
+    fn tip(&self, kin: &mut Kinematics, digit: usize) -> Option<Tip> {
+        self.digits[digit]
+            .0
+            .iter()
+            .map(|&geom| {
+                let (distance, part) = self.nearest_part(kin, geom);
+                Tip {
+                    geom,
+                    distance,
+                    part,
+                }
+            })
+            .min_by(|a, b| a.distance.distance.total_cmp(&b.distance.distance))
+    }
+
+    /// For each hand joint (in [`HandGeometry::joints`]' order), the digits
+    /// whose contact geoms it moves.
+    pub fn digits_moved(&self, kin: &Kinematics) -> Vec<Vec<usize>> {
+        self.joints
+            .iter()
+            .map(|j| {
+                (0..self.digits.len())
+                    .filter(|&d| {
+                        self.digits[d]
+                            .0
+                            .iter()
+                            .any(|&g| kin.joint_moves_body(j.id, kin.geom_body(g)))
+                    })
+                    .collect()
+            })
+            .collect()
+    }
+
+    /// The distance from `geom` to the object's nearest part, the part with
+    /// the lowest index on a tie. The parts are queried in the order of their
+    /// bounding spheres' gaps ([`Kinematics::sphere_gap`]); a part whose
+    /// bounding volumes are farther than the best distance so far
+    /// ([`Kinematics::apart`]) cannot be nearer and is skipped, and once a
+    /// sphere is, so are the rest.
+    fn nearest_part(&self, kin: &mut Kinematics, geom: GeomId) -> (GeomDistance, GeomId) {
+        let mut order: Vec<(f64, usize)> = self
+            .object
+            .iter()
+            .enumerate()
+            .map(|(i, &part)| (kin.sphere_gap(geom, part), i))
+            .collect();
+        order.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+        let mut best: Option<(GeomDistance, usize)> = None;
+        for (gap, i) in order {
+            let part = self.object[i];
+            if let Some((nearest, _)) = &best {
+                if gap > nearest.distance {
+                    break;
+                }
+                if kin.apart(geom, part, nearest.distance.next_up()) {
+                    continue;
+                }
+            }
+            let d = kin.geom_distance(geom, part, TIP_RANGE);
+            let nearer = best.as_ref().is_none_or(|(nearest, j)| {
+                d.distance < nearest.distance || (d.distance == nearest.distance && i < *j)
+            });
+            if nearer {
+                best = Some((d, i));
+            }
+        }
+        let (d, i) = best.expect("an object has at least one part");
+        (d, self.object[i])
+    }
+
+    /// Stacked residuals r and Jacobian ∂r/∂q (hand joints) at the kinematics'
+    /// configuration, whose digits' contacts are `tips`: √β (dᵢ − g) for
     /// the digits (dᵢ from each digit's nearest contact geom), then one row
     /// √(10β)·min(0, d − t) per hand pair whose distance d is below its
     /// threshold t: t = −allowance for hand–hand and hand–object pairs, t =
     /// table clearance for hand–table pairs and for hand–object pairs of links
     /// that may not touch (the description's `touch`). Pairs whose
-    /// bounding spheres are at least t apart are skipped unqueried. Each row's
+    /// bounding volumes are at least t apart ([`Kinematics::apart`]: spheres,
+    /// then oriented boxes) are skipped unqueried. Each row's
     /// gradient is analytic, ∂d/∂q = sᵀ(J_a(p_a) − J_b(p_b))
     /// ([`Kinematics::distance_gradient`]).
-    pub fn residuals(&self, kin: &mut Kinematics, settings: &SynthesisSettings) -> Residuals {
+    pub fn residuals(
+        &self,
+        kin: &mut Kinematics,
+        settings: &SynthesisSettings,
+        tips: &Tips,
+    ) -> Residuals {
         let wt = settings.beta.sqrt();
         let wp = (PENALTY_WEIGHT * settings.beta).sqrt();
         let mut rows: Vec<(f64, f64, GeomDistance, GeomId, GeomId)> = Vec::new();
         let mut deepest = 0.0_f64;
-        for (tip, d, part) in self.tip_distances(kin) {
-            rows.push((wt * (d.distance - settings.gap), wt, d, tip, part));
+        for t in &tips.0 {
+            let d = t.distance;
+            rows.push((wt * (d.distance - settings.gap), wt, d, t.geom, t.part));
         }
         for p in &self.pairs {
             let threshold = match p.kind {
@@ -195,7 +287,7 @@ impl HandGeometry {
                 }
                 _ => -settings.penetration_allowance,
             };
-            if kin.bounding_gap(p.hand, p.other) >= threshold {
+            if kin.apart(p.hand, p.other, threshold) {
                 continue;
             }
             let d = kin.geom_distance(p.hand, p.other, PENALTY_RANGE);
@@ -224,7 +316,7 @@ impl HandGeometry {
             .pairs
             .iter()
             .filter_map(|p| {
-                if kin.bounding_gap(p.hand, p.other) >= 0.0 {
+                if kin.apart(p.hand, p.other, 0.0) {
                     return None;
                 }
                 let d = kin.geom_distance(p.hand, p.other, PENALTY_RANGE).distance;
@@ -243,43 +335,92 @@ impl HandGeometry {
         found
     }
 
-    /// The digits' contacts as the quality module sees them: position on the
-    /// object's surface, normal pointing into the object.
-    pub fn contacts(&self, kin: &mut Kinematics) -> Option<Vec<Contact>> {
-        self.tip_distances(kin)
-            .iter()
-            .map(|(_, d, _)| {
-                let inward = -d.separating_direction()?;
-                Contact::new(d.on_second, inward, None).ok()
-            })
-            .collect()
+    /// The digits' contacts `tips` as the quality module sees them: position
+    /// on the object's surface, normal pointing into the object.
+    pub fn contacts(&self, tips: &Tips) -> Option<Vec<Contact>> {
+        tips.0.iter().map(contact).collect()
     }
 
-    /// Q+ of the fingertip contacts (torques about the object's centre, scale 1).
-    pub fn q_plus(&self, kin: &mut Kinematics, settings: &SynthesisSettings) -> Option<f64> {
-        let g = self.grasp_matrix(kin, settings)?;
+    /// Q+ of the fingertip contacts `tips` (torques about the object's centre,
+    /// scale 1).
+    pub fn q_plus(
+        &self,
+        kin: &Kinematics,
+        settings: &SynthesisSettings,
+        tips: &Tips,
+    ) -> Option<f64> {
+        let g = self.grasp_matrix(kin, settings, tips)?;
         Some(q_plus(&g))
     }
 
-    fn grasp_matrix(
+    /// Q+ of `base`, G of some contacts ([`HandGeometry::grasp_matrix`]),
+    /// with the contacts of `digits` replaced by theirs in `tips`
+    /// ([`GraspMatrix::replace_contact`]): [`HandGeometry::q_plus`] of `tips`
+    /// (up to rounding) when the other digits' contacts are `base`'s, its
+    /// min-norm point started from `start`, the active set of `base`'s
+    /// ([`min_norm_point_from`]). `None` when a replaced contact is undefined.
+    pub fn q_plus_replacing(
         &self,
-        kin: &mut Kinematics,
+        kin: &Kinematics,
         settings: &SynthesisSettings,
+        (base, start): (&GraspMatrix, &[(usize, f64)]),
+        tips: &Tips,
+        digits: &[usize],
+    ) -> Option<f64> {
+        let cone = FrictionCone::new(settings.mu, settings.cone_edges).ok()?;
+        let centre = kin.body_position(self.object_body);
+        let mut g = base.clone();
+        for &digit in digits {
+            let c = contact(tips.0.get(digit)?)?;
+            g.replace_contact(digit, &c, &cone, &centre).ok()?;
+        }
+        Some(min_norm_point_from(&g, start).distance())
+    }
+
+    /// G of the contacts `tips` (μ and m of `settings`), torques about the
+    /// object's centre with scale 1; `None` when a contact is undefined.
+    pub fn grasp_matrix(
+        &self,
+        kin: &Kinematics,
+        settings: &SynthesisSettings,
+        tips: &Tips,
     ) -> Option<GraspMatrix> {
-        let contacts = self.contacts(kin)?;
+        let contacts = self.contacts(tips)?;
         let cone = FrictionCone::new(settings.mu, settings.cone_edges).ok()?;
         let centre = kin.body_position(self.object_body);
         GraspMatrix::new(&contacts, &cone, &centre, 1.0).ok()
     }
 
-    /// All metrics of the fingertip contacts; `None` when a fingertip's contact
-    /// normal is undefined (it is farther than 1 m away, or on the surface exactly).
+    /// Q+ and Q− (μ, m and K of `settings`) of the fingertip contacts `tips`;
+    /// `None` when a contact is undefined, an error when Q−'s LPs fail.
+    pub fn verdict(
+        &self,
+        kin: &Kinematics,
+        settings: &SynthesisSettings,
+        tips: &Tips,
+    ) -> Result<Option<Verdict>, SynthesisError> {
+        let Some(g) = self.grasp_matrix(kin, settings, tips) else {
+            return Ok(None);
+        };
+        let directions = DirectionSet::new(settings.q_minus_directions)?;
+        let q_minus = q_minus(&g, &directions)?;
+        Ok(Some(Verdict {
+            q_plus: q_plus(&g),
+            q_minus: q_minus.value(),
+            q_minus_reason: q_minus.reason().map(str::to_owned),
+        }))
+    }
+
+    /// All metrics of the fingertip contacts `tips`; `None` when a fingertip's
+    /// contact normal is undefined (it is farther than 1 m away, or on the
+    /// surface exactly).
     pub fn quality(
         &self,
-        kin: &mut Kinematics,
+        kin: &Kinematics,
         settings: &SynthesisSettings,
+        tips: &Tips,
     ) -> Result<Option<GraspQuality>, SynthesisError> {
-        let Some(g) = self.grasp_matrix(kin, settings) else {
+        let Some(g) = self.grasp_matrix(kin, settings, tips) else {
             return Ok(None);
         };
         let directions = DirectionSet::new(settings.q_minus_directions)?;
@@ -297,26 +438,32 @@ impl HandGeometry {
     }
 
     /// The smallest signed distance \[m\] between any hand geom and the object or
-    /// the table at the kinematics' configuration (searched up to 2 cm).
+    /// the table at the kinematics' configuration (searched up to 2 cm; a pair
+    /// whose bounds are 2 cm apart, [`Kinematics::apart`], is not queried).
     pub fn clearance(&self, kin: &mut Kinematics) -> f64 {
-        self.pairs
-            .iter()
-            .filter(|p| matches!(p.kind, PairKind::LinkObject | PairKind::HandTable))
-            .map(|p| kin.geom_distance(p.hand, p.other, PENALTY_RANGE).distance)
-            .fold(PENALTY_RANGE, f64::min)
+        let mut least = PENALTY_RANGE;
+        for p in &self.pairs {
+            let near = matches!(p.kind, PairKind::LinkObject | PairKind::HandTable)
+                && !kin.apart(p.hand, p.other, PENALTY_RANGE);
+            if near {
+                least = least.min(kin.geom_distance(p.hand, p.other, PENALTY_RANGE).distance);
+            }
+        }
+        least
     }
 
-    /// Per-digit distances, for the report.
-    pub fn fingers(&self, kin: &mut Kinematics) -> Vec<FingerContact> {
+    /// Per-digit distances of the contacts `tips`, for the report.
+    pub fn fingers(&self, kin: &Kinematics, tips: &Tips) -> Vec<FingerContact> {
         let (x, q) = kin.body_pose(self.object_body);
         let into_object = crate::math::unit_quaternion(q)
             .unwrap_or_default()
             .inverse();
         let to_object = |p: &Vec3| (into_object * (p - Vec3::from(x))).into();
-        self.tip_distances(kin)
+        tips.0
             .iter()
+            .map(|t| &t.distance)
             .zip(&self.digits)
-            .map(|((_, d, _), (_, site))| FingerContact {
+            .map(|(d, (_, site))| FingerContact {
                 site: site.clone(),
                 distance: d.distance,
                 penetration: (-d.distance).max(0.0),
@@ -327,6 +474,14 @@ impl HandGeometry {
             })
             .collect()
     }
+}
+
+/// A digit's contact as the quality module sees it: the nearest point on
+/// the object, the normal pointing into the object; `None` when the
+/// points coincide (no normal).
+fn contact(t: &Tip) -> Option<Contact> {
+    let inward = -t.distance.separating_direction()?;
+    Contact::new(t.distance.on_second, inward, None).ok()
 }
 
 #[cfg(test)]
@@ -365,18 +520,20 @@ mod tests {
         settings: &SynthesisSettings,
         rows: Option<usize>,
     ) {
-        kin.set_qpos(q);
-        let at = geometry.residuals(kin, settings);
+        let residuals = |kin: &mut Kinematics, q: &[f64]| {
+            kin.set_qpos(q);
+            let tips = geometry.tips(kin);
+            geometry.residuals(kin, settings, &tips)
+        };
+        let at = residuals(kin, q);
         let h = 1e-6;
         for (c, j) in geometry.joints.iter().enumerate() {
             let mut plus = q.to_vec();
             plus[j.qpos_adr] += h;
             let mut minus = q.to_vec();
             minus[j.qpos_adr] -= h;
-            kin.set_qpos(&plus);
-            let rp = geometry.residuals(kin, settings).r;
-            kin.set_qpos(&minus);
-            let rm = geometry.residuals(kin, settings).r;
+            let rp = residuals(kin, &plus).r;
+            let rm = residuals(kin, &minus).r;
             if rows.is_none() {
                 assert_eq!((rp.len(), rm.len()), (at.r.len(), at.r.len()));
             }
@@ -487,7 +644,8 @@ mod tests {
         let q = fingers_pushed_together(&scene);
         let mut kin = Kinematics::new(&scene);
         kin.set_qpos(&q);
-        let at = geometry.residuals(&mut kin, &settings);
+        let tips = geometry.tips(&mut kin);
+        let at = geometry.residuals(&mut kin, &settings, &tips);
         assert!(at.r.len() > 10, "{} rows", at.r.len());
         assert!(at.deepest > 0.01);
         assert_jacobian_matches_differences(&geometry, &mut kin, &q, &settings, None);

@@ -7,10 +7,10 @@ use std::time::Instant;
 
 use nalgebra::DVector;
 
-use super::objective::{HandGeometry, Residuals};
+use super::objective::{HandGeometry, Residuals, Tips, Verdict};
 use super::pregrasp::{Approach, pregrasp};
 use super::{SynthesisError, SynthesisResult, SynthesisSettings};
-use crate::quality::{DirectionSet, FrictionCone, GraspMatrix, q_minus};
+use crate::quality::{DirectionSet, min_norm_point, q_minus};
 use crate::scene::{Kinematics, RobotJoint, Scene};
 
 /// Largest change of one joint in one step \[rad\].
@@ -38,6 +38,8 @@ struct Evaluation {
     residuals: Residuals,
     /// The closure value C of the active term.
     closure: f64,
+    /// The digits' contacts.
+    tips: Tips,
 }
 
 /// The state of the optimisation in hand-joint coordinates.
@@ -47,6 +49,8 @@ struct Hand<'a> {
     kinematics: Kinematics,
     base: Vec<f64>,
     directions: DirectionSet,
+    /// For each hand joint, the digits it moves ([`HandGeometry::digits_moved`]).
+    moves: Vec<Vec<usize>>,
 }
 
 impl Hand<'_> {
@@ -85,59 +89,80 @@ impl Hand<'_> {
         )
     }
 
-    /// The closure value at `x` for the active term: 0 without one, else Q+
-    /// (1 when the contacts are undefined).
-    fn closure(&mut self, x: &DVector<f64>, term: Closure) -> f64 {
-        if term == Closure::None {
-            return 0.0;
-        }
-        self.set_frames(x);
-        self.closure_here(term)
-    }
-
-    /// The closure value at the kinematics' configuration.
-    fn closure_here(&mut self, term: Closure) -> f64 {
+    /// The closure value of the active term for the contacts `tips`: 0
+    /// without one, else Q+ (1 when the contacts are undefined).
+    fn closure_of(&self, term: Closure, tips: &Tips) -> f64 {
         match term {
             Closure::None => 0.0,
             Closure::QPlus => self
                 .geometry
-                .q_plus(&mut self.kinematics, self.settings)
+                .q_plus(&self.kinematics, self.settings, tips)
                 .unwrap_or(1.0),
         }
     }
 
-    /// Q− at `x`, `None` when it is not available.
-    fn q_minus_at(&mut self, x: &DVector<f64>) -> Option<f64> {
-        self.set(x);
-        let contacts = self.geometry.contacts(&mut self.kinematics)?;
-        let cone = FrictionCone::new(self.settings.mu, self.settings.cone_edges).ok()?;
-        let centre = self.kinematics.body_position(self.geometry.object_body);
-        let g = GraspMatrix::new(&contacts, &cone, &centre, 1.0).ok()?;
+    /// Q− of the contacts `tips`, `None` when it is not available.
+    fn q_minus_of(&self, tips: &Tips) -> Option<f64> {
+        let g = self
+            .geometry
+            .grasp_matrix(&self.kinematics, self.settings, tips)?;
         q_minus(&g, &self.directions).ok()?.value()
     }
 
-    /// L = ½‖r‖² + γ·C, the residuals and the closure value C, at `x`.
+    /// L = ½‖r‖² + γ·C, the residuals, the closure value C and the contacts, at `x`.
     fn evaluate(&mut self, x: &DVector<f64>, term: Closure) -> Evaluation {
         self.set(x);
-        let closure = self.closure_here(term);
-        let residuals = self.geometry.residuals(&mut self.kinematics, self.settings);
+        let tips = self.geometry.tips(&mut self.kinematics);
+        let closure = self.closure_of(term, &tips);
+        let residuals = self
+            .geometry
+            .residuals(&mut self.kinematics, self.settings, &tips);
         Evaluation {
             loss: 0.5 * residuals.r.norm_squared() + self.settings.gamma * closure,
             residuals,
             closure,
+            tips,
         }
     }
 
-    /// Forward-difference gradient of the closure term.
-    fn closure_gradient(&mut self, x: &DVector<f64>, term: Closure, c0: f64) -> DVector<f64> {
+    /// Forward-difference gradient of the closure term at `at`'s point `x`:
+    /// (C(x + h·eᵢ) − C(x)) / h, h = [`FD_STEP`]. A step of joint i moves only
+    /// the digits it drives, so only their contacts and their columns of G
+    /// are recomputed (the others' are `at`'s, exactly what a full
+    /// evaluation would give), and each Q+ starts from the min-norm point's
+    /// active set at `x`.
+    fn closure_gradient(
+        &mut self,
+        x: &DVector<f64>,
+        term: Closure,
+        at: &Evaluation,
+    ) -> DVector<f64> {
         let mut g = DVector::zeros(x.len());
         if term == Closure::None {
             return g;
         }
+        let base = self
+            .geometry
+            .grasp_matrix(&self.kinematics, self.settings, &at.tips)
+            .map(|g| {
+                let start = min_norm_point(&g).weights;
+                (g, start)
+            });
         for i in 0..x.len() {
             let mut xi = x.clone();
             xi[i] += FD_STEP;
-            g[i] = (self.closure(&xi, term) - c0) / FD_STEP;
+            self.set_frames(&xi);
+            let mut tips = at.tips.clone();
+            let moved = &self.moves[i];
+            self.geometry.retip(&mut self.kinematics, &mut tips, moved);
+            let closure = match &base {
+                Some((g, start)) => self
+                    .geometry
+                    .q_plus_replacing(&self.kinematics, self.settings, (g, start), &tips, moved)
+                    .unwrap_or(1.0),
+                None => self.closure_of(term, &tips),
+            };
+            g[i] = (closure - at.closure) / FD_STEP;
         }
         g
     }
@@ -174,7 +199,7 @@ pub fn synthesize(
     settings.validate()?;
     let started = Instant::now();
     let approaches = candidates(scene, &settings.approaches);
-    let mut best: Option<(Rank, SynthesisResult)> = None;
+    let mut best: Option<(Rank, Attempt)> = None;
     let heights = if settings.distance_search {
         distances(settings.height)
     } else {
@@ -186,24 +211,43 @@ pub fn synthesize(
             ..settings.clone()
         };
         for (index, candidate) in approaches.iter().enumerate() {
-            let result = candidate.synthesize(scene, &attempt)?;
-            if result.success {
-                return Ok(finished(result, settings, started));
+            let tried = candidate.synthesize(scene, &attempt)?;
+            if tried.result.success {
+                return finished(scene, tried, settings, started);
             }
             let rank = Rank {
-                q_minus: q_minus_of(&result),
+                q_minus: tried.q_minus(),
                 approach: index,
                 farther: Reverse(step),
             };
             if best.as_ref().is_none_or(|(b, _)| rank < *b) {
-                best = Some((rank, result));
+                best = Some((rank, tried));
             }
         }
     }
-    let (_, result) = best.ok_or_else(|| {
+    let (_, tried) = best.ok_or_else(|| {
         SynthesisError::BadSettings("approaches must name at least one approach".into())
     })?;
-    Ok(finished(result, settings, started))
+    finished(scene, tried, settings, started)
+}
+
+/// One synthesis at one distance: its result without the metrics
+/// (`quality` is `None`), and the Q+ and Q− that rank it. The full metrics
+/// (ε, rank, force closure) are computed for the chosen answer alone
+/// ([`finished`]).
+struct Attempt {
+    result: SynthesisResult,
+    verdict: Option<Verdict>,
+}
+
+impl Attempt {
+    /// Its Q−, +∞ when it is missing.
+    fn q_minus(&self) -> f64 {
+        self.verdict
+            .as_ref()
+            .and_then(|v| v.q_minus)
+            .unwrap_or(f64::INFINITY)
+    }
 }
 
 /// One approach of the search and its turn to the object's narrowest width
@@ -222,14 +266,14 @@ impl Candidate {
         &self,
         scene: &Scene,
         attempt: &SynthesisSettings,
-    ) -> Result<SynthesisResult, SynthesisError> {
+    ) -> Result<Attempt, SynthesisError> {
         let plain = synthesize_at(scene, &self.approach, attempt)?;
         let Some(turned) = &self.turned else {
             return Ok(plain);
         };
         let turned = synthesize_at(scene, turned, attempt)?;
         let stronger =
-            (turned.success, -q_minus_of(&turned)) >= (plain.success, -q_minus_of(&plain));
+            (turned.result.success, -turned.q_minus()) >= (plain.result.success, -plain.q_minus());
         Ok(if stronger { turned } else { plain })
     }
 }
@@ -249,15 +293,24 @@ fn candidates(scene: &Scene, approaches: &[Approach]) -> Vec<Candidate> {
         .collect()
 }
 
-/// The chosen result, with the whole search's time and the starting distance asked for.
+/// The chosen attempt's result with the metrics of its contacts
+/// ([`HandGeometry::quality`] at its `qpos`), the whole search's time and the
+/// starting distance asked for.
 fn finished(
-    mut result: SynthesisResult,
+    scene: &Scene,
+    tried: Attempt,
     settings: &SynthesisSettings,
     started: Instant,
-) -> SynthesisResult {
+) -> Result<SynthesisResult, SynthesisError> {
+    let mut result = tried.result;
+    let geometry = HandGeometry::new(scene)?;
+    let mut kinematics = Kinematics::new(scene);
+    kinematics.set_qpos(&result.qpos);
+    let tips = geometry.tips(&mut kinematics);
+    result.quality = geometry.quality(&kinematics, settings, &tips)?;
     result.synthesis_ms = started.elapsed().as_secs_f64() * 1e3;
     result.starting_height = settings.height;
-    result
+    Ok(result)
 }
 
 /// The palm distances searched \[m\]: H − k·1 cm for k = 0, 1, … while at
@@ -284,29 +337,24 @@ struct Rank {
     farther: Reverse<usize>,
 }
 
-/// The result's Q−, +∞ when it is missing.
-fn q_minus_of(r: &SynthesisResult) -> f64 {
-    r.quality
-        .as_ref()
-        .and_then(|q| q.q_minus)
-        .unwrap_or(f64::INFINITY)
-}
-
 /// One synthesis from the pre-grasp at `settings.height`.
 fn synthesize_at(
     scene: &Scene,
     approach: &Approach,
     settings: &SynthesisSettings,
-) -> Result<SynthesisResult, SynthesisError> {
+) -> Result<Attempt, SynthesisError> {
     let started = Instant::now();
     let pre = pregrasp(scene, approach, settings)?;
     let geometry = HandGeometry::new(scene)?;
+    let kinematics = Kinematics::new(scene);
+    let moves = geometry.digits_moved(&kinematics);
     let mut hand = Hand {
         geometry: &geometry,
         settings,
-        kinematics: Kinematics::new(scene),
+        kinematics,
         base: pre.qpos.clone(),
         directions: DirectionSet::new(settings.q_minus_directions)?,
+        moves,
     };
     let mut x = DVector::from_iterator(
         geometry.joints.len(),
@@ -334,7 +382,7 @@ fn synthesize_at(
                 // The necessary condition holds with no pair too deep: Q−
                 // decides, and this height is done.
                 closed = hand
-                    .q_minus_at(&x)
+                    .q_minus_of(&now.tips)
                     .is_some_and(|q| q <= -settings.q_minus_margin);
                 history.push(now.loss);
                 break;
@@ -344,7 +392,7 @@ fn synthesize_at(
             now = hand.evaluate(&x, term);
         }
         let (r, jac) = (&now.residuals.r, &now.residuals.jac);
-        let g = jac.tr_mul(r) + hand.closure_gradient(&x, term, now.closure) * settings.gamma;
+        let g = jac.tr_mul(r) + hand.closure_gradient(&x, term, &now) * settings.gamma;
         let mut a = jac.tr_mul(jac);
         for i in 0..x.len() {
             a[(i, i)] += lambda;
@@ -374,8 +422,9 @@ fn synthesize_at(
     }
     let (opening, pregrasp_clearance) = open_hand(&mut hand, &preshape, &x);
     hand.set(&x);
-    let quality = geometry.quality(&mut hand.kinematics, settings)?;
-    let fingers = geometry.fingers(&mut hand.kinematics);
+    let tips = geometry.tips(&mut hand.kinematics);
+    let verdict = geometry.verdict(&hand.kinematics, settings, &tips)?;
+    let fingers = geometry.fingers(&hand.kinematics, &tips);
     let penetrating_pairs = geometry.penetrations(&mut hand.kinematics, scene);
     let deepest = penetrating_pairs.first();
     let max_pair_penetration = deepest.map_or(0.0, |p| p.depth);
@@ -392,9 +441,9 @@ fn synthesize_at(
     let success = closed
         && pre.converged
         && pregrasp_clearance >= 0.0
-        && quality
+        && verdict
             .as_ref()
-            .is_some_and(|q| q.q_minus.is_some_and(|v| v < 0.0))
+            .is_some_and(|v| v.q_minus.is_some_and(|q| q < 0.0))
         && max_pair_penetration <= settings.pair_tolerance
         && off_surface.is_none();
     let reason = (!success).then(|| {
@@ -425,15 +474,15 @@ fn synthesize_at(
         failure_reason(
             &pre,
             contact_iteration,
-            quality.as_ref(),
+            verdict.as_ref(),
             settings.q_minus_margin,
         )
     });
     let h = scene.handles();
-    Ok(SynthesisResult {
+    let result = SynthesisResult {
         success,
         reason,
-        quality,
+        quality: None,
         fingers,
         penetrating_pairs,
         max_pair_penetration,
@@ -459,7 +508,8 @@ fn synthesize_at(
         opening,
         qpos,
         pregrasp: pre,
-    })
+    };
+    Ok(Attempt { result, verdict })
 }
 
 /// Openings α tried for the open hand at the pre-grasp, q_open = q_grasp +
@@ -486,7 +536,7 @@ fn open_hand(hand: &mut Hand, preshape: &DVector<f64>, grasp: &DVector<f64>) -> 
 fn failure_reason(
     pre: &super::PreGrasp,
     contact_iteration: Option<usize>,
-    quality: Option<&super::GraspQuality>,
+    verdict: Option<&Verdict>,
     margin: f64,
 ) -> String {
     if !pre.converged {
@@ -498,16 +548,16 @@ fn failure_reason(
     if contact_iteration.is_none() {
         return "the fingertips cannot all reach the object's surface from this pre-grasp".into();
     }
-    let Some(quality) = quality else {
+    let Some(verdict) = verdict else {
         return "the fingertip contacts are undefined (a fingertip lies exactly on the surface)"
             .into();
     };
-    match &quality.q_minus_reason {
+    match &verdict.q_minus_reason {
         Some(why) => format!("no force closure: Q− not available ({why})"),
         None => format!(
             "no force closure with margin: Q− = {:.3e} is not ≤ −{margin:.0e} (Q+ = {:.3e})",
-            quality.q_minus.unwrap_or(f64::NAN),
-            quality.q_plus
+            verdict.q_minus.unwrap_or(f64::NAN),
+            verdict.q_plus
         ),
     }
 }
