@@ -61,7 +61,19 @@ pub struct DatasetBench {
     /// wall-clock time). r ÷ limit = (t_s ÷ t_d) × this share (× the steps
     /// timed ÷ n̄ per grasp, 1 but for diverged grasps).
     pub physics_share: f64,
+    /// Mean time of one step of the grasps' own validations run again alone,
+    /// on one thread after the dataset, t_v \[µs\]: per object, every step of
+    /// its first [`VALIDATIONS_TIMED`] validated grasps, averaged over the
+    /// objects. What the dataset's steps cost without another thread beside them.
+    pub validation_step_us: f64,
+    /// The physics limit at that step time: threads ÷ (n̄ · t_v) grasps a second.
+    pub validation_limit: f64,
+    /// r ÷ `validation_limit`.
+    pub fraction_of_validation_limit: f64,
 }
+
+/// Validated grasps per object whose validations are run again alone for t_v.
+pub const VALIDATIONS_TIMED: usize = 5;
 
 /// Runs `spec` (one shard) into `dir`, merges it, and measures the step time
 /// on each object's first grasp that synthesised.
@@ -84,13 +96,15 @@ pub fn bench_dataset(spec: &DatasetSpec, dir: &Path) -> Result<DatasetBench, Dat
     let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len().max(1) as f64;
     let (synthesis_ms, grasp_ms) = (mean(&column("synthesis_ms")?), mean(&column("total_ms")?));
     let objects = spec.check()?;
-    let mut steps_us = Vec::new();
+    let (mut steps_us, mut validation_us) = (Vec::new(), Vec::new());
     for (o, _) in objects.iter().enumerate() {
-        if let Some(us) = step_time(spec, o)? {
-            steps_us.push(us);
+        if let Some((held, validation)) = step_times(spec, o)? {
+            steps_us.push(held);
+            validation_us.push(validation);
         }
     }
-    let step_us = steps_us.iter().sum::<f64>() / steps_us.len().max(1) as f64;
+    let step_us = mean(&steps_us);
+    let validation_step_us = mean(&validation_us);
     let timestep = Scene::of_robot(&objects[0], &spec.robot()?)?
         .model()
         .opt()
@@ -98,6 +112,7 @@ pub fn bench_dataset(spec: &DatasetSpec, dir: &Path) -> Result<DatasetBench, Dat
     let mean_steps = report.mean_simulated_seconds / timestep;
     let threads = rayon::current_num_threads();
     let physics_limit = threads as f64 / (mean_steps * step_us * 1e-6);
+    let validation_limit = threads as f64 / (mean_steps * validation_step_us * 1e-6);
     let rate = report.grasps_run as f64 / seconds;
     Ok(DatasetBench {
         machine: machine(),
@@ -118,14 +133,25 @@ pub fn bench_dataset(spec: &DatasetSpec, dir: &Path) -> Result<DatasetBench, Dat
         synthesis_share: synthesis_ms / grasp_ms.max(1e-9),
         dataset_step_us: step_seconds * 1e6 / steps.max(1) as f64,
         physics_share: step_seconds / (threads as f64 * seconds),
+        validation_step_us,
+        validation_limit,
+        fraction_of_validation_limit: rate / validation_limit,
     })
 }
 
-/// The step time \[µs\] of object `o`'s first grasp whose validation ran: its
-/// final state restored and stepped.
-fn step_time(spec: &DatasetSpec, o: usize) -> Result<Option<f64>, DatasetError> {
+/// Object `o`'s step times \[µs\]: the held step t_s of its first validated
+/// grasp (its final state restored and stepped, the fastest of three runs of
+/// [`TIMED_STEPS`]), and t_v, every step of its first [`VALIDATIONS_TIMED`]
+/// validated grasps' validations run again on this thread alone. `None` when
+/// none of its grasps was validated.
+fn step_times(spec: &DatasetSpec, o: usize) -> Result<Option<(f64, f64)>, DatasetError> {
     let (objects, robot) = (spec.check()?, spec.robot()?);
+    let mut held = None;
+    let (mut steps, mut seconds, mut timed) = (0, 0.0, 0);
     for g in 0..spec.grasps_per_object {
+        if timed == VALIDATIONS_TIMED {
+            break;
+        }
         let unit = (o * spec.grasps_per_object + g) as u64;
         let record: GraspRecord = super::grasp_record(spec, (&robot, &objects), unit)?;
         let Some(Outcome::Grasp { settings, .. }) = &record.outcome else {
@@ -134,22 +160,34 @@ fn step_time(spec: &DatasetSpec, o: usize) -> Result<Option<f64>, DatasetError> 
         let scene = record
             .scene()
             .map_err(|e| DatasetError::Bad(e.to_string()))?;
+        let (steps0, seconds0) = step_clock();
         let report = validate_grasp(&scene, &record.to_grasp(), settings)
             .map_err(|e| DatasetError::Bad(e.to_string()))?;
-        let mut data = scene.start_data();
-        let fastest = (0..3)
-            .map(|_| {
-                report.final_state.restore(&mut data)?;
-                let t = Instant::now();
-                for _ in 0..TIMED_STEPS {
-                    data.step();
-                }
-                Ok(t.elapsed().as_secs_f64() * 1e6 / TIMED_STEPS as f64)
-            })
-            .collect::<Result<Vec<f64>, DatasetError>>()?
-            .into_iter()
-            .fold(f64::INFINITY, f64::min);
-        return Ok(Some(fastest));
+        let (steps1, seconds1) = step_clock();
+        (steps, seconds, timed) = (steps + steps1 - steps0, seconds + seconds1 - seconds0, timed + 1);
+        if held.is_none() {
+            held = Some(held_step_us(&scene, &report.final_state)?);
+        }
     }
-    Ok(None)
+    Ok(held.map(|h| (h, seconds * 1e6 / steps.max(1) as f64)))
+}
+
+/// One held step's time \[µs\] from `state`: the fastest of three runs of
+/// [`TIMED_STEPS`].
+fn held_step_us(
+    scene: &Scene,
+    state: &crate::scene::SimulationState,
+) -> Result<f64, DatasetError> {
+    let mut data = scene.start_data();
+    let runs = (0..3)
+        .map(|_| {
+            state.restore(&mut data)?;
+            let t = Instant::now();
+            for _ in 0..TIMED_STEPS {
+                data.step();
+            }
+            Ok(t.elapsed().as_secs_f64() * 1e6 / TIMED_STEPS as f64)
+        })
+        .collect::<Result<Vec<f64>, DatasetError>>()?;
+    Ok(runs.into_iter().fold(f64::INFINITY, f64::min))
 }
