@@ -8,8 +8,11 @@ use mujoco_rs::prelude::{MjLogMessage, MjtLogLevel, set_log_handler};
 static ROUTE: Once = Once::new();
 
 /// Warnings MuJoCo gives for how we compose scenes on purpose: the arm and the
-/// hand are attached without a name prefix so that their names stay as authored.
-const EXPECTED: [&str; 1] = ["empty prefix"];
+/// hand are attached without a name prefix so that their names stay as authored,
+/// and a hand model of the user's with options of its own (iterations, sizes)
+/// is attached into our scene, which keeps its own (the options the results
+/// were measured with).
+const EXPECTED: [&str; 2] = ["empty prefix", "Attach conflict when attaching"];
 
 /// Installs the handler, once per process; called before any model is made.
 pub(crate) fn route_mujoco_messages() {
