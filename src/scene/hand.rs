@@ -14,15 +14,21 @@ use mujoco_rs::prelude::{MjModel, MjSpec, MjtObjBase, SpecItem};
 use serde::{Deserialize, Serialize};
 
 use super::SceneError;
-use super::handles::{ActuatorId, BodyId, GeomId, JointId, RobotJoint, SiteId};
+use super::handles::{ActuatorId, BodyId, Coupling, GeomId, JointId, RobotJoint, SiteId};
 use crate::math::Vec3;
 
 /// Our right Allegro hand's description (`assets/hands/allegro.toml`), embedded.
 pub const ALLEGRO_HAND: &str = include_str!("../../assets/hands/allegro.toml");
 /// Our three-digit hand's description (`assets/hands/tri3.toml`), embedded.
 pub const TRI3_HAND: &str = include_str!("../../assets/hands/tri3.toml");
+/// Our five-digit hand's description (`assets/hands/penta5.toml`), embedded.
+pub const PENTA5_HAND: &str = include_str!("../../assets/hands/penta5.toml");
 /// Our hands' descriptions by name: `--hand NAME`.
-pub const BUILTIN_HANDS: [(&str, &str); 2] = [("allegro_right", ALLEGRO_HAND), ("tri3", TRI3_HAND)];
+pub const BUILTIN_HANDS: [(&str, &str); 3] = [
+    ("allegro_right", ALLEGRO_HAND),
+    ("tri3", TRI3_HAND),
+    ("penta5", PENTA5_HAND),
+];
 /// Fewest digits a hand may have.
 pub const MIN_DIGITS: usize = 2;
 /// Most digits a hand may have.
@@ -444,10 +450,13 @@ fn list(names: &[&str]) -> String {
 /// `hand` against `model`, whose hand joints are `hand_joints` and whose hand
 /// root is `root`. Each name must be the model's (a digit's joints and the
 /// open pre-shape's must be hand joints; a squeeze actuator must drive one).
+/// The open pre-shape sets no joint that follows another (`couplings`): those
+/// take their leaders' open values through the coupling.
 pub(crate) fn resolve_parts(
     model: &MjModel,
     hand: &Hand,
     hand_joints: &[RobotJoint],
+    couplings: &[Coupling],
     in_hand: impl Fn(usize) -> bool,
 ) -> Result<HandParts, SceneError> {
     let d = hand.description();
@@ -488,9 +497,15 @@ pub(crate) fn resolve_parts(
         });
     }
     for name in d.open.keys() {
-        hand_joint(name, "open")?;
+        let k = hand_joint(name, "open")?;
+        if let Some(c) = couplings.iter().find(|c| c.joint == k) {
+            return Err(err(format!(
+                "open: `{name}` follows `{}` (the model's joint equality): set `{}` instead",
+                hand_joints[c.leader].name, hand_joints[c.leader].name
+            )));
+        }
     }
-    let open = hand_joints
+    let mut open: Vec<f64> = hand_joints
         .iter()
         .map(|j| {
             d.open
@@ -500,6 +515,9 @@ pub(crate) fn resolve_parts(
                 .clamp(j.range.0, j.range.1)
         })
         .collect();
+    for c in couplings {
+        open[c.joint] = c.follow(open[c.leader]);
+    }
     let squeeze = d
         .squeeze
         .iter()
@@ -559,7 +577,7 @@ mod tests {
         assert_eq!(tri.description().digits.len(), 3);
         let e = Hand::named(Path::new("shadow")).unwrap_err().to_string();
         assert!(
-            e.contains("valid: allegro_right, tri3, or a FILE.toml"),
+            e.contains("valid: allegro_right, tri3, penta5, or a FILE.toml"),
             "{e}"
         );
         let names: Vec<&str> = d.digits.iter().map(|d| d.name.as_str()).collect();

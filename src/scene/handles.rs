@@ -3,7 +3,11 @@
 //! The rest of the library refers to sites, joints, bodies, geoms and actuators
 //! through these newtypes, never through raw indices or strings.
 
-use mujoco_rs::prelude::{MjModel, MjtJoint, MjtObjBase};
+mod coupling;
+
+use mujoco_rs::prelude::{MjModel, MjtBias, MjtGain, MjtJoint, MjtObjBase, MjtTrn};
+
+pub use coupling::Coupling;
 
 use super::SceneError;
 use super::hand::{Digit, Hand, find, resolve_parts};
@@ -98,6 +102,9 @@ pub struct Handles {
     pub arm_joints: Vec<RobotJoint>,
     /// Hand joints: the 1-dof joints in the subtree of the hand's root body.
     pub hand_joints: Vec<RobotJoint>,
+    /// The hand joints that follow another through the model's joint
+    /// equalities ([`Coupling`]); empty for a hand without.
+    pub couplings: Vec<Coupling>,
     /// The object, when the model has a body named `object` with a free joint.
     pub object: Option<ObjectHandles>,
     /// The container body, when present.
@@ -115,8 +122,11 @@ impl Handles {
     /// Resolves all handles, the `hand`'s names checked against the model:
     /// its palm site, each digit's site, geoms and joints (hand joints: hinges
     /// and slides below the hand's root), the open pre-shape's joints, the
-    /// squeeze's actuators and the touch links. Each error is one line naming
-    /// what is missing and the valid names.
+    /// squeeze's actuators and the touch links; the couplings the model's
+    /// joint equalities hold ([`Coupling`]); and that the actuators can close
+    /// the hand (a position servo on every hand joint that follows none,
+    /// [`check_close`]). Each error is one line naming what is missing and the
+    /// valid names.
     pub fn resolve(model: &MjModel, hand: &Hand) -> Result<Self, SceneError> {
         let err = |reason: String| SceneError::Hand {
             hand: hand.name().to_string(),
@@ -134,7 +144,9 @@ impl Handles {
         let palm_body = model.site_bodyid()[palm.0] as usize;
         let hand_root = hand_root(model, palm_body, &tips);
         let (arm_joints, hand_joints) = split_joints(model, hand_root);
-        let parts = resolve_parts(model, hand, &hand_joints, |b| {
+        let couplings = coupling::couplings(model, &hand_joints).map_err(err)?;
+        check_close(model, &hand_joints, &couplings).map_err(err)?;
+        let parts = resolve_parts(model, hand, &hand_joints, &couplings, |b| {
             is_in_subtree(model, b, hand_root)
         })?;
         let hand_geoms = (0..model.ffi().ngeom as usize)
@@ -155,6 +167,7 @@ impl Handles {
             touch: parts.touch,
             arm_joints,
             hand_joints,
+            couplings,
             object: resolve_object(model),
             container: model
                 .name_to_id(MjtObjBase::mjOBJ_BODY, CONTAINER)
@@ -174,6 +187,101 @@ impl Handles {
     pub fn joint_by_name(&self, name: &str) -> Option<&RobotJoint> {
         self.robot_joints().find(|j| j.name == name)
     }
+
+    /// The coupling that hand joint `k` (index in `hand_joints`) follows, if any.
+    pub fn coupling_of(&self, k: usize) -> Option<&Coupling> {
+        self.couplings.iter().find(|c| c.joint == k)
+    }
+
+    /// The hand joints that follow no other (indices in `hand_joints`, in
+    /// order): the hand's free variables, which determine the others.
+    pub fn independent_joints(&self) -> Vec<usize> {
+        (0..self.hand_joints.len())
+            .filter(|&k| self.coupling_of(k).is_none())
+            .collect()
+    }
+
+    /// Hand joint `k`'s range narrowed so that the joints following it stay
+    /// within theirs (its own range when none follows it).
+    pub fn free_range(&self, k: usize) -> (f64, f64) {
+        coupling::free_range(&self.couplings, &self.hand_joints, k)
+    }
+
+    /// Sets every following joint of `hand` (values in `hand_joints` order)
+    /// from its leader: q = offset + ratio · q_leader.
+    pub fn couple(&self, hand: &mut [f64]) {
+        for c in &self.couplings {
+            hand[c.joint] = c.follow(hand[c.leader]);
+        }
+    }
+}
+
+/// Largest |kp + biasprm₁| of a position servo \[N·m/rad\]: its bias is −kp·q.
+const SERVO_BIAS_TOLERANCE: f64 = 1e-9;
+
+/// Why `actuator` is not a position servo of its joint that validation can
+/// command to the grasp's joint values: a fixed gain kp > 0 with the affine
+/// bias −kp·q (+ damping), gear 1, and a force range that pushes both ways
+/// when the force is limited. `None` when it is one.
+fn not_a_servo(model: &MjModel, a: usize) -> Option<String> {
+    let (gain, bias) = (model.actuator_gainprm()[a], model.actuator_biasprm()[a]);
+    let kp = gain[0];
+    if model.actuator_gaintype()[a] != MjtGain::mjGAIN_FIXED
+        || model.actuator_biastype()[a] != MjtBias::mjBIAS_AFFINE
+        || kp <= 0.0
+        || (bias[1] + kp).abs() > SERVO_BIAS_TOLERANCE
+    {
+        return Some(format!(
+            "is not a position servo (gain kp > 0 fixed, bias affine −kp·q; it has kp = {kp}, bias {}, {})",
+            bias[0], bias[1]
+        ));
+    }
+    if model.actuator_gear()[a][0] != 1.0 {
+        return Some(format!("has gear {} (a servo needs 1)", model.actuator_gear()[a][0]));
+    }
+    let [lo, hi] = model.actuator_forcerange()[a];
+    (model.actuator_forcelimited()[a] && !(lo < 0.0 && hi > 0.0))
+        .then(|| format!("cannot push both ways (forcerange {lo} {hi})"))
+}
+
+/// The hand's actuators can close it (the description's `close.drive =
+/// "position"`): every hand joint that follows no other joint ([`Coupling`])
+/// has a position servo ([`not_a_servo`]). The error names the first joint
+/// without one and the joints that have one.
+pub(crate) fn check_close(
+    model: &MjModel,
+    hand_joints: &[RobotJoint],
+    couplings: &[Coupling],
+) -> Result<(), String> {
+    let driven: Vec<&str> = hand_joints
+        .iter()
+        .filter(|j| j.actuator.is_some())
+        .map(|j| j.name.as_str())
+        .collect();
+    for (k, j) in hand_joints.iter().enumerate() {
+        if couplings.iter().any(|c| c.joint == k) {
+            continue;
+        }
+        let why = match j.actuator {
+            None => "has no actuator".to_string(),
+            Some(a) => match not_a_servo(model, a.0) {
+                Some(why) => format!("has actuator `{}`, which {why}", actuator_name(model, a.0)),
+                None => continue,
+            },
+        };
+        return Err(format!(
+            "the actuators cannot close the hand: joint `{}` {why}; close.drive = \"position\" needs a position servo on every hand joint that follows no other through an <equality><joint> (joints with an actuator: {})",
+            j.name,
+            if driven.is_empty() { "none".to_string() } else { driven.join(", ") }
+        ));
+    }
+    Ok(())
+}
+
+fn actuator_name(model: &MjModel, a: usize) -> &str {
+    model
+        .id_to_name(MjtObjBase::mjOBJ_ACTUATOR, a)
+        .unwrap_or("?")
 }
 
 /// Ancestors of `body`, from `body` itself up to (excluding) the world.
@@ -234,7 +342,7 @@ fn robot_joint(model: &MjModel, j: usize) -> RobotJoint {
     let r = model.jnt_range()[j];
     let actuator = (0..model.ffi().nu as usize)
         .find(|&a| {
-            model.actuator_trntype()[a] == mujoco_rs::prelude::MjtTrn::mjTRN_JOINT
+            model.actuator_trntype()[a] == MjtTrn::mjTRN_JOINT
                 && model.actuator_trnid()[a][0] as usize == j
         })
         .map(ActuatorId);

@@ -59,8 +59,8 @@ pub use hand::{
     MAX_DIGITS, MAX_HAND_BYTES, MAX_SHIFT, MIN_DIGITS, PALM_BODY_SITE, PalmSpec, TRI3_HAND,
 };
 pub use handles::{
-    ActuatorId, BodyId, CONTAINER, GeomId, Handles, JointId, OBJECT, ObjectHandles, RobotJoint,
-    SiteId,
+    ActuatorId, BodyId, CONTAINER, Coupling, GeomId, Handles, JointId, OBJECT, ObjectHandles,
+    RobotJoint, SiteId,
 };
 pub use kinematics::{GeomDistance, Kinematics};
 pub use mesh::{TriangleMesh, WELD_TOLERANCE};
@@ -783,7 +783,7 @@ mod tests {
         let text = TRI3_HAND.replace("model = \"tri3\"\n", "");
         let e = Scene::build_with(&ball, &Hand::parse(&text, "x").unwrap()).unwrap_err();
         assert!(
-            e.to_string().contains("(valid: allegro_right, tri3)"),
+            e.to_string().contains("(valid: allegro_right, tri3, penta5)"),
             "{e}"
         );
     }

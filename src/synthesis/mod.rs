@@ -49,6 +49,7 @@
 mod objective;
 mod optimize;
 mod pregrasp;
+mod variables;
 
 use std::collections::BTreeMap;
 

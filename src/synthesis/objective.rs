@@ -5,11 +5,12 @@
 use nalgebra::{DMatrix, DVector};
 use serde::{Deserialize, Serialize};
 
+use super::variables::Variables;
 use super::{SynthesisError, SynthesisSettings};
 use crate::math::Vec3;
 use crate::quality::{Contact, DirectionSet, FrictionCone, GraspMatrix, evaluate_matrix, q_plus};
 use crate::scene::{
-    BodyId, GeomDistance, GeomId, GeomPair, Kinematics, ObjectSurface, PairKind, RobotJoint, Scene,
+    BodyId, GeomDistance, GeomId, GeomPair, Kinematics, ObjectSurface, PairKind, Scene,
 };
 
 /// One digit's distance to the object at the answer.
@@ -65,7 +66,7 @@ pub struct PairPenetration {
 pub(crate) struct Residuals {
     /// r: one row per digit, then one per penalised pair.
     pub r: DVector<f64>,
-    /// ∂r/∂q over the hand joints (rows × hand joints).
+    /// ∂r/∂x over the optimiser's variables (rows × [`Variables::len`]).
     pub jac: DMatrix<f64>,
     /// The deepest pair overlap max(0, −d) among the pairs queried \[m\]:
     /// exact whenever it exceeds the penetration allowance (no pair that deep
@@ -82,7 +83,8 @@ const PENALTY_WEIGHT: f64 = 10.0;
 
 /// Everything the objective needs about the scene, resolved once.
 pub(crate) struct HandGeometry {
-    pub joints: Vec<RobotJoint>,
+    /// The optimiser's variables: the hand joints that follow no other.
+    pub variables: Variables,
     /// Each digit's contact geoms, and its site's name.
     digits: Vec<(Vec<GeomId>, String)>,
     /// Hand geoms on links that may not touch the object.
@@ -120,7 +122,7 @@ impl HandGeometry {
             SynthesisError::Scene("an object (a body `object` with a free joint)".into())
         })?;
         Ok(Self {
-            joints: h.hand_joints.clone(),
+            variables: Variables::new(h),
             digits,
             untouchable,
             object: object.geoms.clone(),
@@ -170,7 +172,7 @@ impl HandGeometry {
         best
     }
 
-    /// Stacked residuals r and Jacobian ∂r/∂q (hand joints): √β (dᵢ − g) for
+    /// Stacked residuals r and Jacobian ∂r/∂x (the [`Variables`]): √β (dᵢ − g) for
     /// the digits (dᵢ from each digit's nearest contact geom), then one row
     /// √(10β)·min(0, d − t) per hand pair whose distance d is below its
     /// threshold t: t = −allowance for hand–hand and hand–object pairs, t =
@@ -178,7 +180,8 @@ impl HandGeometry {
     /// that may not touch (the description's `touch`). Pairs whose
     /// bounding spheres are at least t apart are skipped unqueried. Each row's
     /// gradient is analytic, ∂d/∂q = sᵀ(J_a(p_a) − J_b(p_b))
-    /// ([`Kinematics::distance_gradient`]).
+    /// ([`Kinematics::distance_gradient`]), a leader's column carrying its
+    /// followers' ([`Variables::column`]).
     pub fn residuals(&self, kin: &mut Kinematics, settings: &SynthesisSettings) -> Residuals {
         let wt = settings.beta.sqrt();
         let wp = (PENALTY_WEIGHT * settings.beta).sqrt();
@@ -205,12 +208,12 @@ impl HandGeometry {
             }
         }
         let mut r = DVector::zeros(rows.len());
-        let mut jac = DMatrix::zeros(rows.len(), self.joints.len());
+        let mut jac = DMatrix::zeros(rows.len(), self.variables.len());
         for (i, (value, weight, d, a, b)) in rows.iter().enumerate() {
             r[i] = *value;
             if let Some(grad) = kin.distance_gradient(d, *a, *b) {
-                for (c, j) in self.joints.iter().enumerate() {
-                    jac[(i, c)] = weight * grad[j.dof_adr];
+                for c in 0..self.variables.len() {
+                    jac[(i, c)] = weight * self.variables.column(&grad, c);
                 }
             }
         }
@@ -368,11 +371,15 @@ mod tests {
         kin.set_qpos(q);
         let at = geometry.residuals(kin, settings);
         let h = 1e-6;
-        for (c, j) in geometry.joints.iter().enumerate() {
-            let mut plus = q.to_vec();
-            plus[j.qpos_adr] += h;
-            let mut minus = q.to_vec();
-            minus[j.qpos_adr] -= h;
+        let vars = &geometry.variables;
+        let x = vars.read(q);
+        for (c, j) in vars.joints().enumerate() {
+            let (mut plus, mut minus) = (q.to_vec(), q.to_vec());
+            let mut step = x.clone();
+            step[c] += h;
+            vars.write(&step, &mut plus);
+            step[c] -= 2.0 * h;
+            vars.write(&step, &mut minus);
             kin.set_qpos(&plus);
             let rp = geometry.residuals(kin, settings).r;
             kin.set_qpos(&minus);
@@ -393,7 +400,7 @@ mod tests {
     }
 
     /// The hand joint `id`.
-    fn joint(scene: &Scene, id: crate::scene::JointId) -> &RobotJoint {
+    fn joint(scene: &Scene, id: crate::scene::JointId) -> &crate::scene::RobotJoint {
         let joints = &scene.handles().hand_joints;
         joints.iter().find(|j| j.id == id).unwrap()
     }

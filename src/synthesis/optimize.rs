@@ -11,7 +11,7 @@ use super::objective::{HandGeometry, Residuals};
 use super::pregrasp::{Approach, pregrasp};
 use super::{SynthesisError, SynthesisResult, SynthesisSettings};
 use crate::quality::{DirectionSet, FrictionCone, GraspMatrix, q_minus};
-use crate::scene::{Kinematics, RobotJoint, Scene};
+use crate::scene::{Kinematics, Scene};
 
 /// Largest change of one joint in one step \[rad\].
 const MAX_STEP: f64 = 0.2;
@@ -50,10 +50,6 @@ struct Hand<'a> {
 }
 
 impl Hand<'_> {
-    fn joints(&self) -> &[RobotJoint] {
-        &self.geometry.joints
-    }
-
     /// Sets the hand joints to `x`: poses and Jacobians current.
     fn set(&mut self, x: &DVector<f64>) {
         let q = self.qpos(x);
@@ -67,22 +63,15 @@ impl Hand<'_> {
         self.kinematics.set_qpos_frames(&q);
     }
 
+    /// The configuration with the hand at `x`, its followers derived.
     fn qpos(&self, x: &DVector<f64>) -> Vec<f64> {
         let mut q = self.base.clone();
-        for (j, v) in self.geometry.joints.iter().zip(x.iter()) {
-            q[j.qpos_adr] = *v;
-        }
+        self.geometry.variables.write(x, &mut q);
         q
     }
 
     fn clamp(&self, x: &DVector<f64>) -> DVector<f64> {
-        DVector::from_iterator(
-            x.len(),
-            self.joints()
-                .iter()
-                .zip(x.iter())
-                .map(|(j, v)| v.clamp(j.range.0, j.range.1)),
-        )
+        self.geometry.variables.clamp(x)
     }
 
     /// The closure value at `x` for the active term: 0 without one, else Q+
@@ -308,10 +297,7 @@ fn synthesize_at(
         base: pre.qpos.clone(),
         directions: DirectionSet::new(settings.q_minus_directions)?,
     };
-    let mut x = DVector::from_iterator(
-        geometry.joints.len(),
-        geometry.joints.iter().map(|j| pre.qpos[j.qpos_adr]),
-    );
+    let mut x = geometry.variables.read(&pre.qpos);
     let preshape = x.clone();
     let mut term = Closure::None;
     let mut lambda = 1e-3;
@@ -386,9 +372,7 @@ fn synthesize_at(
         .filter(|(_, d)| d.is_nan() || *d > settings.surface_tolerance)
         .max_by(|a, b| a.1.total_cmp(&b.1));
     let mut qpos = pre.qpos.clone();
-    for (j, v) in geometry.joints.iter().zip(x.iter()) {
-        qpos[j.qpos_adr] = *v;
-    }
+    geometry.variables.write(&x, &mut qpos);
     let success = closed
         && pre.converged
         && pregrasp_clearance >= 0.0
@@ -455,7 +439,7 @@ fn synthesize_at(
             .collect(),
         arm: h.arm_joints.iter().map(|j| qpos[j.qpos_adr]).collect(),
         hand: h.hand_joints.iter().map(|j| qpos[j.qpos_adr]).collect(),
-        hand_open: (&x + (&preshape - &x) * opening).iter().copied().collect(),
+        hand_open: geometry.variables.hand(&(&x + (&preshape - &x) * opening)),
         opening,
         qpos,
         pregrasp: pre,

@@ -86,7 +86,7 @@ pub enum ValidationError {
     },
     /// A robot joint without a servo to drive it.
     #[error(
-        "joint `{joint}` has no actuator (validation drives every robot joint through its servo)"
+        "joint `{joint}` has no actuator (validation drives every robot joint through its servo, except a hand joint that follows another through an <equality><joint>)"
     )]
     NoServo {
         /// The joint.

@@ -3,32 +3,39 @@
 use super::ValidationError;
 use crate::scene::{Handles, RobotJoint, Scene};
 
-/// Where each robot joint's servo target sits in `ctrl`.
+/// Where each robot joint's servo target sits in `ctrl`. A hand joint that
+/// follows another ([`crate::scene::Coupling`]) has none: the model's
+/// equality moves it with its leader's servo.
 pub(super) struct Servos {
     arm: Vec<usize>,
-    hand: Vec<usize>,
+    hand: Vec<Option<usize>>,
 }
 
-fn ctrl_indices(joints: &[RobotJoint]) -> Result<Vec<usize>, ValidationError> {
-    joints
-        .iter()
-        .map(|j| {
-            j.actuator
-                .map(|a| a.0)
-                .ok_or_else(|| ValidationError::NoServo {
-                    joint: j.name.clone(),
-                })
-        })
-        .collect()
+fn ctrl_index(j: &RobotJoint) -> Result<usize, ValidationError> {
+    j.actuator.map(|a| a.0).ok_or_else(|| ValidationError::NoServo {
+        joint: j.name.clone(),
+    })
 }
 
 impl Servos {
-    /// The servos of every arm and hand joint; a joint without one is an error.
+    /// The servos of every arm joint and of every hand joint that follows no
+    /// other; such a joint without one is an error.
     pub(super) fn resolve(handles: &Handles) -> Result<Self, ValidationError> {
-        Ok(Self {
-            arm: ctrl_indices(&handles.arm_joints)?,
-            hand: ctrl_indices(&handles.hand_joints)?,
-        })
+        let arm = handles
+            .arm_joints
+            .iter()
+            .map(ctrl_index)
+            .collect::<Result<_, _>>()?;
+        let hand = handles
+            .hand_joints
+            .iter()
+            .enumerate()
+            .map(|(k, j)| match handles.coupling_of(k) {
+                Some(_) => Ok(j.actuator.map(|a| a.0)),
+                None => ctrl_index(j).map(Some),
+            })
+            .collect::<Result<_, _>>()?;
+        Ok(Self { arm, hand })
     }
 
     /// Sets the arm's targets to `q` \[rad\] (arm-joint order).
@@ -44,10 +51,12 @@ impl Servos {
     }
 
     /// Sets the hand's targets to a + w (b − a) \[rad\], the blend of `a` and `b`
-    /// (hand-joint order) with weight w.
+    /// (hand-joint order) with weight w; joints without a servo are skipped.
     pub(super) fn set_hand_between(&self, ctrl: &mut [f64], a: &[f64], b: &[f64], w: f64) {
-        for ((&i, &a), &b) in self.hand.iter().zip(a).zip(b) {
-            ctrl[i] = a + w * (b - a);
+        for ((i, &a), &b) in self.hand.iter().zip(a).zip(b) {
+            if let Some(i) = *i {
+                ctrl[i] = a + w * (b - a);
+            }
         }
     }
 }
@@ -66,13 +75,17 @@ pub(super) fn configuration(scene: &Scene, arm: &[f64], hand: &[f64]) -> Vec<f64
 }
 
 /// The squeeze targets: `closed` with each of the hand's squeezed servos
-/// ([`Handles::squeeze`]) pressed on by its amount, clamped to its joint's range.
+/// ([`Handles::squeeze`]) pressed on by its amount, clamped to its joint's
+/// range; each joint that follows another ([`Handles::couplings`]) at its
+/// leader's target through the coupling (it has no servo: the value records
+/// where the equality takes it).
 pub(super) fn squeezed(handles: &Handles, closed: &[f64]) -> Vec<f64> {
     let mut target = closed.to_vec();
     for &(k, delta) in &handles.squeeze {
         let (lo, hi) = handles.hand_joints[k].range;
         target[k] = (closed[k] + delta).clamp(lo, hi);
     }
+    handles.couple(&mut target);
     target
 }
 

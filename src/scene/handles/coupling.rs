@@ -1,0 +1,197 @@
+//! Coupled hand joints: a joint that follows another through a MuJoCo joint
+//! equality, `<equality><joint joint1="F" joint2="L" polycoef="a0 a1 0 0 0"/>`,
+//! as the Shadow hand's distal joint follows its middle one. Such a joint needs
+//! no actuator of its own, and synthesis derives it from the joint it follows.
+
+use mujoco_rs::prelude::{MjModel, MjtEq, MjtObjBase};
+
+use super::RobotJoint;
+
+/// A hand joint that follows another: q = offset + ratio · q_leader, both in
+/// their joints' units (rad for hinges, m for slides).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Coupling {
+    /// The following joint: its index in `Handles::hand_joints`.
+    pub joint: usize,
+    /// The joint it follows: its index in `Handles::hand_joints`.
+    pub leader: usize,
+    /// dq/dq_leader (MuJoCo's a1), never 0.
+    pub ratio: f64,
+    /// q at q_leader = 0: q₀ + a0 − a1·q_leader₀, q₀ the joints' `qpos0`.
+    pub offset: f64,
+}
+
+impl Coupling {
+    /// The following joint's value when its leader is at `leader`.
+    pub fn follow(&self, leader: f64) -> f64 {
+        self.offset + self.ratio * leader
+    }
+
+    /// The leader's values for which the follower stays within `range`: the
+    /// preimage of `range` under [`Self::follow`], (lo, hi) ordered.
+    pub fn leader_range(&self, range: (f64, f64)) -> (f64, f64) {
+        let (a, b) = (
+            (range.0 - self.offset) / self.ratio,
+            (range.1 - self.offset) / self.ratio,
+        );
+        (a.min(b), a.max(b))
+    }
+}
+
+/// Largest |a2|, |a3|, |a4| of a joint equality read as linear.
+const LINEAR: f64 = 1e-12;
+
+/// The couplings among `hand_joints` that the model's active joint equalities
+/// hold, each read as MuJoCo states it: q₁ − q₁₀ = a0 + a1 (q₂ − q₂₀) (joint1
+/// follows joint2; q₀ from `qpos0`). Errors, one line each: an equality that
+/// fixes a hand joint alone (no joint2), couples it to a joint outside the
+/// hand, is not linear (a2…a4 ≠ 0) or has a1 = 0; a joint that follows two
+/// joints, or follows a joint that itself follows one; a leader whose range
+/// leaves its follower no value within the follower's range.
+pub(super) fn couplings(model: &MjModel, hand_joints: &[RobotJoint]) -> Result<Vec<Coupling>, String> {
+    let index = |id: i32| hand_joints.iter().position(|j| j.id.0 as i32 == id);
+    let name = |id: i32| {
+        model
+            .id_to_name(MjtObjBase::mjOBJ_JOINT, id.max(0) as usize)
+            .unwrap_or("?")
+            .to_string()
+    };
+    let mut found: Vec<Coupling> = Vec::new();
+    for e in 0..model.ffi().neq as usize {
+        if model.eq_type()[e] != MjtEq::mjEQ_JOINT || !model.eq_active0()[e] {
+            continue;
+        }
+        let (j1, j2) = (model.eq_obj1id()[e], model.eq_obj2id()[e]);
+        let Some(joint) = index(j1) else {
+            continue;
+        };
+        let what = format!("the joint equality on `{}`", name(j1));
+        let leader = index(j2).ok_or_else(|| {
+            if j2 < 0 {
+                format!("{what} fixes it alone: only a joint that follows another hand joint is supported")
+            } else {
+                format!("{what} couples it to `{}`, which is not a hand joint", name(j2))
+            }
+        })?;
+        let a = model.eq_data()[e];
+        if a[2..5].iter().any(|c| c.abs() > LINEAR) || a[1] == 0.0 {
+            return Err(format!(
+                "{what}: polycoef {} {} {} {} {} is not a linear coupling (a1 ≠ 0, a2 = a3 = a4 = 0)",
+                a[0], a[1], a[2], a[3], a[4]
+            ));
+        }
+        let q0 = model.qpos0();
+        let (q10, q20) = (
+            q0[hand_joints[joint].qpos_adr],
+            q0[hand_joints[leader].qpos_adr],
+        );
+        found.push(Coupling {
+            joint,
+            leader,
+            ratio: a[1],
+            offset: q10 + a[0] - a[1] * q20,
+        });
+    }
+    check(&found, hand_joints)?;
+    Ok(found)
+}
+
+/// Each joint follows at most one, no leader follows, and every leader keeps
+/// its followers within their ranges somewhere in its own.
+fn check(found: &[Coupling], joints: &[RobotJoint]) -> Result<(), String> {
+    for (i, c) in found.iter().enumerate() {
+        let name = |k: usize| joints[k].name.as_str();
+        if found[..i].iter().any(|o| o.joint == c.joint) {
+            return Err(format!(
+                "joint `{}` follows two joints (equalities): it may follow one",
+                name(c.joint)
+            ));
+        }
+        if let Some(o) = found.iter().find(|o| o.joint == c.leader) {
+            return Err(format!(
+                "joint `{}` follows `{}`, which itself follows `{}`: couple it to `{}` directly",
+                name(c.joint),
+                name(c.leader),
+                name(o.leader),
+                name(o.leader)
+            ));
+        }
+    }
+    for k in 0..joints.len() {
+        let (lo, hi) = free_range(found, joints, k);
+        if lo > hi {
+            return Err(format!(
+                "joint `{}`: no value in its range [{}, {}] keeps the joints that follow it within theirs",
+                joints[k].name, joints[k].range.0, joints[k].range.1
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// Hand joint `k`'s range narrowed so that every joint following it stays
+/// within its own range: its range ∩ each follower's [`Coupling::leader_range`].
+pub(super) fn free_range(found: &[Coupling], joints: &[RobotJoint], k: usize) -> (f64, f64) {
+    found
+        .iter()
+        .filter(|c| c.leader == k)
+        .fold(joints[k].range, |(lo, hi), c| {
+            let (a, b) = c.leader_range(joints[c.joint].range);
+            (lo.max(a), hi.min(b))
+        })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scene::JointId;
+
+    fn joint(k: usize, range: (f64, f64)) -> RobotJoint {
+        RobotJoint {
+            id: JointId(k),
+            name: format!("j{k}"),
+            qpos_adr: k,
+            dof_adr: k,
+            range,
+            hinge: true,
+            actuator: None,
+        }
+    }
+
+    #[test]
+    fn a_follower_moves_by_ratio_and_offset_and_bounds_its_leader() {
+        let c = Coupling {
+            joint: 1,
+            leader: 0,
+            ratio: 0.5,
+            offset: 0.1,
+        };
+        assert!((c.follow(0.8) - 0.5).abs() < 1e-12);
+        let (lo, hi) = c.leader_range((0.0, 0.6));
+        assert!((lo + 0.2).abs() < 1e-12 && (hi - 1.0).abs() < 1e-12);
+        let joints = [joint(0, (0.0, 1.6)), joint(1, (0.0, 0.6))];
+        let (lo, hi) = free_range(&[c], &joints, 0);
+        assert!((lo - 0.0).abs() < 1e-12 && (hi - 1.0).abs() < 1e-12);
+        // A negative ratio orders the preimage.
+        let flipped = Coupling { ratio: -1.0, offset: 0.0, ..c };
+        assert_eq!(flipped.leader_range((0.0, 0.5)), (-0.5, 0.0));
+    }
+
+    #[test]
+    fn chains_doubles_and_unreachable_ranges_are_errors() {
+        let joints = [joint(0, (0.0, 1.0)), joint(1, (0.0, 1.0)), joint(2, (0.0, 1.0))];
+        let c = |joint, leader, offset| Coupling {
+            joint,
+            leader,
+            ratio: 1.0,
+            offset,
+        };
+        assert!(check(&[c(1, 0, 0.0)], &joints).is_ok());
+        let e = check(&[c(1, 0, 0.0), c(2, 1, 0.0)], &joints).unwrap_err();
+        assert!(e.contains("`j2` follows `j1`, which itself follows `j0`"), "{e}");
+        let e = check(&[c(1, 0, 0.0), c(1, 2, 0.0)], &joints).unwrap_err();
+        assert!(e.contains("follows two joints"), "{e}");
+        let e = check(&[c(1, 0, 2.0)], &joints).unwrap_err();
+        assert!(e.contains("joint `j0`: no value in its range"), "{e}");
+    }
+}
