@@ -898,3 +898,80 @@ fn a_rerun_into_the_same_folder_clears_the_labels_old_files() {
     );
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// Bad hand descriptions and hands that their actuators cannot close: one
+/// line each, naming the valid choices, exit 1, from `scene --hand`.
+#[test]
+fn bad_hands_give_one_line_errors_naming_the_choices() {
+    let dir = temp_dir("hands");
+    let penta5 = include_str!("../assets/hands/penta5.toml");
+    let ff_joints = r#"joints = ["ff_j4", "ff_j3", "ff_j2", "ff_j1"]"#;
+    let first_digit = penta5.find("[[digit]]").unwrap();
+    let thumb = penta5.find("# The thumb").unwrap();
+    let one_digit = format!("{}{}", &penta5[..first_digit], &penta5[thumb..]);
+    let cases = [
+        (
+            penta5.replace(r#"geoms = ["ff_tip_geom"]"#, r#"geoms = ["ff_nail"]"#),
+            "no geom `ff_nail` in the model (valid: p5_palm_geom, ff_knuckle_geom",
+        ),
+        (
+            penta5.replace(ff_joints, r#"joints = ["ff_j9"]"#),
+            "`ff_j9` is not a hinge or slide joint of the hand (valid: ff_j4, ff_j3",
+        ),
+        (
+            penta5.replacen("ff_j3 = 0.", "ff_j1 = 0.", 1),
+            "`ff_j1` follows `ff_j2` and has no servo: squeeze `ff_j2`'s",
+        ),
+        (
+            penta5.replace("[open]\n", "[open]\nmf_j1 = 0.2\n"),
+            "open: `mf_j1` follows `mf_j2` (the model's joint equality): set `mf_j2` instead",
+        ),
+        (
+            penta5.replace(ff_joints, "joints = []"),
+            "digit `ff` needs at least one joint",
+        ),
+        (one_digit, "1 digits: a hand has 2 to 5 `[[digit]]` tables"),
+    ];
+    for (k, (text, expected)) in cases.iter().enumerate() {
+        let path = dir.join(format!("bad{k}.toml"));
+        std::fs::write(&path, text).unwrap();
+        let out = dexgrasp(&["scene", "--hand", path.to_str().unwrap()]);
+        assert_one_line_error(&out, expected);
+    }
+    // tri3's scene with one servo removed, or turned into a motor, or
+    // limited to pulling one way: the actuators cannot close the hand.
+    let scene = dir.join("tri3.xml");
+    let export = dexgrasp(&["scene", "--hand", "tri3", "--export", scene.to_str().unwrap()]);
+    assert!(export.status.success());
+    let mjcf = std::fs::read_to_string(&scene).unwrap();
+    let servo = r#"<general name="a_flex2" class="tri""#;
+    assert!(mjcf.contains(servo), "the export names tri3's servos");
+    let keyframe = mjcf.find("<keyframe>").unwrap()..mjcf.find("</keyframe>").unwrap() + 11;
+    let mut without = mjcf.clone();
+    without.replace_range(keyframe, "");
+    let line = without.lines().find(|l| l.contains(servo)).unwrap().to_string() + "\n";
+    let cases = [
+        (without.replace(&line, ""), "joint `a_flex2` has no actuator"),
+        (
+            mjcf.replace(servo, &format!(r#"{servo} gainprm="0" biasprm="0 0 0""#)),
+            "which is not a position servo",
+        ),
+        (
+            mjcf.replace(servo, &format!(r#"{servo} forcerange="-1 0""#)),
+            "which cannot push both ways (forcerange -1 0)",
+        ),
+    ];
+    for (k, (text, expected)) in cases.iter().enumerate() {
+        let path = dir.join(format!("tri3_{k}.xml"));
+        std::fs::write(&path, text).unwrap();
+        let out = dexgrasp(&["scene", "--model", path.to_str().unwrap(), "--hand", "tri3"]);
+        assert_one_line_error(&out, expected);
+        let out = String::from_utf8_lossy(&out.stderr).to_string();
+        assert!(
+            out.contains("the actuators cannot close the hand")
+                && out.contains("(joints with an actuator: a_spread, a_flex1"),
+            "{out}"
+        );
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}

@@ -149,3 +149,32 @@ fn the_three_digit_hand_grasps_randomised_balls() {
     assert!(again.agrees && again.identical, "{:?}", again.replayed);
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// Our five-digit hand with coupled distal joints, from its description:
+/// randomised balls are lifted and held, every record stores all 22 hand
+/// joints with each finger's j1 equal to its j2 (the model's equality), and
+/// replays the same.
+#[test]
+fn the_five_digit_hand_with_coupled_joints_grasps_randomised_balls() {
+    use dexgrasp::experiments::run_trials_with;
+    use dexgrasp::scene::Hand;
+    let hand = Hand::builtin("penta5").unwrap();
+    let ball = ObjectSpec::builtin("ball").unwrap();
+    let dir = std::env::temp_dir().join(format!("dexgrasp-penta5-{}", std::process::id()));
+    let task = TrialTask::Grasp(validated());
+    let report = run_trials_with("ball", &ball, &hand, 3, 0, &task, Some(&dir)).unwrap();
+    assert_eq!(report.success_rate, 1.0, "{:?}", report.trial_list);
+    let record = dexgrasp::record::GraspRecord::read(&dir.join("ball_0000.grasp.json")).unwrap();
+    assert_eq!(record.hand.as_ref().unwrap().name, "penta5");
+    let names = &record.joints.hand;
+    assert_eq!(names.len(), 22);
+    let value = |name: &str| record.grasp[names.iter().position(|n| n == name).unwrap()];
+    for finger in ["ff", "mf", "rf", "lf"] {
+        let (j1, j2) = (value(&format!("{finger}_j1")), value(&format!("{finger}_j2")));
+        assert!((j1 - j2).abs() < 1e-12, "{finger}: j1 {j1}, j2 {j2}");
+        assert!(j2 > 0.0, "{finger} curls");
+    }
+    let again = dexgrasp::record::replay(&record).unwrap();
+    assert!(again.agrees && again.identical, "{:?}", again.replayed);
+    std::fs::remove_dir_all(&dir).ok();
+}

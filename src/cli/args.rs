@@ -234,7 +234,7 @@ pub struct SceneArgs {
     /// th_tip, their *_tip_geom geoms and joints ff_j0 … th_j3).
     #[arg(long, value_name = "FILE.xml", conflicts_with_all = ["object", "mass", "friction", "pose"])]
     pub model: Option<PathBuf>,
-    /// The hand: one of ours (allegro_right, tri3) or a description file
+    /// The hand: one of ours (allegro_right, tri3, penta5) or a description file
     /// (TOML, docs/formats.md "Hand description") [default: allegro_right].
     #[arg(long, value_name = "NAME|FILE.toml")]
     pub hand: Option<PathBuf>,
@@ -322,7 +322,7 @@ pub enum BenchCommand {
         /// on the same grasps.
         #[arg(long, value_enum, default_value = "ours", conflicts_with = "place")]
         protocol: Protocol,
-        /// The hand on our arm: one of ours (allegro_right, tri3) or a
+        /// The hand on our arm: one of ours (allegro_right, tri3, penta5) or a
         /// description file naming one of our hand models [default: allegro_right].
         #[arg(long, value_name = "NAME|FILE.toml")]
         hand: Option<PathBuf>,

@@ -417,6 +417,19 @@ fn actuator_of(model: &MjModel, j: usize) -> Option<usize> {
     })
 }
 
+/// The joint that joint `j` follows through an active joint equality
+/// (`joint1 = j`, `joint2` its leader), if any.
+fn leader_of(model: &MjModel, j: usize) -> Option<usize> {
+    (0..model.ffi().neq as usize)
+        .find(|&e| {
+            model.eq_type()[e] == mujoco_rs::prelude::MjtEq::mjEQ_JOINT
+                && model.eq_active0()[e]
+                && model.eq_obj1id()[e] as usize == j
+                && model.eq_obj2id()[e] >= 0
+        })
+        .map(|e| model.eq_obj2id()[e] as usize)
+}
+
 /// `[close]` and `[squeeze]`: position drive, and each digit hinge whose
 /// axis at the open pose lies within 45° of the flexion axis normal × fingers
 /// (or each slide along the normal) squeezed by [`HINGE_SQUEEZE`] or
@@ -430,11 +443,15 @@ fn close_toml(
     guesses: &mut Vec<String>,
 ) -> String {
     let mut squeeze = String::new();
-    let mut missing = Vec::new();
+    let (mut missing, mut coupled) = (Vec::new(), Vec::new());
     let flexion = normal.vector().cross(&fingers.vector());
     for &j in digits.iter().flat_map(|d| &d.joints) {
         let Some(a) = actuator_of(model, j) else {
-            missing.push(name(model, MjtObjBase::mjOBJ_JOINT, j));
+            let joint = name(model, MjtObjBase::mjOBJ_JOINT, j);
+            match leader_of(model, j) {
+                Some(l) => coupled.push(format!("{joint} follows {}", name(model, MjtObjBase::mjOBJ_JOINT, l))),
+                None => missing.push(joint),
+            }
             continue;
         };
         let axis = turn * Vec3::from(open.xaxis()[j]);
@@ -451,11 +468,20 @@ fn close_toml(
     guesses.push(format!(
         "squeeze: {HINGE_SQUEEZE} rad toward the closed end on the servos of the hinges about the flexion axis (normal × fingers, within 45° at the open pose), {SLIDE_SQUEEZE} m on slides along the normal"
     ));
+    if !coupled.is_empty() {
+        guesses.push(format!(
+            "coupled joints (the model's joint equalities; no servo of their own, synthesis derives them): {}",
+            coupled.join(", ")
+        ));
+    }
     if missing.is_empty() {
-        guesses.push("close.drive = position: every digit joint has an actuator of its own".into());
+        guesses.push(
+            "close.drive = position: every digit joint that follows no other has an actuator of its own"
+                .into(),
+        );
     } else {
         guesses.push(format!(
-            "close.drive = position, but joints {} have no actuator of their own: validation needs one position servo per joint",
+            "close.drive = position, but joints {} have no actuator of their own: validation needs a position servo on every joint that follows no other",
             missing.join(", ")
         ));
     }
@@ -527,5 +553,21 @@ mod tests {
             (&d.digits, &d.palm, &d.squeeze),
             (&o.digits, &o.palm, &o.squeeze)
         );
+    }
+
+    /// penta5's draft names its digits, palm and squeeze as ours, and no
+    /// coupled joint's actuator (they have none).
+    #[test]
+    fn our_five_digit_hand_is_drafted_as_described_with_its_couplings() {
+        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/models/penta5.xml");
+        let draft = describe_hand(&path).unwrap().text;
+        assert!(draft.contains("ff_j1 follows ff_j2, mf_j1 follows mf_j2"), "{draft}");
+        let drafted = Hand::parse(&draft, "penta5 draft").unwrap();
+        let ours = Hand::builtin("penta5").unwrap();
+        let (d, o) = (drafted.description(), ours.description());
+        assert_eq!((&d.digits, &d.palm.site, d.palm.normal), (&o.digits, &o.palm.site, o.palm.normal));
+        let names = |m: &std::collections::BTreeMap<String, f64>| m.keys().cloned().collect::<Vec<_>>();
+        assert_eq!(names(&d.squeeze), names(&o.squeeze));
+        assert!(d.squeeze.keys().all(|k| !k.ends_with("_j1") || k == "th_j1"));
     }
 }

@@ -408,6 +408,17 @@ pub(crate) fn find(
     name: &str,
     what: &str,
 ) -> Result<usize, String> {
+    find_among(model, kind, name, what, |_| true)
+}
+
+/// [`find`], the error naming only the objects of `kind` whose ids `valid` keeps.
+fn find_among(
+    model: &MjModel,
+    kind: MjtObjBase,
+    name: &str,
+    what: &str,
+    valid: impl Fn(usize) -> bool,
+) -> Result<usize, String> {
     model.name_to_id(kind, name).ok_or_else(|| {
         let count = match kind {
             MjtObjBase::mjOBJ_SITE => model.ffi().nsite,
@@ -417,6 +428,7 @@ pub(crate) fn find(
             _ => model.ffi().njnt,
         } as usize;
         let names: Vec<&str> = (0..count)
+            .filter(|&i| valid(i))
             .filter_map(|i| model.id_to_name(kind, i))
             .collect();
         format!(
@@ -425,6 +437,26 @@ pub(crate) fn find(
             list(&names)
         )
     })
+}
+
+/// `reason`, with a hint when `name` is a joint that follows another: its
+/// leader's servo squeezes it.
+fn follower_hint(
+    reason: String,
+    name: &str,
+    hand_joints: &[RobotJoint],
+    couplings: &[Coupling],
+) -> String {
+    let follows = couplings
+        .iter()
+        .find(|c| hand_joints[c.joint].name == name)
+        .map(|c| &hand_joints[c.leader].name);
+    match follows {
+        Some(leader) => format!(
+            "{reason}; `{name}` follows `{leader}` and has no servo: squeeze `{leader}`'s"
+        ),
+        None => reason,
+    }
 }
 
 fn kind_name(kind: MjtObjBase) -> &'static str {
@@ -477,10 +509,14 @@ pub(crate) fn resolve_parts(
     for spec in &d.digits {
         let what = format!("digit `{}`", spec.name);
         let site = find(model, MjtObjBase::mjOBJ_SITE, &spec.site, &what).map_err(err)?;
+        let hand_geom = |g: usize| {
+            let collides = model.geom_contype()[g] != 0 || model.geom_conaffinity()[g] != 0;
+            collides && in_hand(model.geom_bodyid()[g] as usize)
+        };
         let geoms = spec
             .geoms
             .iter()
-            .map(|g| find(model, MjtObjBase::mjOBJ_GEOM, g, &what).map(GeomId))
+            .map(|g| find_among(model, MjtObjBase::mjOBJ_GEOM, g, &what, &hand_geom).map(GeomId))
             .collect::<Result<Vec<_>, _>>()
             .map_err(err)?;
         let joints = spec
@@ -522,7 +558,10 @@ pub(crate) fn resolve_parts(
         .squeeze
         .iter()
         .map(|(name, &delta)| {
-            let a = find(model, MjtObjBase::mjOBJ_ACTUATOR, name, "squeeze").map_err(err)?;
+            let a = find_among(model, MjtObjBase::mjOBJ_ACTUATOR, name, "squeeze", |a| {
+                hand_joints.iter().any(|j| j.actuator == Some(ActuatorId(a)))
+            })
+            .map_err(|reason| err(follower_hint(reason, name, hand_joints, couplings)))?;
             let k = hand_joints
                 .iter()
                 .position(|j| j.actuator == Some(ActuatorId(a)));

@@ -177,6 +177,47 @@ mod tests {
         assert_eq!(flipped.leader_range((0.0, 0.5)), (-0.5, 0.0));
     }
 
+    /// A palm with three hinges in a chain, and `equality` inside `<equality>`.
+    fn model(equality: &str) -> (MjModel, Vec<RobotJoint>) {
+        let xml = format!(
+            r#"<mujoco><compiler angle="radian"/><worldbody><body name="palm"><geom size="0.01"/>
+              <body name="a"><joint name="a" range="0 1.5"/><geom size="0.01"/>
+                <body name="b"><joint name="b" range="0 1.5"/><geom size="0.01"/>
+                  <body name="c"><joint name="c" range="0 1.5"/><geom size="0.01"/></body>
+                </body>
+              </body></body></worldbody><equality>{equality}</equality></mujoco>"#
+        );
+        let model = MjModel::from_xml_string(&xml).unwrap();
+        let joints = (0..3).map(|j| super::super::robot_joint(&model, j)).collect();
+        (model, joints)
+    }
+
+    #[test]
+    fn couplings_are_read_from_the_models_joint_equalities() {
+        let (m, joints) = model(r#"<joint joint1="c" joint2="b" polycoef="0.1 0.5 0 0 0"/>"#);
+        let found = couplings(&m, &joints).unwrap();
+        assert_eq!(found.len(), 1);
+        let c = found[0];
+        assert_eq!((c.joint, c.leader), (2, 1));
+        assert!((c.ratio - 0.5).abs() < 1e-12 && (c.offset - 0.1).abs() < 1e-12);
+        // Inactive equalities and other kinds couple nothing.
+        let (m, joints) = model(r#"<joint joint1="c" joint2="b" active="false"/><connect body1="a" body2="c" anchor="0 0 0"/>"#);
+        assert!(couplings(&m, &joints).unwrap().is_empty());
+        let cases = [
+            (r#"<joint joint1="c" joint2="b" polycoef="0 1 0.2 0 0"/>"#, "is not a linear coupling"),
+            (r#"<joint joint1="c"/>"#, "fixes it alone"),
+            (
+                r#"<joint joint1="c" joint2="b"/><joint joint1="b" joint2="a"/>"#,
+                "`c` follows `b`, which itself follows `a`",
+            ),
+        ];
+        for (equality, expected) in cases {
+            let (m, joints) = model(equality);
+            let e = couplings(&m, &joints).unwrap_err();
+            assert!(e.contains(expected) && !e.contains('\n'), "{expected}: {e}");
+        }
+    }
+
     #[test]
     fn chains_doubles_and_unreachable_ranges_are_errors() {
         let joints = [joint(0, (0.0, 1.0)), joint(1, (0.0, 1.0)), joint(2, (0.0, 1.0))];
