@@ -941,7 +941,13 @@ fn bad_hands_give_one_line_errors_naming_the_choices() {
     // tri3's scene with one servo removed, or turned into a motor, or
     // limited to pulling one way: the actuators cannot close the hand.
     let scene = dir.join("tri3.xml");
-    let export = dexgrasp(&["scene", "--hand", "tri3", "--export", scene.to_str().unwrap()]);
+    let export = dexgrasp(&[
+        "scene",
+        "--hand",
+        "tri3",
+        "--export",
+        scene.to_str().unwrap(),
+    ]);
     assert!(export.status.success());
     let mjcf = std::fs::read_to_string(&scene).unwrap();
     let servo = r#"<general name="a_flex2" class="tri""#;
@@ -949,9 +955,17 @@ fn bad_hands_give_one_line_errors_naming_the_choices() {
     let keyframe = mjcf.find("<keyframe>").unwrap()..mjcf.find("</keyframe>").unwrap() + 11;
     let mut without = mjcf.clone();
     without.replace_range(keyframe, "");
-    let line = without.lines().find(|l| l.contains(servo)).unwrap().to_string() + "\n";
+    let line = without
+        .lines()
+        .find(|l| l.contains(servo))
+        .unwrap()
+        .to_string()
+        + "\n";
     let cases = [
-        (without.replace(&line, ""), "joint `a_flex2` has no actuator"),
+        (
+            without.replace(&line, ""),
+            "joint `a_flex2` has no actuator",
+        ),
         (
             mjcf.replace(servo, &format!(r#"{servo} gainprm="0" biasprm="0 0 0""#)),
             "which is not a position servo",

@@ -170,7 +170,10 @@ fn the_five_digit_hand_with_coupled_joints_grasps_randomised_balls() {
     assert_eq!(names.len(), 22);
     let value = |name: &str| record.grasp[names.iter().position(|n| n == name).unwrap()];
     for finger in ["ff", "mf", "rf", "lf"] {
-        let (j1, j2) = (value(&format!("{finger}_j1")), value(&format!("{finger}_j2")));
+        let (j1, j2) = (
+            value(&format!("{finger}_j1")),
+            value(&format!("{finger}_j2")),
+        );
         assert!((j1 - j2).abs() < 1e-12, "{finger}: j1 {j1}, j2 {j2}");
         assert!(j2 > 0.0, "{finger} curls");
     }

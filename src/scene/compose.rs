@@ -18,7 +18,11 @@ pub const ALLEGRO_MJCF: &str = include_str!("../../assets/models/allegro_right.x
 /// Our three-digit hand (MJCF), embedded in the binary.
 pub const TRI3_MJCF: &str = include_str!("../../assets/models/tri3.xml");
 /// Our hand models by name, as a hand description's `model` names them.
-pub const HAND_MODELS: [(&str, &str); 3] = [("allegro_right", ALLEGRO_MJCF), ("tri3", TRI3_MJCF), ("penta5", include_str!("../../assets/models/penta5.xml"))];
+pub const HAND_MODELS: [(&str, &str); 3] = [
+    ("allegro_right", ALLEGRO_MJCF),
+    ("tri3", TRI3_MJCF),
+    ("penta5", include_str!("../../assets/models/penta5.xml")),
+];
 
 /// World position of the Sawyer base \[m\] (the course's scene).
 pub const ARM_BASE: [f64; 3] = [0.34, -0.26, 0.91];

@@ -449,7 +449,10 @@ fn close_toml(
         let Some(a) = actuator_of(model, j) else {
             let joint = name(model, MjtObjBase::mjOBJ_JOINT, j);
             match leader_of(model, j) {
-                Some(l) => coupled.push(format!("{joint} follows {}", name(model, MjtObjBase::mjOBJ_JOINT, l))),
+                Some(l) => coupled.push(format!(
+                    "{joint} follows {}",
+                    name(model, MjtObjBase::mjOBJ_JOINT, l)
+                )),
                 None => missing.push(joint),
             }
             continue;
@@ -561,13 +564,24 @@ mod tests {
     fn our_five_digit_hand_is_drafted_as_described_with_its_couplings() {
         let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/models/penta5.xml");
         let draft = describe_hand(&path).unwrap().text;
-        assert!(draft.contains("ff_j1 follows ff_j2, mf_j1 follows mf_j2"), "{draft}");
+        assert!(
+            draft.contains("ff_j1 follows ff_j2, mf_j1 follows mf_j2"),
+            "{draft}"
+        );
         let drafted = Hand::parse(&draft, "penta5 draft").unwrap();
         let ours = Hand::builtin("penta5").unwrap();
         let (d, o) = (drafted.description(), ours.description());
-        assert_eq!((&d.digits, &d.palm.site, d.palm.normal), (&o.digits, &o.palm.site, o.palm.normal));
-        let names = |m: &std::collections::BTreeMap<String, f64>| m.keys().cloned().collect::<Vec<_>>();
+        assert_eq!(
+            (&d.digits, &d.palm.site, d.palm.normal),
+            (&o.digits, &o.palm.site, o.palm.normal)
+        );
+        let names =
+            |m: &std::collections::BTreeMap<String, f64>| m.keys().cloned().collect::<Vec<_>>();
         assert_eq!(names(&d.squeeze), names(&o.squeeze));
-        assert!(d.squeeze.keys().all(|k| !k.ends_with("_j1") || k == "th_j1"));
+        assert!(
+            d.squeeze
+                .keys()
+                .all(|k| !k.ends_with("_j1") || k == "th_j1")
+        );
     }
 }

@@ -452,9 +452,9 @@ fn follower_hint(
         .find(|c| hand_joints[c.joint].name == name)
         .map(|c| &hand_joints[c.leader].name);
     match follows {
-        Some(leader) => format!(
-            "{reason}; `{name}` follows `{leader}` and has no servo: squeeze `{leader}`'s"
-        ),
+        Some(leader) => {
+            format!("{reason}; `{name}` follows `{leader}` and has no servo: squeeze `{leader}`'s")
+        }
         None => reason,
     }
 }
@@ -516,7 +516,7 @@ pub(crate) fn resolve_parts(
         let geoms = spec
             .geoms
             .iter()
-            .map(|g| find_among(model, MjtObjBase::mjOBJ_GEOM, g, &what, &hand_geom).map(GeomId))
+            .map(|g| find_among(model, MjtObjBase::mjOBJ_GEOM, g, &what, hand_geom).map(GeomId))
             .collect::<Result<Vec<_>, _>>()
             .map_err(err)?;
         let joints = spec

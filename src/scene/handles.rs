@@ -125,7 +125,7 @@ impl Handles {
     /// squeeze's actuators and the touch links; the couplings the model's
     /// joint equalities hold ([`Coupling`]); and that the actuators can close
     /// the hand (a position servo on every hand joint that follows none,
-    /// [`check_close`]). Each error is one line naming what is missing and the
+    /// `check_close`). Each error is one line naming what is missing and the
     /// valid names.
     pub fn resolve(model: &MjModel, hand: &Hand) -> Result<Self, SceneError> {
         let err = |reason: String| SceneError::Hand {
@@ -237,7 +237,10 @@ fn not_a_servo(model: &MjModel, a: usize) -> Option<String> {
         ));
     }
     if model.actuator_gear()[a][0] != 1.0 {
-        return Some(format!("has gear {} (a servo needs 1)", model.actuator_gear()[a][0]));
+        return Some(format!(
+            "has gear {} (a servo needs 1)",
+            model.actuator_gear()[a][0]
+        ));
     }
     let [lo, hi] = model.actuator_forcerange()[a];
     (model.actuator_forcelimited()[a] && !(lo < 0.0 && hi > 0.0))
@@ -272,7 +275,11 @@ pub(crate) fn check_close(
         return Err(format!(
             "the actuators cannot close the hand: joint `{}` {why}; close.drive = \"position\" needs a position servo on every hand joint that follows no other through an <equality><joint> (joints with an actuator: {})",
             j.name,
-            if driven.is_empty() { "none".to_string() } else { driven.join(", ") }
+            if driven.is_empty() {
+                "none".to_string()
+            } else {
+                driven.join(", ")
+            }
         ));
     }
     Ok(())

@@ -783,7 +783,8 @@ mod tests {
         let text = TRI3_HAND.replace("model = \"tri3\"\n", "");
         let e = Scene::build_with(&ball, &Hand::parse(&text, "x").unwrap()).unwrap_err();
         assert!(
-            e.to_string().contains("(valid: allegro_right, tri3, penta5)"),
+            e.to_string()
+                .contains("(valid: allegro_right, tri3, penta5)"),
             "{e}"
         );
     }

@@ -105,7 +105,10 @@ mod tests {
         let scene = penta5();
         let h = scene.handles();
         let v = Variables::new(h);
-        assert_eq!((h.hand_joints.len(), v.len(), h.couplings.len()), (22, 18, 4));
+        assert_eq!(
+            (h.hand_joints.len(), v.len(), h.couplings.len()),
+            (22, 18, 4)
+        );
         let x = DVector::from_fn(v.len(), |i, _| 0.01 * i as f64);
         let hand = v.hand(&x);
         for c in &h.couplings {
@@ -118,14 +121,22 @@ mod tests {
         assert_eq!(v.read(&qpos), x);
         // The column of ff_j2 sums its own dof and ff_j1's (ratio 1).
         let c = v.joints().position(|j| j.name == "ff_j2").unwrap();
-        let (own, follower) = (h.joint_by_name("ff_j2").unwrap(), h.joint_by_name("ff_j1").unwrap());
+        let (own, follower) = (
+            h.joint_by_name("ff_j2").unwrap(),
+            h.joint_by_name("ff_j1").unwrap(),
+        );
         let mut grad = vec![0.0; scene.model().ffi().nv as usize];
         grad[own.dof_adr] = 2.0;
         grad[follower.dof_adr] = 3.0;
         assert_eq!(v.column(&grad, c), 5.0);
         let far = DVector::from_element(v.len(), 10.0);
         let clamped = v.hand(&v.clamp(&far));
-        assert!(h.hand_joints.iter().zip(&clamped).all(|(j, q)| *q <= j.range.1));
+        assert!(
+            h.hand_joints
+                .iter()
+                .zip(&clamped)
+                .all(|(j, q)| *q <= j.range.1)
+        );
     }
 
     #[test]

@@ -12,9 +12,11 @@ pub(super) struct Servos {
 }
 
 fn ctrl_index(j: &RobotJoint) -> Result<usize, ValidationError> {
-    j.actuator.map(|a| a.0).ok_or_else(|| ValidationError::NoServo {
-        joint: j.name.clone(),
-    })
+    j.actuator
+        .map(|a| a.0)
+        .ok_or_else(|| ValidationError::NoServo {
+            joint: j.name.clone(),
+        })
 }
 
 impl Servos {

@@ -48,7 +48,10 @@ const LINEAR: f64 = 1e-12;
 /// hand, is not linear (a2…a4 ≠ 0) or has a1 = 0; a joint that follows two
 /// joints, or follows a joint that itself follows one; a leader whose range
 /// leaves its follower no value within the follower's range.
-pub(super) fn couplings(model: &MjModel, hand_joints: &[RobotJoint]) -> Result<Vec<Coupling>, String> {
+pub(super) fn couplings(
+    model: &MjModel,
+    hand_joints: &[RobotJoint],
+) -> Result<Vec<Coupling>, String> {
     let index = |id: i32| hand_joints.iter().position(|j| j.id.0 as i32 == id);
     let name = |id: i32| {
         model
@@ -173,7 +176,11 @@ mod tests {
         let (lo, hi) = free_range(&[c], &joints, 0);
         assert!((lo - 0.0).abs() < 1e-12 && (hi - 1.0).abs() < 1e-12);
         // A negative ratio orders the preimage.
-        let flipped = Coupling { ratio: -1.0, offset: 0.0, ..c };
+        let flipped = Coupling {
+            ratio: -1.0,
+            offset: 0.0,
+            ..c
+        };
         assert_eq!(flipped.leader_range((0.0, 0.5)), (-0.5, 0.0));
     }
 
@@ -188,7 +195,9 @@ mod tests {
               </body></body></worldbody><equality>{equality}</equality></mujoco>"#
         );
         let model = MjModel::from_xml_string(&xml).unwrap();
-        let joints = (0..3).map(|j| super::super::robot_joint(&model, j)).collect();
+        let joints = (0..3)
+            .map(|j| super::super::robot_joint(&model, j))
+            .collect();
         (model, joints)
     }
 
@@ -201,10 +210,15 @@ mod tests {
         assert_eq!((c.joint, c.leader), (2, 1));
         assert!((c.ratio - 0.5).abs() < 1e-12 && (c.offset - 0.1).abs() < 1e-12);
         // Inactive equalities and other kinds couple nothing.
-        let (m, joints) = model(r#"<joint joint1="c" joint2="b" active="false"/><connect body1="a" body2="c" anchor="0 0 0"/>"#);
+        let (m, joints) = model(
+            r#"<joint joint1="c" joint2="b" active="false"/><connect body1="a" body2="c" anchor="0 0 0"/>"#,
+        );
         assert!(couplings(&m, &joints).unwrap().is_empty());
         let cases = [
-            (r#"<joint joint1="c" joint2="b" polycoef="0 1 0.2 0 0"/>"#, "is not a linear coupling"),
+            (
+                r#"<joint joint1="c" joint2="b" polycoef="0 1 0.2 0 0"/>"#,
+                "is not a linear coupling",
+            ),
             (r#"<joint joint1="c"/>"#, "fixes it alone"),
             (
                 r#"<joint joint1="c" joint2="b"/><joint joint1="b" joint2="a"/>"#,
@@ -220,7 +234,11 @@ mod tests {
 
     #[test]
     fn chains_doubles_and_unreachable_ranges_are_errors() {
-        let joints = [joint(0, (0.0, 1.0)), joint(1, (0.0, 1.0)), joint(2, (0.0, 1.0))];
+        let joints = [
+            joint(0, (0.0, 1.0)),
+            joint(1, (0.0, 1.0)),
+            joint(2, (0.0, 1.0)),
+        ];
         let c = |joint, leader, offset| Coupling {
             joint,
             leader,
@@ -229,7 +247,10 @@ mod tests {
         };
         assert!(check(&[c(1, 0, 0.0)], &joints).is_ok());
         let e = check(&[c(1, 0, 0.0), c(2, 1, 0.0)], &joints).unwrap_err();
-        assert!(e.contains("`j2` follows `j1`, which itself follows `j0`"), "{e}");
+        assert!(
+            e.contains("`j2` follows `j1`, which itself follows `j0`"),
+            "{e}"
+        );
         let e = check(&[c(1, 0, 0.0), c(1, 2, 0.0)], &joints).unwrap_err();
         assert!(e.contains("follows two joints"), "{e}");
         let e = check(&[c(1, 0, 2.0)], &joints).unwrap_err();
