@@ -617,6 +617,14 @@ fn grasp_cmd(
     for f in &s.fingers {
         println!("{:>7}: distance {:+.4} m", f.site, f.distance);
     }
+    if let Some(h) = &s.hold {
+        let verdict = if h.holds {
+            "the servos can hold it"
+        } else {
+            "the servos cannot hold it"
+        };
+        println!("hold: {verdict}: {}", h.describe());
+    }
     if let Some(v) = &run.validation {
         println!(
             "physics: {}; penetration {:.1} mm, {} hand-object contacts",

@@ -294,14 +294,22 @@ fn run_trial(
     Ok(trial)
 }
 
-/// The first thing that went wrong: the synthesis's reason, else the physics'.
+/// The first thing that went wrong: the synthesis's reason, else the
+/// physics', followed by the hold check's account when it says the servos
+/// cannot hold the object ([`crate::synthesis::HoldCheck`]).
 fn failure_of(
     synthesis: &SynthesisResult,
     physics: Option<&impl std::fmt::Display>,
 ) -> Option<String> {
+    let weak = synthesis
+        .hold
+        .as_ref()
+        .filter(|h| !h.holds)
+        .map(|h| format!("; the servos cannot hold it: {}", h.describe()))
+        .unwrap_or_default();
     match &synthesis.reason {
         Some(why) => Some(format!("synthesis: {why}")),
-        None => physics.map(|f| format!("physics: {f}")),
+        None => physics.map(|f| format!("physics: {f}{weak}")),
     }
 }
 

@@ -55,6 +55,7 @@ mod epsilon;
 mod error;
 mod grasp_matrix;
 mod hull;
+mod lp;
 mod q_minus;
 mod q_plus;
 mod report;
@@ -74,6 +75,7 @@ pub use epsilon::{Epsilon, epsilon};
 pub use error::{ContactError, QualityError};
 pub use grasp_matrix::{GraspMatrix, RANK_RTOL, Wrench, numerical_rank, wrench};
 pub use hull::MAX_HULL_RAYS;
+pub use lp::{LpOutcome, minimize};
 pub use q_minus::{QMinus, REACH_TOL, Reach, q_minus, reaches};
 pub use q_plus::{MinNormPoint, OPTIMALITY_RTOL, min_norm_point, q_plus};
 pub use report::{

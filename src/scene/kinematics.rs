@@ -238,6 +238,11 @@ impl Kinematics {
         Vec3::from(self.data.xpos()[body.0])
     }
 
+    /// World position of a body's centre of mass \[m\] (`xipos`).
+    pub fn body_com(&self, body: BodyId) -> Vec3 {
+        Vec3::from(self.data.xipos()[body.0])
+    }
+
     /// World pose of a body's frame: position \[m\] and orientation `(w, x, y, z)`.
     pub fn body_pose(&self, body: BodyId) -> ([f64; 3], [f64; 4]) {
         (self.data.xpos()[body.0], self.data.xquat()[body.0])

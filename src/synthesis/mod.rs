@@ -46,6 +46,7 @@
 //! every overlapping hand pair and the deepest, the loss history and the time;
 //! when closure is not reached it says why.
 
+mod hold;
 mod objective;
 mod optimize;
 mod pregrasp;
@@ -55,6 +56,7 @@ use std::collections::BTreeMap;
 
 use serde::{Deserialize, Serialize};
 
+pub use hold::{HoldCheck, hold_check};
 pub use objective::{FingerContact, GraspQuality, PairPenetration};
 pub use optimize::synthesize;
 pub use pregrasp::{Approach, PreGrasp, pregrasp, preshape};
@@ -283,6 +285,12 @@ pub struct SynthesisResult {
     /// written before it existed).
     #[serde(default)]
     pub max_pair_penetration: f64,
+    /// Whether the hand's servos can hold the object statically at the
+    /// fingertip contacts of the answer ([`hold_check`]); `None` when the
+    /// contacts are undefined (and in records written before it existed).
+    /// Reported, not part of [`Self::success`].
+    #[serde(default)]
+    pub hold: Option<HoldCheck>,
     /// Iterations of the hand optimisation.
     pub iterations: usize,
     /// Loss after each iteration.

@@ -258,6 +258,18 @@ impl HandGeometry {
             .collect()
     }
 
+    /// [`Self::contacts`], each with the body of the digit geom that makes it.
+    pub fn contacts_on(&self, kin: &mut Kinematics) -> Option<Vec<(Contact, BodyId)>> {
+        self.tip_distances(kin)
+            .iter()
+            .map(|(geom, d, _)| {
+                let inward = -d.separating_direction()?;
+                let contact = Contact::new(d.on_second, inward, None).ok()?;
+                Some((contact, kin.geom_body(*geom)))
+            })
+            .collect()
+    }
+
     /// Q+ of the fingertip contacts (torques about the object's centre, scale 1).
     pub fn q_plus(&self, kin: &mut Kinematics, settings: &SynthesisSettings) -> Option<f64> {
         let g = self.grasp_matrix(kin, settings)?;

@@ -361,6 +361,7 @@ fn synthesize_at(
     let (opening, pregrasp_clearance) = open_hand(&mut hand, &preshape, &x);
     hand.set(&x);
     let quality = geometry.quality(&mut hand.kinematics, settings)?;
+    let hold = super::hold::check(scene, &geometry, &mut hand.kinematics);
     let fingers = geometry.fingers(&mut hand.kinematics);
     let penetrating_pairs = geometry.penetrations(&mut hand.kinematics, scene);
     let deepest = penetrating_pairs.first();
@@ -421,6 +422,7 @@ fn synthesize_at(
         fingers,
         penetrating_pairs,
         max_pair_penetration,
+        hold,
         iterations,
         loss_history: history,
         contact_iteration,
