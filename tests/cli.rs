@@ -989,3 +989,61 @@ fn bad_hands_give_one_line_errors_naming_the_choices() {
     }
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// A hand that motors drive: tri3's scene with its servos turned into
+/// motors (gain 1, no bias), closed by torques from its description
+/// (`drive = "torque"`, `[close] effort`), lifts and holds the ball; the
+/// position description of the same hand is refused on it, and DexGraspBench's
+/// test, which drives position servos, is not offered.
+#[test]
+fn a_torque_driven_hand_closes_from_its_description() {
+    let dir = temp_dir("torque");
+    let scene = dir.join("tri3.xml");
+    let export = dexgrasp(&[
+        "scene",
+        "--hand",
+        "tri3",
+        "--export",
+        scene.to_str().unwrap(),
+    ]);
+    assert!(export.status.success());
+    let servo = r#"biastype="affine" gainprm="6" biasprm="0 -6 -0.25""#;
+    let mjcf = std::fs::read_to_string(&scene).unwrap();
+    assert!(mjcf.contains(servo), "tri3's servo class");
+    let mut motors = mjcf.replace(servo, r#"biastype="none" gainprm="1" biasprm="0 0 0""#);
+    for (joint, range) in [
+        ("a_spread", "-0.35 0.35"),
+        ("a_flex1", "-0.1 1.6"),
+        ("a_flex2", "-0.1 1.6"),
+        ("b_spread", "-0.35 0.35"),
+        ("b_flex1", "-0.1 1.6"),
+        ("b_flex2", "-0.1 1.6"),
+        ("t_flex1", "-0.3 1.8"),
+        ("t_flex2", "-0.1 1.6"),
+    ] {
+        let from = format!(r#"joint="{joint}" ctrlrange="{range}""#);
+        assert!(motors.contains(&from), "{from}");
+        motors = motors.replace(&from, &format!(r#"joint="{joint}" ctrlrange="-1 1""#));
+    }
+    let model = dir.join("tri3_motors.xml");
+    std::fs::write(&model, &motors).unwrap();
+    let torque = include_str!("../assets/hands/tri3.toml").replace(
+        "drive = \"position\"\n",
+        "drive = \"torque\"\n\n[close.effort]\na_flex1 = 0.4\na_flex2 = 0.3\nb_flex1 = 0.4\nb_flex2 = 0.3\nt_flex1 = 0.4\nt_flex2 = 0.3\n",
+    );
+    let hand = dir.join("tri3_torque.toml");
+    std::fs::write(&hand, torque).unwrap();
+    let (model, hand) = (model.to_str().unwrap(), hand.to_str().unwrap());
+    let r = json_of(&["grasp", "--model", model, "--hand", hand, "--json"]);
+    assert_eq!(r["success"], true, "{r}");
+    assert_eq!(r["disturbance_passed"], 6, "{r}");
+    assert_one_line_error(
+        &dexgrasp(&["scene", "--model", model, "--hand", "tri3"]),
+        "which is not a position servo (gain kp > 0 fixed, bias affine −kp·q; it has kp = 1",
+    );
+    assert_one_line_error(
+        &dexgrasp(&["scene", "--model", scene.to_str().unwrap(), "--hand", hand]),
+        "which is not a motor (a fixed gain > 0, no bias; it has gain 6",
+    );
+    std::fs::remove_dir_all(&dir).ok();
+}

@@ -142,17 +142,28 @@ pub struct DigitSpec {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Drive {
-    /// One position servo per hand joint (joint transmission): the close
-    /// commands the grasp's joint values.
+    /// A position servo on every hand joint that follows no other (joint
+    /// transmission): the close commands the grasp's joint values, the
+    /// squeeze presses past them.
     Position,
+    /// A motor (force = gain · ctrl, no bias) on every hand joint that
+    /// follows no other: the close ramps each motor from 0 to its
+    /// `[close] effort`, the squeeze adds its `[squeeze]` amount; the
+    /// joints go where those torques take them.
+    Torque,
 }
 
 /// How the hand closes.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct CloseSpec {
-    /// The actuators' drive (`position`).
+    /// The actuators' drive (`position` or `torque`).
     pub drive: Drive,
+    /// With `drive = "torque"`: actuator = its command while the hand is
+    /// closed, in the actuator's units (N·m for a hinge motor of gain 1);
+    /// actuators not listed stay at 0. Must be empty for `position`.
+    #[serde(default)]
+    pub effort: BTreeMap<String, f64>,
 }
 
 /// A hand description as the TOML file holds it; see the module docs.
@@ -347,7 +358,24 @@ impl HandDescription {
                 all.join(", ")
             ));
         }
-        for (table, values) in [("open", &self.open), ("squeeze", &self.squeeze)] {
+        match (self.close.drive, self.close.effort.is_empty()) {
+            (Drive::Position, false) => {
+                return Err(
+                    "[close] effort is for drive = \"torque\" (motors); position servos close to the grasp's joint values".into(),
+                );
+            }
+            (Drive::Torque, true) => {
+                return Err(
+                    "drive = \"torque\" needs [close] effort: actuator = its closing command (N·m for a hinge motor)".into(),
+                );
+            }
+            _ => {}
+        }
+        for (table, values) in [
+            ("open", &self.open),
+            ("squeeze", &self.squeeze),
+            ("close.effort", &self.close.effort),
+        ] {
             if let Some((k, v)) = values.iter().find(|(_, v)| !v.is_finite()) {
                 return Err(format!("{table}.{k} = {v} must be finite"));
             }
@@ -398,6 +426,7 @@ pub(crate) struct HandParts {
     pub digits: Vec<Digit>,
     pub open: Vec<f64>,
     pub squeeze: Vec<(usize, f64)>,
+    pub effort: Vec<(usize, f64)>,
     pub touch: Option<Vec<BodyId>>,
 }
 
@@ -554,25 +583,28 @@ pub(crate) fn resolve_parts(
     for c in couplings {
         open[c.joint] = c.follow(open[c.leader]);
     }
-    let squeeze = d
-        .squeeze
-        .iter()
-        .map(|(name, &delta)| {
-            let a = find_among(model, MjtObjBase::mjOBJ_ACTUATOR, name, "squeeze", |a| {
-                hand_joints.iter().any(|j| j.actuator == Some(ActuatorId(a)))
+    let by_actuator = |table: &BTreeMap<String, f64>, what: &str| {
+        table
+            .iter()
+            .map(|(name, &value)| {
+                let a = find_among(model, MjtObjBase::mjOBJ_ACTUATOR, name, what, |a| {
+                    hand_joints.iter().any(|j| j.actuator == Some(ActuatorId(a)))
+                })
+                .map_err(|reason| err(follower_hint(reason, name, hand_joints, couplings)))?;
+                let k = hand_joints
+                    .iter()
+                    .position(|j| j.actuator == Some(ActuatorId(a)));
+                k.map(|k| (k, value)).ok_or_else(|| {
+                    err(format!(
+                        "{what}: actuator `{name}` does not drive a hand joint (valid: the actuators of {})",
+                        list(&joint_names)
+                    ))
+                })
             })
-            .map_err(|reason| err(follower_hint(reason, name, hand_joints, couplings)))?;
-            let k = hand_joints
-                .iter()
-                .position(|j| j.actuator == Some(ActuatorId(a)));
-            k.map(|k| (k, delta)).ok_or_else(|| {
-                err(format!(
-                    "squeeze: actuator `{name}` does not drive a hand joint (valid: the actuators of {})",
-                    list(&joint_names)
-                ))
-            })
-        })
-        .collect::<Result<Vec<_>, _>>()?;
+            .collect::<Result<Vec<_>, _>>()
+    };
+    let squeeze = by_actuator(&d.squeeze, "squeeze")?;
+    let effort = by_actuator(&d.close.effort, "close.effort")?;
     let touch = d
         .touch
         .as_ref()
@@ -592,6 +624,7 @@ pub(crate) fn resolve_parts(
         digits,
         open,
         squeeze,
+        effort,
         touch,
     })
 }
@@ -639,7 +672,17 @@ mod tests {
             (thumb, "joints = []", "digit `th` needs at least one joint"),
             ("normal = \"+x\"", "normal = \"+z\"", "orthogonal"),
             ("normal = \"+x\"", "normal = \"up\"", "+x"),
-            ("drive = \"position\"", "drive = \"torque\"", "position"),
+            ("drive = \"position\"", "drive = \"force\"", "position"),
+            (
+                "drive = \"position\"",
+                "drive = \"torque\"",
+                "needs [close] effort",
+            ),
+            (
+                "drive = \"position\"",
+                "drive = \"position\"\neffort = { ff_j1 = 0.2 }",
+                "[close] effort is for drive = \"torque\"",
+            ),
             ("name = \"mf\"", "name = \"ff\"", "repeated"),
             (
                 "opposes = true",

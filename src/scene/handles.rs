@@ -10,7 +10,7 @@ use mujoco_rs::prelude::{MjModel, MjtBias, MjtGain, MjtJoint, MjtObjBase, MjtTrn
 pub use coupling::Coupling;
 
 use super::SceneError;
-use super::hand::{Digit, Hand, find, resolve_parts};
+use super::hand::{Digit, Drive, Hand, find, resolve_parts};
 
 /// Name of the object's body, free joint and geom.
 pub const OBJECT: &str = "object";
@@ -93,6 +93,11 @@ pub struct Handles {
     /// The squeeze: (index in `hand_joints`, target past the grasp) for each
     /// squeezed joint's servo, in the servo's units.
     pub squeeze: Vec<(usize, f64)>,
+    /// How validation drives the hand (the description's `close.drive`).
+    pub drive: Drive,
+    /// With [`Drive::Torque`]: (index in `hand_joints`, command while closed)
+    /// for each motor of the description's `close.effort`; empty otherwise.
+    pub close_effort: Vec<(usize, f64)>,
     /// The hand bodies that may touch the object; `None`: every one.
     pub touch: Option<Vec<BodyId>>,
     /// The hand's root body: the nearest common ancestor of the palm's and the
@@ -145,7 +150,8 @@ impl Handles {
         let hand_root = hand_root(model, palm_body, &tips);
         let (arm_joints, hand_joints) = split_joints(model, hand_root);
         let couplings = coupling::couplings(model, &hand_joints).map_err(err)?;
-        check_close(model, &hand_joints, &couplings).map_err(err)?;
+        let drive = hand.description().close.drive;
+        check_close(model, &hand_joints, &couplings, drive).map_err(err)?;
         let parts = resolve_parts(model, hand, &hand_joints, &couplings, |b| {
             is_in_subtree(model, b, hand_root)
         })?;
@@ -164,6 +170,8 @@ impl Handles {
             digits: parts.digits,
             open: parts.open,
             squeeze: parts.squeeze,
+            drive,
+            close_effort: parts.effort,
             touch: parts.touch,
             arm_joints,
             hand_joints,
@@ -219,24 +227,37 @@ impl Handles {
 /// Largest |kp + biasprm₁| of a position servo \[N·m/rad\]: its bias is −kp·q.
 const SERVO_BIAS_TOLERANCE: f64 = 1e-9;
 
-/// Why `actuator` is not a position servo of its joint that validation can
-/// command to the grasp's joint values: a fixed gain kp > 0 with the affine
-/// bias −kp·q (+ damping), gear 1, and a force range that pushes both ways
-/// when the force is limited. `None` when it is one.
-fn not_a_servo(model: &MjModel, a: usize) -> Option<String> {
+/// Why `actuator` cannot drive its joint as `drive` needs: for
+/// [`Drive::Position`] a position servo that validation commands to the
+/// grasp's joint values (a fixed gain kp > 0 with the affine bias −kp·q
+/// (+ damping), gear 1); for [`Drive::Torque`] a motor (a fixed gain > 0,
+/// no bias); for both a force range that pushes both ways when the force is
+/// limited. `None` when it can.
+fn cannot_drive(model: &MjModel, a: usize, drive: Drive) -> Option<String> {
     let (gain, bias) = (model.actuator_gainprm()[a], model.actuator_biasprm()[a]);
     let kp = gain[0];
-    if model.actuator_gaintype()[a] != MjtGain::mjGAIN_FIXED
-        || model.actuator_biastype()[a] != MjtBias::mjBIAS_AFFINE
-        || kp <= 0.0
-        || (bias[1] + kp).abs() > SERVO_BIAS_TOLERANCE
-    {
-        return Some(format!(
-            "is not a position servo (gain kp > 0 fixed, bias affine −kp·q; it has kp = {kp}, bias {}, {})",
-            bias[0], bias[1]
-        ));
+    let fixed = model.actuator_gaintype()[a] == MjtGain::mjGAIN_FIXED && kp > 0.0;
+    let biastype = model.actuator_biastype()[a];
+    match drive {
+        Drive::Position
+            if !fixed
+                || biastype != MjtBias::mjBIAS_AFFINE
+                || (bias[1] + kp).abs() > SERVO_BIAS_TOLERANCE =>
+        {
+            return Some(format!(
+                "is not a position servo (gain kp > 0 fixed, bias affine −kp·q; it has kp = {kp}, bias {}, {})",
+                bias[0], bias[1]
+            ));
+        }
+        Drive::Torque if !fixed || biastype != MjtBias::mjBIAS_NONE => {
+            return Some(format!(
+                "is not a motor (a fixed gain > 0, no bias; it has gain {kp}, bias {}, {})",
+                bias[0], bias[1]
+            ));
+        }
+        _ => {}
     }
-    if model.actuator_gear()[a][0] != 1.0 {
+    if drive == Drive::Position && model.actuator_gear()[a][0] != 1.0 {
         return Some(format!(
             "has gear {} (a servo needs 1)",
             model.actuator_gear()[a][0]
@@ -247,14 +268,16 @@ fn not_a_servo(model: &MjModel, a: usize) -> Option<String> {
         .then(|| format!("cannot push both ways (forcerange {lo} {hi})"))
 }
 
-/// The hand's actuators can close it (the description's `close.drive =
-/// "position"`): every hand joint that follows no other joint ([`Coupling`])
-/// has a position servo ([`not_a_servo`]). The error names the first joint
-/// without one and the joints that have one.
+/// The hand's actuators can close it as the description's `close.drive`
+/// says: every hand joint that follows no other joint ([`Coupling`]) has a
+/// position servo (`position`) or a motor (`torque`) ([`cannot_drive`]). The
+/// error names the first joint without one and the joints that have an
+/// actuator.
 pub(crate) fn check_close(
     model: &MjModel,
     hand_joints: &[RobotJoint],
     couplings: &[Coupling],
+    drive: Drive,
 ) -> Result<(), String> {
     let driven: Vec<&str> = hand_joints
         .iter()
@@ -267,14 +290,22 @@ pub(crate) fn check_close(
         }
         let why = match j.actuator {
             None => "has no actuator".to_string(),
-            Some(a) => match not_a_servo(model, a.0) {
+            Some(a) => match cannot_drive(model, a.0, drive) {
                 Some(why) => format!("has actuator `{}`, which {why}", actuator_name(model, a.0)),
                 None => continue,
             },
         };
         return Err(format!(
-            "the actuators cannot close the hand: joint `{}` {why}; close.drive = \"position\" needs a position servo on every hand joint that follows no other through an <equality><joint> (joints with an actuator: {})",
+            "the actuators cannot close the hand: joint `{}` {why}; close.drive = \"{}\" needs {} on every hand joint that follows no other through an <equality><joint> (joints with an actuator: {})",
             j.name,
+            match drive {
+                Drive::Position => "position",
+                Drive::Torque => "torque",
+            },
+            match drive {
+                Drive::Position => "a position servo",
+                Drive::Torque => "a motor",
+            },
             if driven.is_empty() {
                 "none".to_string()
             } else {

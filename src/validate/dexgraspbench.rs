@@ -146,8 +146,10 @@ pub struct DexGraspBenchReport {
 /// [`DEXGRASPBENCH_CHECK_SECONDS`] the displacement and rotation from the pose
 /// before the close; stop at the first failure (docs/method.md, "Disturbance test").
 ///
-/// Errors: [`ValidationError::NotFloating`] for another scene, no object, a grasp
-/// that does not fit the hand, a joint without a servo, an unstable simulation.
+/// Errors: [`ValidationError::NotFloating`] for another scene,
+/// [`ValidationError::PositionServosOnly`] for a hand that motors drive, no
+/// object, a grasp that does not fit the hand, a joint without a servo, an
+/// unstable simulation.
 pub fn dexgraspbench_test(
     scene: &Scene,
     grasp: &Grasp,
@@ -156,6 +158,9 @@ pub fn dexgraspbench_test(
         return Err(ValidationError::NotFloating);
     }
     let h = scene.handles();
+    if h.drive != crate::scene::Drive::Position {
+        return Err(ValidationError::PositionServosOnly);
+    }
     grasp.check(h)?;
     let test = Test {
         scene,

@@ -92,6 +92,11 @@ pub enum ValidationError {
         /// The joint.
         joint: String,
     },
+    /// DexGraspBench's test on a hand that motors drive.
+    #[error(
+        "DexGraspBench's test drives the hand's position servos; this hand's close.drive is \"torque\" (valid: a hand with close.drive = \"position\")"
+    )]
+    PositionServosOnly,
     /// DexGraspBench's test run outside its floating-hand scene.
     #[error("DexGraspBench's test runs in the floating-hand scene (`Scene::floating`) only")]
     NotFloating,

@@ -281,8 +281,12 @@ impl Placement<'_> {
             Stage::Open,
             steps_of(self.settings.open_duration, dt),
             |s, ctrl| {
-                v.servos
-                    .set_hand_between(ctrl, &v.squeezed, &v.open, minimum_jerk(s))
+                v.servos.set_hand_between(
+                    ctrl,
+                    &v.commands.squeezed,
+                    &v.commands.open,
+                    minimum_jerk(s),
+                )
             },
         )?;
         let duration = self.leg_duration(retreat.length());

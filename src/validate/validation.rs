@@ -14,8 +14,8 @@ use super::surface::check_surface;
 use super::timeline::{FrameCallback, Timeline, minimum_jerk, steps_of};
 use super::{ValidationError, ValidationSettings};
 use crate::scene::{
-    ContactDepth, Data, GeomSet, ObjectHandles, ObjectSurface, Scene, SimulationState,
-    contact_depth,
+    ContactDepth, Data, Drive, GeomSet, Handles, ObjectHandles, ObjectSurface, Scene,
+    SimulationState, contact_depth,
 };
 
 /// Robot–world overlap \[m\] above which the pre-grasp counts as a collision
@@ -66,11 +66,49 @@ pub(super) struct Validation<'a> {
     pub(super) object: ObjectHandles,
     pub(super) servos: Servos,
     arm: &'a [f64],
-    pub(super) open: Vec<f64>,
+    open: Vec<f64>,
     closed: &'a [f64],
-    pub(super) squeezed: Vec<f64>,
+    /// What the hand's actuators are commanded open, closed and squeezed.
+    pub(super) commands: HandCommands,
     /// The object's real surface, when its parts are not.
     surface: Option<Arc<ObjectSurface>>,
+}
+
+/// The hand's actuator commands (`ctrl`, in hand-joint order) open, closed
+/// and squeezed: for [`Drive::Position`] the joint values themselves (the
+/// open shape, the grasp, the squeeze targets); for [`Drive::Torque`] 0, each
+/// motor's `close.effort`, and that plus its `[squeeze]` amount.
+pub(super) struct HandCommands {
+    pub(super) open: Vec<f64>,
+    pub(super) closed: Vec<f64>,
+    pub(super) squeezed: Vec<f64>,
+}
+
+impl HandCommands {
+    fn of(h: &Handles, grasp: &Grasp) -> Self {
+        match h.drive {
+            Drive::Position => Self {
+                open: grasp.open_shape(h),
+                closed: grasp.hand_closed.clone(),
+                squeezed: grasp.squeeze_targets(h),
+            },
+            Drive::Torque => {
+                let mut closed = vec![0.0; h.hand_joints.len()];
+                for &(k, effort) in &h.close_effort {
+                    closed[k] = effort;
+                }
+                let mut squeezed = closed.clone();
+                for &(k, more) in &h.squeeze {
+                    squeezed[k] += more;
+                }
+                Self {
+                    open: vec![0.0; h.hand_joints.len()],
+                    closed,
+                    squeezed,
+                }
+            }
+        }
+    }
 }
 
 /// How far the staged grasp got.
@@ -125,9 +163,9 @@ impl<'a> Validation<'a> {
             object: h.object.clone().ok_or(ValidationError::NoObject)?,
             servos: Servos::resolve(h)?,
             arm: &grasp.arm,
+            commands: HandCommands::of(h, grasp),
             open: grasp.open_shape(h),
             closed: &grasp.hand_closed,
-            squeezed: grasp.squeeze_targets(h),
             surface: scene.object().and_then(|o| o.surface.clone()),
         })
     }
@@ -236,7 +274,7 @@ impl<'a> Validation<'a> {
         let qpos = configuration(self.scene, self.arm, &self.open);
         self.scene.reset(&mut data, &qpos);
         self.servos.set_arm(data.ctrl_mut(), self.arm);
-        self.servos.set_hand(data.ctrl_mut(), &self.open);
+        self.servos.set_hand(data.ctrl_mut(), &self.commands.open);
         data.forward();
         data
     }
@@ -253,7 +291,8 @@ impl<'a> Validation<'a> {
     /// Stages 1–3: close from the open shape to the grasp, squeeze, settle.
     fn close_and_squeeze(&self, timeline: &mut Timeline) -> Result<(), ValidationError> {
         let (settings, servos) = (self.settings, &self.servos);
-        let (open, closed, squeezed) = (&self.open, self.closed, &self.squeezed);
+        let c = &self.commands;
+        let (open, closed, squeezed) = (&c.open, &c.closed, &c.squeezed);
         let dt = timeline.data().model_opt().timestep;
         timeline.run(
             Stage::Close,
