@@ -82,7 +82,7 @@ fn torque_limit(scene: &Scene, joint: &crate::scene::RobotJoint) -> Option<f64> 
 /// their moments about the object's centre of mass balance its weight m·g,
 /// and for every hand variable c with a limited servo, |τ_c| ≤ s·L_c, τ_c =
 /// Σᵢ (Jᵢ-column of c)ᵀ fᵢ (the torque with which the servo presses, a
-/// leader's column carrying its followers', [`super::variables`]). Only the
+/// leader's column carrying its followers', as synthesis optimises them). Only the
 /// fingertip contacts count (no palm, no other link), friction is the object
 /// geom's. `None` when the contacts are undefined or the scene has no object.
 pub fn hold_check(scene: &Scene, kin: &mut Kinematics) -> Option<HoldCheck> {
