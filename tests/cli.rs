@@ -987,6 +987,27 @@ fn bad_hands_give_one_line_errors_naming_the_choices() {
             "{out}"
         );
     }
+    // With no actuator at all it is a kinematic model: the scene builds,
+    // validation refuses it.
+    let actuators = without.find("<actuator>").unwrap()..without.find("</actuator>").unwrap() + 11;
+    let mut kinematic = without.clone();
+    kinematic.replace_range(actuators, "");
+    let path = dir.join("tri3_kinematic.xml");
+    std::fs::write(&path, kinematic).unwrap();
+    let tri3 = include_str!("../assets/hands/tri3.toml");
+    let unsqueezed = dir.join("tri3_kinematic.toml");
+    std::fs::write(&unsqueezed, &tri3[..tri3.find("[squeeze]").unwrap()]).unwrap();
+    let (path, hand) = (path.to_str().unwrap(), unsqueezed.to_str().unwrap());
+    let scene = dexgrasp(&["scene", "--model", path, "--hand", hand]);
+    assert!(
+        scene.status.success(),
+        "{}",
+        String::from_utf8_lossy(&scene.stderr)
+    );
+    assert_one_line_error(
+        &dexgrasp(&["grasp", "--model", path, "--hand", hand]),
+        "has no actuator (validation drives every robot joint through its servo",
+    );
     std::fs::remove_dir_all(&dir).ok();
 }
 

@@ -129,9 +129,11 @@ impl Handles {
     /// and slides below the hand's root), the open pre-shape's joints, the
     /// squeeze's actuators and the touch links; the couplings the model's
     /// joint equalities hold ([`Coupling`]); and that the actuators can close
-    /// the hand (a position servo on every hand joint that follows none,
-    /// `check_close`). Each error is one line naming what is missing and the
-    /// valid names.
+    /// the hand (the drive's actuator on every hand joint that follows none,
+    /// `check_close`), unless the hand has no actuator at all: a kinematic
+    /// model (for `ik`, `quality`, synthesis), which validation refuses
+    /// later. Each error is one line naming what is missing and the valid
+    /// names.
     pub fn resolve(model: &MjModel, hand: &Hand) -> Result<Self, SceneError> {
         let err = |reason: String| SceneError::Hand {
             hand: hand.name().to_string(),
@@ -151,7 +153,9 @@ impl Handles {
         let (arm_joints, hand_joints) = split_joints(model, hand_root);
         let couplings = coupling::couplings(model, &hand_joints).map_err(err)?;
         let drive = hand.description().close.drive;
-        check_close(model, &hand_joints, &couplings, drive).map_err(err)?;
+        if hand_joints.iter().any(|j| j.actuator.is_some()) {
+            check_close(model, &hand_joints, &couplings, drive).map_err(err)?;
+        }
         let parts = resolve_parts(model, hand, &hand_joints, &couplings, |b| {
             is_in_subtree(model, b, hand_root)
         })?;
