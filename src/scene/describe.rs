@@ -16,6 +16,11 @@ use crate::math::{Vec3, rotation_from_xmat};
 const HINGE_SQUEEZE: f64 = 0.1;
 /// Squeeze drafted for a slide's servo \[m\].
 const SLIDE_SQUEEZE: f64 = 0.005;
+/// Closing effort drafted for a motor: this fraction of its force limit (1 in
+/// its units when unlimited).
+const MOTOR_CLOSE: f64 = 0.3;
+/// Squeeze drafted for a motor: this fraction of its force limit, added.
+const MOTOR_SQUEEZE: f64 = 0.1;
 
 /// A drafted description: its TOML text (each guess as a comment line
 /// `# guess: …` at the top) and the guesses.
@@ -430,10 +435,29 @@ fn leader_of(model: &MjModel, j: usize) -> Option<usize> {
         .map(|e| model.eq_obj2id()[e] as usize)
 }
 
-/// `[close]` and `[squeeze]`: position drive, and each digit hinge whose
-/// axis at the open pose lies within 45° of the flexion axis normal × fingers
-/// (or each slide along the normal) squeezed by [`HINGE_SQUEEZE`] or
-/// [`SLIDE_SQUEEZE`] toward its closed end.
+/// Whether actuator `a` is a motor: a fixed gain and no bias.
+fn is_motor(model: &MjModel, a: usize) -> bool {
+    model.actuator_gaintype()[a] == mujoco_rs::prelude::MjtGain::mjGAIN_FIXED
+        && model.actuator_biastype()[a] == mujoco_rs::prelude::MjtBias::mjBIAS_NONE
+}
+
+/// Motor `a`'s force limit toward `sign` (1 when unlimited).
+fn motor_limit(model: &MjModel, a: usize, sign: f64) -> f64 {
+    let [lo, hi] = model.actuator_forcerange()[a];
+    match (model.actuator_forcelimited()[a], sign >= 0.0) {
+        (false, _) => 1.0,
+        (true, true) => hi,
+        (true, false) => -lo,
+    }
+}
+
+/// `[close]` and `[squeeze]`. The pressing actuators: those of each digit
+/// hinge whose axis at the open pose lies within 45° of the flexion axis
+/// normal × fingers (or each slide along the normal), toward its closed end.
+/// Servos: position drive, each pressing one squeezed by [`HINGE_SQUEEZE`] or
+/// [`SLIDE_SQUEEZE`]. Motors (every digit actuator one): torque drive, each
+/// pressing one closing with [`MOTOR_CLOSE`] and squeezing with
+/// [`MOTOR_SQUEEZE`] of its force limit.
 fn close_toml(
     model: &MjModel,
     digits: &[Chain],
@@ -442,8 +466,8 @@ fn close_toml(
     (normal, fingers): (Axis, Axis),
     guesses: &mut Vec<String>,
 ) -> String {
-    let mut squeeze = String::new();
-    let (mut missing, mut coupled) = (Vec::new(), Vec::new());
+    let (mut missing, mut coupled, mut actuators) = (Vec::new(), Vec::new(), Vec::new());
+    let mut pressing: Vec<(usize, f64, f64)> = Vec::new();
     let flexion = normal.vector().cross(&fingers.vector());
     for &j in digits.iter().flat_map(|d| &d.joints) {
         let Some(a) = actuator_of(model, j) else {
@@ -457,6 +481,7 @@ fn close_toml(
             }
             continue;
         };
+        actuators.push(a);
         let axis = turn * Vec3::from(open.xaxis()[j]);
         let (size, reference) = match model.jnt_type()[j] {
             MjtJoint::mjJNT_SLIDE => (SLIDE_SQUEEZE, normal.vector()),
@@ -464,31 +489,58 @@ fn close_toml(
         };
         if axis.dot(&reference).abs() >= FRAC_1_SQRT_2 {
             let toward = (closed_value(model, j) - open_value(model, j)).signum();
-            let actuator = name(model, MjtObjBase::mjOBJ_ACTUATOR, a);
-            squeeze += &format!("{actuator} = {}\n", size * toward);
+            pressing.push((a, toward, size));
         }
     }
-    guesses.push(format!(
-        "squeeze: {HINGE_SQUEEZE} rad toward the closed end on the servos of the hinges about the flexion axis (normal × fingers, within 45° at the open pose), {SLIDE_SQUEEZE} m on slides along the normal"
-    ));
+    let motors = !actuators.is_empty() && actuators.iter().all(|&a| is_motor(model, a));
+    let line = |a: usize, value: f64| {
+        format!("{} = {value}\n", name(model, MjtObjBase::mjOBJ_ACTUATOR, a))
+    };
+    let (drive, mut effort, mut squeeze) = (
+        if motors { "torque" } else { "position" },
+        String::new(),
+        String::new(),
+    );
+    for &(a, toward, size) in &pressing {
+        if motors {
+            let limit = motor_limit(model, a, toward);
+            effort += &line(a, MOTOR_CLOSE * limit * toward);
+            squeeze += &line(a, MOTOR_SQUEEZE * limit * toward);
+        } else {
+            squeeze += &line(a, size * toward);
+        }
+    }
+    guesses.push(if motors {
+        format!(
+            "close.drive = torque: every digit actuator is a motor (fixed gain, no bias); close.effort {MOTOR_CLOSE} and squeeze {MOTOR_SQUEEZE} of each force limit (1 when unlimited) toward the closed end, on the motors of the hinges about the flexion axis (normal × fingers, within 45° at the open pose) and of slides along the normal"
+        )
+    } else {
+        format!(
+            "squeeze: {HINGE_SQUEEZE} rad toward the closed end on the servos of the hinges about the flexion axis (normal × fingers, within 45° at the open pose), {SLIDE_SQUEEZE} m on slides along the normal"
+        )
+    });
     if !coupled.is_empty() {
         guesses.push(format!(
-            "coupled joints (the model's joint equalities; no servo of their own, synthesis derives them): {}",
+            "coupled joints (the model's joint equalities; no actuator of their own, synthesis derives them): {}",
             coupled.join(", ")
         ));
     }
     if missing.is_empty() {
-        guesses.push(
-            "close.drive = position: every digit joint that follows no other has an actuator of its own"
-                .into(),
-        );
+        guesses.push(format!(
+            "close.drive = {drive}: every digit joint that follows no other has an actuator of its own"
+        ));
     } else {
         guesses.push(format!(
-            "close.drive = position, but joints {} have no actuator of their own: validation needs a position servo on every joint that follows no other",
+            "close.drive = {drive}, but joints {} have no actuator of their own: validation needs one on every joint that follows no other",
             missing.join(", ")
         ));
     }
-    format!("\n[close]\ndrive = \"position\"\n\n[squeeze]\n{squeeze}")
+    let effort = if motors {
+        format!("\n[close.effort]\n{effort}")
+    } else {
+        String::new()
+    };
+    format!("\n[close]\ndrive = \"{drive}\"\n{effort}\n[squeeze]\n{squeeze}")
 }
 
 #[cfg(test)]
@@ -583,5 +635,39 @@ mod tests {
                 .keys()
                 .all(|k| !k.ends_with("_j1") || k == "th_j1")
         );
+    }
+
+    /// A hand whose actuators are motors is drafted with the torque drive:
+    /// tri3 with its servos turned into motors (gain 1, ±1 N·m) closes with
+    /// 0.3 N·m and squeezes 0.1 N·m more on the joints tri3's description
+    /// squeezes.
+    #[test]
+    fn a_hand_of_motors_is_drafted_with_the_torque_drive() {
+        let tri3 = include_str!("../../assets/models/tri3.xml");
+        let servo = r#"biastype="affine" gainprm="6" biasprm="0 -6 -0.25""#;
+        assert!(tri3.contains(servo));
+        let motors = tri3.replace(servo, r#"biastype="none" gainprm="1" biasprm="0 0 0""#);
+        let dir = std::env::temp_dir().join(format!("dexgrasp-motors-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("tri3_motors.xml");
+        std::fs::write(&path, motors).unwrap();
+        let draft = describe_hand(&path).unwrap().text;
+        let hand = Hand::parse(&draft, "motors").unwrap();
+        let d = hand.description();
+        assert_eq!(d.close.drive, crate::scene::Drive::Torque, "{draft}");
+        let ours = Hand::builtin("tri3").unwrap();
+        let keys =
+            |m: &std::collections::BTreeMap<String, f64>| m.keys().cloned().collect::<Vec<_>>();
+        assert_eq!(keys(&d.close.effort), keys(&ours.description().squeeze));
+        assert_eq!(keys(&d.squeeze), keys(&ours.description().squeeze));
+        assert!(
+            d.close.effort.values().all(|&e| (e - 0.3).abs() < 1e-12),
+            "{draft}"
+        );
+        assert!(
+            d.squeeze.values().all(|&e| (e - 0.1).abs() < 1e-12),
+            "{draft}"
+        );
+        std::fs::remove_dir_all(&dir).ok();
     }
 }
