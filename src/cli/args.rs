@@ -246,7 +246,7 @@ pub struct SceneArgs {
 /// The robot: a hand and what carries it.
 #[derive(Debug, Args)]
 pub struct RobotArgs {
-    /// The hand: one of ours (allegro_right, tri3) or a description file
+    /// The hand: one of ours (allegro_right, tri3, penta5) or a description file
     /// (TOML, docs/formats.md "Hand description") [default: allegro_right].
     #[arg(long, value_name = "NAME|FILE.toml")]
     pub hand: Option<PathBuf>,

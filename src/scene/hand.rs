@@ -14,15 +14,21 @@ use mujoco_rs::prelude::{MjModel, MjSpec, MjtObjBase, SpecItem};
 use serde::{Deserialize, Serialize};
 
 use super::SceneError;
-use super::handles::{ActuatorId, BodyId, GeomId, JointId, RobotJoint, SiteId};
+use super::handles::{ActuatorId, BodyId, Coupling, GeomId, JointId, RobotJoint, SiteId};
 use crate::math::Vec3;
 
 /// Our right Allegro hand's description (`assets/hands/allegro.toml`), embedded.
 pub const ALLEGRO_HAND: &str = include_str!("../../assets/hands/allegro.toml");
 /// Our three-digit hand's description (`assets/hands/tri3.toml`), embedded.
 pub const TRI3_HAND: &str = include_str!("../../assets/hands/tri3.toml");
+/// Our five-digit hand's description (`assets/hands/penta5.toml`), embedded.
+pub const PENTA5_HAND: &str = include_str!("../../assets/hands/penta5.toml");
 /// Our hands' descriptions by name: `--hand NAME`.
-pub const BUILTIN_HANDS: [(&str, &str); 2] = [("allegro_right", ALLEGRO_HAND), ("tri3", TRI3_HAND)];
+pub const BUILTIN_HANDS: [(&str, &str); 3] = [
+    ("allegro_right", ALLEGRO_HAND),
+    ("tri3", TRI3_HAND),
+    ("penta5", PENTA5_HAND),
+];
 /// Fewest digits a hand may have.
 pub const MIN_DIGITS: usize = 2;
 /// Most digits a hand may have.
@@ -136,17 +142,28 @@ pub struct DigitSpec {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Drive {
-    /// One position servo per hand joint (joint transmission): the close
-    /// commands the grasp's joint values.
+    /// A position servo on every hand joint that follows no other (joint
+    /// transmission): the close commands the grasp's joint values, the
+    /// squeeze presses past them.
     Position,
+    /// A motor (force = gain · ctrl, no bias) on every hand joint that
+    /// follows no other: the close ramps each motor from 0 to its
+    /// `[close] effort`, the squeeze adds its `[squeeze]` amount; the
+    /// joints go where those torques take them.
+    Torque,
 }
 
 /// How the hand closes.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct CloseSpec {
-    /// The actuators' drive (`position`).
+    /// The actuators' drive (`position` or `torque`).
     pub drive: Drive,
+    /// With `drive = "torque"`: actuator = its command while the hand is
+    /// closed, in the actuator's units (N·m for a hinge motor of gain 1);
+    /// actuators not listed stay at 0. Must be empty for `position`.
+    #[serde(default)]
+    pub effort: BTreeMap<String, f64>,
 }
 
 /// A hand description as the TOML file holds it; see the module docs.
@@ -379,7 +396,24 @@ impl HandDescription {
                 all.join(", ")
             ));
         }
-        for (table, values) in [("open", &self.open), ("squeeze", &self.squeeze)] {
+        match (self.close.drive, self.close.effort.is_empty()) {
+            (Drive::Position, false) => {
+                return Err(
+                    "[close] effort is for drive = \"torque\" (motors); position servos close to the grasp's joint values".into(),
+                );
+            }
+            (Drive::Torque, true) => {
+                return Err(
+                    "drive = \"torque\" needs [close] effort: actuator = its closing command (N·m for a hinge motor)".into(),
+                );
+            }
+            _ => {}
+        }
+        for (table, values) in [
+            ("open", &self.open),
+            ("squeeze", &self.squeeze),
+            ("close.effort", &self.close.effort),
+        ] {
             if let Some((k, v)) = values.iter().find(|(_, v)| !v.is_finite()) {
                 return Err(format!("{table}.{k} = {v} must be finite"));
             }
@@ -430,6 +464,7 @@ pub(crate) struct HandParts {
     pub digits: Vec<Digit>,
     pub open: Vec<f64>,
     pub squeeze: Vec<(usize, f64)>,
+    pub effort: Vec<(usize, f64)>,
     pub touch: Option<Vec<BodyId>>,
 }
 
@@ -440,6 +475,17 @@ pub(crate) fn find(
     name: &str,
     what: &str,
 ) -> Result<usize, String> {
+    find_among(model, kind, name, what, |_| true)
+}
+
+/// [`find`], the error naming only the objects of `kind` whose ids `valid` keeps.
+fn find_among(
+    model: &MjModel,
+    kind: MjtObjBase,
+    name: &str,
+    what: &str,
+    valid: impl Fn(usize) -> bool,
+) -> Result<usize, String> {
     model.name_to_id(kind, name).ok_or_else(|| {
         let count = match kind {
             MjtObjBase::mjOBJ_SITE => model.ffi().nsite,
@@ -449,6 +495,7 @@ pub(crate) fn find(
             _ => model.ffi().njnt,
         } as usize;
         let names: Vec<&str> = (0..count)
+            .filter(|&i| valid(i))
             .filter_map(|i| model.id_to_name(kind, i))
             .collect();
         format!(
@@ -457,6 +504,26 @@ pub(crate) fn find(
             list(&names)
         )
     })
+}
+
+/// `reason`, with a hint when `name` is a joint that follows another: its
+/// leader's servo squeezes it.
+fn follower_hint(
+    reason: String,
+    name: &str,
+    hand_joints: &[RobotJoint],
+    couplings: &[Coupling],
+) -> String {
+    let follows = couplings
+        .iter()
+        .find(|c| hand_joints[c.joint].name == name)
+        .map(|c| &hand_joints[c.leader].name);
+    match follows {
+        Some(leader) => {
+            format!("{reason}; `{name}` follows `{leader}` and has no servo: squeeze `{leader}`'s")
+        }
+        None => reason,
+    }
 }
 
 fn kind_name(kind: MjtObjBase) -> &'static str {
@@ -482,10 +549,13 @@ fn list(names: &[&str]) -> String {
 /// `hand` against `model`, whose hand joints are `hand_joints` and whose hand
 /// root is `root`. Each name must be the model's (a digit's joints and the
 /// open pre-shape's must be hand joints; a squeeze actuator must drive one).
+/// The open pre-shape sets no joint that follows another (`couplings`): those
+/// take their leaders' open values through the coupling.
 pub(crate) fn resolve_parts(
     model: &MjModel,
     hand: &Hand,
     hand_joints: &[RobotJoint],
+    couplings: &[Coupling],
     in_hand: impl Fn(usize) -> bool,
 ) -> Result<HandParts, SceneError> {
     let d = hand.description();
@@ -506,10 +576,14 @@ pub(crate) fn resolve_parts(
     for spec in &d.digits {
         let what = format!("digit `{}`", spec.name);
         let site = find(model, MjtObjBase::mjOBJ_SITE, &spec.site, &what).map_err(err)?;
+        let hand_geom = |g: usize| {
+            let collides = model.geom_contype()[g] != 0 || model.geom_conaffinity()[g] != 0;
+            collides && in_hand(model.geom_bodyid()[g] as usize)
+        };
         let geoms = spec
             .geoms
             .iter()
-            .map(|g| find(model, MjtObjBase::mjOBJ_GEOM, g, &what).map(GeomId))
+            .map(|g| find_among(model, MjtObjBase::mjOBJ_GEOM, g, &what, hand_geom).map(GeomId))
             .collect::<Result<Vec<_>, _>>()
             .map_err(err)?;
         let joints = spec
@@ -526,14 +600,21 @@ pub(crate) fn resolve_parts(
         });
     }
     for (name, &v) in &d.open {
-        let (lo, hi) = hand_joints[hand_joint(name, "open")?].range;
+        let k = hand_joint(name, "open")?;
+        if let Some(c) = couplings.iter().find(|c| c.joint == k) {
+            return Err(err(format!(
+                "open: `{name}` follows `{}` (the model's joint equality): set `{}` instead",
+                hand_joints[c.leader].name, hand_joints[c.leader].name
+            )));
+        }
+        let (lo, hi) = hand_joints[k].range;
         if !(lo - 1e-9..=hi + 1e-9).contains(&v) {
             return Err(err(format!(
                 "open.{name} = {v} is outside the joint's range [{lo}, {hi}]"
             )));
         }
     }
-    let open = hand_joints
+    let mut open: Vec<f64> = hand_joints
         .iter()
         .map(|j| {
             d.open
@@ -543,22 +624,31 @@ pub(crate) fn resolve_parts(
                 .clamp(j.range.0, j.range.1)
         })
         .collect();
-    let squeeze = d
-        .squeeze
-        .iter()
-        .map(|(name, &delta)| {
-            let a = find(model, MjtObjBase::mjOBJ_ACTUATOR, name, "squeeze").map_err(err)?;
-            let k = hand_joints
-                .iter()
-                .position(|j| j.actuator == Some(ActuatorId(a)));
-            k.map(|k| (k, delta)).ok_or_else(|| {
-                err(format!(
-                    "squeeze: actuator `{name}` does not drive a hand joint (valid: the actuators of {})",
-                    list(&joint_names)
-                ))
+    for c in couplings {
+        open[c.joint] = c.follow(open[c.leader]);
+    }
+    let by_actuator = |table: &BTreeMap<String, f64>, what: &str| {
+        table
+            .iter()
+            .map(|(name, &value)| {
+                let a = find_among(model, MjtObjBase::mjOBJ_ACTUATOR, name, what, |a| {
+                    hand_joints.iter().any(|j| j.actuator == Some(ActuatorId(a)))
+                })
+                .map_err(|reason| err(follower_hint(reason, name, hand_joints, couplings)))?;
+                let k = hand_joints
+                    .iter()
+                    .position(|j| j.actuator == Some(ActuatorId(a)));
+                k.map(|k| (k, value)).ok_or_else(|| {
+                    err(format!(
+                        "{what}: actuator `{name}` does not drive a hand joint (valid: the actuators of {})",
+                        list(&joint_names)
+                    ))
+                })
             })
-        })
-        .collect::<Result<Vec<_>, _>>()?;
+            .collect::<Result<Vec<_>, _>>()
+    };
+    let squeeze = by_actuator(&d.squeeze, "squeeze")?;
+    let effort = by_actuator(&d.close.effort, "close.effort")?;
     let touch = d
         .touch
         .as_ref()
@@ -578,6 +668,7 @@ pub(crate) fn resolve_parts(
         digits,
         open,
         squeeze,
+        effort,
         touch,
     })
 }
@@ -602,7 +693,7 @@ mod tests {
         assert_eq!(tri.description().digits.len(), 3);
         let e = Hand::named(Path::new("shadow")).unwrap_err().to_string();
         assert!(
-            e.contains("valid: allegro_right, tri3, or a FILE.toml"),
+            e.contains("valid: allegro_right, tri3, penta5, or a FILE.toml"),
             "{e}"
         );
         let names: Vec<&str> = d.digits.iter().map(|d| d.name.as_str()).collect();
@@ -625,7 +716,17 @@ mod tests {
             (thumb, "joints = []", "digit `th` needs at least one joint"),
             ("normal = \"+x\"", "normal = \"+z\"", "orthogonal"),
             ("normal = \"+x\"", "normal = \"up\"", "+x"),
-            ("drive = \"position\"", "drive = \"torque\"", "position"),
+            ("drive = \"position\"", "drive = \"force\"", "position"),
+            (
+                "drive = \"position\"",
+                "drive = \"torque\"",
+                "needs [close] effort",
+            ),
+            (
+                "drive = \"position\"",
+                "drive = \"position\"\neffort = { ff_j1 = 0.2 }",
+                "[close] effort is for drive = \"torque\"",
+            ),
             ("name = \"mf\"", "name = \"ff\"", "repeated"),
             (
                 "opposes = true",

@@ -3,10 +3,14 @@
 //! The rest of the library refers to sites, joints, bodies, geoms and actuators
 //! through these newtypes, never through raw indices or strings.
 
-use mujoco_rs::prelude::{MjModel, MjtJoint, MjtObjBase};
+mod coupling;
+
+use mujoco_rs::prelude::{MjModel, MjtBias, MjtGain, MjtJoint, MjtObjBase, MjtTrn};
+
+pub use coupling::Coupling;
 
 use super::SceneError;
-use super::hand::{Digit, Hand, find, resolve_parts};
+use super::hand::{Digit, Drive, Hand, find, resolve_parts};
 
 /// Name of the object's body, free joint and geom.
 pub const OBJECT: &str = "object";
@@ -89,6 +93,11 @@ pub struct Handles {
     /// The squeeze: (index in `hand_joints`, target past the grasp) for each
     /// squeezed joint's servo, in the servo's units.
     pub squeeze: Vec<(usize, f64)>,
+    /// How validation drives the hand (the description's `close.drive`).
+    pub drive: Drive,
+    /// With [`Drive::Torque`]: (index in `hand_joints`, command while closed)
+    /// for each motor of the description's `close.effort`; empty otherwise.
+    pub close_effort: Vec<(usize, f64)>,
     /// The hand bodies that may touch the object; `None`: every one.
     pub touch: Option<Vec<BodyId>>,
     /// The hand's root body: the nearest common ancestor of the palm's and the
@@ -98,6 +107,9 @@ pub struct Handles {
     pub arm_joints: Vec<RobotJoint>,
     /// Hand joints: the 1-dof joints in the subtree of the hand's root body.
     pub hand_joints: Vec<RobotJoint>,
+    /// The hand joints that follow another through the model's joint
+    /// equalities ([`Coupling`]); empty for a hand without.
+    pub couplings: Vec<Coupling>,
     /// The object, when the model has a body named `object` with a free joint.
     pub object: Option<ObjectHandles>,
     /// The container body, when present.
@@ -115,8 +127,13 @@ impl Handles {
     /// Resolves all handles, the `hand`'s names checked against the model:
     /// its palm site, each digit's site, geoms and joints (hand joints: hinges
     /// and slides below the hand's root), the open pre-shape's joints, the
-    /// squeeze's actuators and the touch links. Each error is one line naming
-    /// what is missing and the valid names.
+    /// squeeze's actuators and the touch links; the couplings the model's
+    /// joint equalities hold ([`Coupling`]); and that the actuators can close
+    /// the hand (the drive's actuator on every hand joint that follows none,
+    /// `check_close`), unless the hand has no actuator at all: a kinematic
+    /// model (for `ik`, `quality`, synthesis), which validation refuses
+    /// later. Each error is one line naming what is missing and the valid
+    /// names.
     pub fn resolve(model: &MjModel, hand: &Hand) -> Result<Self, SceneError> {
         let err = |reason: String| SceneError::Hand {
             hand: hand.name().to_string(),
@@ -134,7 +151,12 @@ impl Handles {
         let palm_body = model.site_bodyid()[palm.0] as usize;
         let hand_root = hand_root(model, palm_body, &tips);
         let (arm_joints, hand_joints) = split_joints(model, hand_root);
-        let parts = resolve_parts(model, hand, &hand_joints, |b| {
+        let couplings = coupling::couplings(model, &hand_joints).map_err(err)?;
+        let drive = hand.description().close.drive;
+        if hand_joints.iter().any(|j| j.actuator.is_some()) {
+            check_close(model, &hand_joints, &couplings, drive).map_err(err)?;
+        }
+        let parts = resolve_parts(model, hand, &hand_joints, &couplings, |b| {
             is_in_subtree(model, b, hand_root)
         })?;
         let hand_geoms = (0..model.ffi().ngeom as usize)
@@ -152,9 +174,12 @@ impl Handles {
             digits: parts.digits,
             open: parts.open,
             squeeze: parts.squeeze,
+            drive,
+            close_effort: parts.effort,
             touch: parts.touch,
             arm_joints,
             hand_joints,
+            couplings,
             object: resolve_object(model),
             container: model
                 .name_to_id(MjtObjBase::mjOBJ_BODY, CONTAINER)
@@ -174,6 +199,131 @@ impl Handles {
     pub fn joint_by_name(&self, name: &str) -> Option<&RobotJoint> {
         self.robot_joints().find(|j| j.name == name)
     }
+
+    /// The coupling that hand joint `k` (index in `hand_joints`) follows, if any.
+    pub fn coupling_of(&self, k: usize) -> Option<&Coupling> {
+        self.couplings.iter().find(|c| c.joint == k)
+    }
+
+    /// The hand joints that follow no other (indices in `hand_joints`, in
+    /// order): the hand's free variables, which determine the others.
+    pub fn independent_joints(&self) -> Vec<usize> {
+        (0..self.hand_joints.len())
+            .filter(|&k| self.coupling_of(k).is_none())
+            .collect()
+    }
+
+    /// Hand joint `k`'s range narrowed so that the joints following it stay
+    /// within theirs (its own range when none follows it).
+    pub fn free_range(&self, k: usize) -> (f64, f64) {
+        coupling::free_range(&self.couplings, &self.hand_joints, k)
+    }
+
+    /// Sets every following joint of `hand` (values in `hand_joints` order)
+    /// from its leader: q = offset + ratio · q_leader.
+    pub fn couple(&self, hand: &mut [f64]) {
+        for c in &self.couplings {
+            hand[c.joint] = c.follow(hand[c.leader]);
+        }
+    }
+}
+
+/// Largest |kp + biasprm₁| of a position servo \[N·m/rad\]: its bias is −kp·q.
+const SERVO_BIAS_TOLERANCE: f64 = 1e-9;
+
+/// Why `actuator` cannot drive its joint as `drive` needs: for
+/// [`Drive::Position`] a position servo that validation commands to the
+/// grasp's joint values (a fixed gain kp > 0 with the affine bias −kp·q
+/// (+ damping), gear 1); for [`Drive::Torque`] a motor (a fixed gain > 0,
+/// no bias); for both a force range that pushes both ways when the force is
+/// limited. `None` when it can.
+fn cannot_drive(model: &MjModel, a: usize, drive: Drive) -> Option<String> {
+    let (gain, bias) = (model.actuator_gainprm()[a], model.actuator_biasprm()[a]);
+    let kp = gain[0];
+    let fixed = model.actuator_gaintype()[a] == MjtGain::mjGAIN_FIXED && kp > 0.0;
+    let biastype = model.actuator_biastype()[a];
+    match drive {
+        Drive::Position
+            if !fixed
+                || biastype != MjtBias::mjBIAS_AFFINE
+                || (bias[1] + kp).abs() > SERVO_BIAS_TOLERANCE =>
+        {
+            return Some(format!(
+                "is not a position servo (gain kp > 0 fixed, bias affine −kp·q; it has kp = {kp}, bias {}, {})",
+                bias[0], bias[1]
+            ));
+        }
+        Drive::Torque if !fixed || biastype != MjtBias::mjBIAS_NONE => {
+            return Some(format!(
+                "is not a motor (a fixed gain > 0, no bias; it has gain {kp}, bias {}, {})",
+                bias[0], bias[1]
+            ));
+        }
+        _ => {}
+    }
+    if drive == Drive::Position && model.actuator_gear()[a][0] != 1.0 {
+        return Some(format!(
+            "has gear {} (a servo needs 1)",
+            model.actuator_gear()[a][0]
+        ));
+    }
+    let [lo, hi] = model.actuator_forcerange()[a];
+    (model.actuator_forcelimited()[a] && !(lo < 0.0 && hi > 0.0))
+        .then(|| format!("cannot push both ways (forcerange {lo} {hi})"))
+}
+
+/// The hand's actuators can close it as the description's `close.drive`
+/// says: every hand joint that follows no other joint ([`Coupling`]) has a
+/// position servo (`position`) or a motor (`torque`) ([`cannot_drive`]). The
+/// error names the first joint without one and the joints that have an
+/// actuator.
+pub(crate) fn check_close(
+    model: &MjModel,
+    hand_joints: &[RobotJoint],
+    couplings: &[Coupling],
+    drive: Drive,
+) -> Result<(), String> {
+    let driven: Vec<&str> = hand_joints
+        .iter()
+        .filter(|j| j.actuator.is_some())
+        .map(|j| j.name.as_str())
+        .collect();
+    for (k, j) in hand_joints.iter().enumerate() {
+        if couplings.iter().any(|c| c.joint == k) {
+            continue;
+        }
+        let why = match j.actuator {
+            None => "has no actuator".to_string(),
+            Some(a) => match cannot_drive(model, a.0, drive) {
+                Some(why) => format!("has actuator `{}`, which {why}", actuator_name(model, a.0)),
+                None => continue,
+            },
+        };
+        return Err(format!(
+            "the actuators cannot close the hand: joint `{}` {why}; close.drive = \"{}\" needs {} on every hand joint that follows no other through an <equality><joint> (joints with an actuator: {})",
+            j.name,
+            match drive {
+                Drive::Position => "position",
+                Drive::Torque => "torque",
+            },
+            match drive {
+                Drive::Position => "a position servo",
+                Drive::Torque => "a motor",
+            },
+            if driven.is_empty() {
+                "none".to_string()
+            } else {
+                driven.join(", ")
+            }
+        ));
+    }
+    Ok(())
+}
+
+fn actuator_name(model: &MjModel, a: usize) -> &str {
+    model
+        .id_to_name(MjtObjBase::mjOBJ_ACTUATOR, a)
+        .unwrap_or("?")
 }
 
 /// Ancestors of `body`, from `body` itself up to (excluding) the world.
@@ -234,7 +384,7 @@ fn robot_joint(model: &MjModel, j: usize) -> RobotJoint {
     let r = model.jnt_range()[j];
     let actuator = (0..model.ffi().nu as usize)
         .find(|&a| {
-            model.actuator_trntype()[a] == mujoco_rs::prelude::MjtTrn::mjTRN_JOINT
+            model.actuator_trntype()[a] == MjtTrn::mjTRN_JOINT
                 && model.actuator_trnid()[a][0] as usize == j
         })
         .map(ActuatorId);

@@ -5,6 +5,7 @@
 use nalgebra::{DMatrix, DVector};
 use serde::{Deserialize, Serialize};
 
+use super::variables::Variables;
 use super::{SynthesisError, SynthesisSettings};
 use crate::math::Vec3;
 use crate::quality::{
@@ -12,7 +13,7 @@ use crate::quality::{
     q_minus, q_plus,
 };
 use crate::scene::{
-    BodyId, GeomDistance, GeomId, GeomPair, Kinematics, ObjectSurface, PairKind, RobotJoint, Scene,
+    BodyId, GeomDistance, GeomId, GeomPair, Kinematics, ObjectSurface, PairKind, Scene,
 };
 
 /// One digit's distance to the object at the answer.
@@ -77,7 +78,7 @@ pub struct PairPenetration {
 pub(crate) struct Residuals {
     /// r: one row per digit, then one per penalised pair.
     pub r: DVector<f64>,
-    /// ∂r/∂q over the hand joints (rows × hand joints).
+    /// ∂r/∂x over the optimiser's variables (rows × [`Variables::len`]).
     pub jac: DMatrix<f64>,
     /// The deepest pair overlap max(0, −d) among the pairs queried \[m\]:
     /// exact whenever it exceeds the penetration allowance (no pair that deep
@@ -108,7 +109,8 @@ const PENALTY_WEIGHT: f64 = 10.0;
 
 /// Everything the objective needs about the scene, resolved once.
 pub(crate) struct HandGeometry {
-    pub joints: Vec<RobotJoint>,
+    /// The optimiser's variables: the hand joints that follow no other.
+    pub variables: Variables,
     /// Each digit's contact geoms, and its site's name.
     digits: Vec<(Vec<GeomId>, String)>,
     /// Hand geoms on links that may not touch the object.
@@ -146,7 +148,7 @@ impl HandGeometry {
             SynthesisError::Scene("an object (a body `object` with a free joint)".into())
         })?;
         Ok(Self {
-            joints: h.hand_joints.clone(),
+            variables: Variables::new(h),
             digits,
             untouchable,
             object: object.geoms.clone(),
@@ -199,18 +201,18 @@ impl HandGeometry {
             .min_by(|a, b| a.distance.distance.total_cmp(&b.distance.distance))
     }
 
-    /// For each hand joint (in [`HandGeometry::joints`]' order), the digits
-    /// whose contact geoms it moves.
+    /// For each variable (in [`Variables`]' order), the digits whose contact
+    /// geoms it moves (through its own joint or a follower's).
     pub fn digits_moved(&self, kin: &Kinematics) -> Vec<Vec<usize>> {
-        self.joints
-            .iter()
-            .map(|j| {
+        (0..self.variables.len())
+            .map(|c| {
                 (0..self.digits.len())
                     .filter(|&d| {
-                        self.digits[d]
-                            .0
-                            .iter()
-                            .any(|&g| kin.joint_moves_body(j.id, kin.geom_body(g)))
+                        self.digits[d].0.iter().any(|&g| {
+                            self.variables
+                                .written(c)
+                                .any(|j| kin.joint_moves_body(j.id, kin.geom_body(g)))
+                        })
                     })
                     .collect()
             })
@@ -254,8 +256,8 @@ impl HandGeometry {
         (d, self.object[i])
     }
 
-    /// Stacked residuals r and Jacobian ∂r/∂q (hand joints) at the kinematics'
-    /// configuration, whose digits' contacts are `tips`: √β (dᵢ − g) for
+    /// Stacked residuals r and Jacobian ∂r/∂x (the [`Variables`]) at the
+    /// kinematics' configuration, whose digits' contacts are `tips`: √β (dᵢ − g) for
     /// the digits (dᵢ from each digit's nearest contact geom), then one row
     /// √(10β)·min(0, d − t) per hand pair whose distance d is below its
     /// threshold t: t = −allowance for hand–hand and hand–object pairs, t =
@@ -297,12 +299,12 @@ impl HandGeometry {
             }
         }
         let mut r = DVector::zeros(rows.len());
-        let mut jac = DMatrix::zeros(rows.len(), self.joints.len());
+        let mut jac = DMatrix::zeros(rows.len(), self.variables.len());
         for (i, (value, weight, d, a, b)) in rows.iter().enumerate() {
             r[i] = *value;
             if let Some(grad) = kin.distance_gradient(d, *a, *b) {
-                for (c, j) in self.joints.iter().enumerate() {
-                    jac[(i, c)] = weight * grad[j.dof_adr];
+                for c in 0..self.variables.len() {
+                    jac[(i, c)] = weight * self.variables.column(&grad, c);
                 }
             }
         }
@@ -339,6 +341,16 @@ impl HandGeometry {
     /// on the object's surface, normal pointing into the object.
     pub fn contacts(&self, tips: &Tips) -> Option<Vec<Contact>> {
         tips.0.iter().map(contact).collect()
+    }
+
+    /// [`Self::contacts`] at the kinematics' configuration, each with the body
+    /// of the digit geom that makes it.
+    pub fn contacts_on(&self, kin: &mut Kinematics) -> Option<Vec<(Contact, BodyId)>> {
+        let tips = self.tips(kin);
+        tips.0
+            .iter()
+            .map(|t| Some((contact(t)?, kin.geom_body(t.geom))))
+            .collect()
     }
 
     /// Q+ of the fingertip contacts `tips` (torques about the object's centre,
@@ -527,11 +539,15 @@ mod tests {
         };
         let at = residuals(kin, q);
         let h = 1e-6;
-        for (c, j) in geometry.joints.iter().enumerate() {
-            let mut plus = q.to_vec();
-            plus[j.qpos_adr] += h;
-            let mut minus = q.to_vec();
-            minus[j.qpos_adr] -= h;
+        let vars = &geometry.variables;
+        let x = vars.read(q);
+        for (c, j) in vars.joints().enumerate() {
+            let (mut plus, mut minus) = (q.to_vec(), q.to_vec());
+            let mut step = x.clone();
+            step[c] += h;
+            vars.write(&step, &mut plus);
+            step[c] -= 2.0 * h;
+            vars.write(&step, &mut minus);
             let rp = residuals(kin, &plus).r;
             let rm = residuals(kin, &minus).r;
             if rows.is_none() {
@@ -550,7 +566,7 @@ mod tests {
     }
 
     /// The hand joint `id`.
-    fn joint(scene: &Scene, id: crate::scene::JointId) -> &RobotJoint {
+    fn joint(scene: &Scene, id: crate::scene::JointId) -> &crate::scene::RobotJoint {
         let joints = &scene.handles().hand_joints;
         joints.iter().find(|j| j.id == id).unwrap()
     }

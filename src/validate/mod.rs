@@ -86,12 +86,17 @@ pub enum ValidationError {
     },
     /// A robot joint without a servo to drive it.
     #[error(
-        "joint `{joint}` has no actuator (validation drives every robot joint through its servo)"
+        "joint `{joint}` has no actuator (validation drives every robot joint through its servo, except a hand joint that follows another through an <equality><joint>)"
     )]
     NoServo {
         /// The joint.
         joint: String,
     },
+    /// DexGraspBench's test on a hand that motors drive.
+    #[error(
+        "DexGraspBench's test drives the hand's position servos; this hand's close.drive is \"torque\" (valid: a hand with close.drive = \"position\")"
+    )]
+    PositionServosOnly,
     /// DexGraspBench's test run outside its floating-hand scene.
     #[error("DexGraspBench's test runs in the floating-hand scene (`Scene::floating`) only")]
     NotFloating,
