@@ -6,7 +6,7 @@
 //! - `<name>.npy` per record (`<name>` the record's file name without
 //!   `.grasp.json`): a pickled dict ([`super::npy`]) with `obj_path` (the object's
 //!   folder, absolute), `obj_scale` (1.0), `obj_pose` (7: x, y, z, qw, qx, qy, qz) and
-//!   `pregrasp_qpos`, `grasp_qpos`, `squeeze_qpos` (each 7 + 16: the hand root body's
+//!   `pregrasp_qpos`, `grasp_qpos`, `squeeze_qpos` (each 7 + n: the hand root body's
 //!   pose, then the hand's joints in the hand model's order, which is the record's
 //!   `joints.hand`), all float64.
 //! - `objects/<object>/`: the object in the folder layout DexGraspBench reads
@@ -16,9 +16,11 @@
 //!   `info/simplified.json` with `scale` 1, `density` 1 and `mass` the mesh's volume
 //!   \[m³\] (DexGraspBench divides the two to find the volume, then sets the density
 //!   that makes its own test mass).
-//! - `hand/allegro_right.xml`: our hand model ([`FloatingHand`]), root body `palm` at
-//!   the origin, so that the free joint DexGraspBench adds places it at the vectors'
-//!   root pose; `hand/dexgrasp_allegro.yaml`: a DexGraspBench hand config for it.
+//! - `hand/<model>.xml`: the records' hand model ([`FloatingHand`]; our Allegro's
+//!   `allegro_right.xml`, root body `palm`), its root at the origin, so that the free
+//!   joint DexGraspBench adds places it at the vectors' root pose;
+//!   `hand/dexgrasp_<hand>.yaml`: a DexGraspBench hand config for it. One hand per
+//!   export.
 //! - `manifest.json`: the grasps, the objects, the hand model and the joint order.
 //!
 //! Poses are those of the record's world frame moved down by the table height
@@ -38,16 +40,22 @@ use crate::scene::{FloatingHand, Kinematics, Scene, SceneError, SceneSource, TAB
 
 /// The `format` field of the manifest.
 pub const MANIFEST_FORMAT: &str = "dexgrasp-dexgraspbench-export";
-/// The manifest version this build writes.
-pub const MANIFEST_VERSION: u32 = 1;
+/// The manifest version this build writes (2: the hand's files are named after
+/// it, any hand of ours or a model file; 1 was the Allegro's only).
+pub const MANIFEST_VERSION: u32 = 2;
 /// Added to every exported position \[m\]: the record's world frame moved down so
 /// that the table top (world z = [`TABLE_TOP_Z`]) is at z = 0.
 pub const FRAME_OFFSET: [f64; 3] = [0.0, 0.0, -TABLE_TOP_Z];
-/// The hand model's file, relative to the export folder.
-pub const HAND_MODEL: &str = "hand/allegro_right.xml";
-/// The DexGraspBench hand config's file (config group `hand`, option
-/// `dexgrasp_allegro`), relative to the export folder.
-pub const HAND_CONFIG: &str = "hand/dexgrasp_allegro.yaml";
+/// The hand model's file, relative to the export folder: `hand/<model>.xml`.
+pub fn hand_model_file(hand: &FloatingHand) -> String {
+    format!("hand/{}.xml", hand.model)
+}
+
+/// The DexGraspBench hand config's file for the hand named `name` (config group
+/// `hand`, option `dexgrasp_<name>`), relative to the export folder.
+pub fn hand_config_file(name: &str) -> String {
+    format!("hand/dexgrasp_{name}.yaml")
+}
 
 /// What can go wrong in an export.
 #[derive(Debug, thiserror::Error)]
@@ -94,13 +102,13 @@ pub struct Manifest {
 /// The exported hand.
 #[derive(Debug, Clone, Serialize)]
 pub struct HandEntry {
-    /// The MJCF file ([`HAND_MODEL`]).
+    /// The MJCF file ([`hand_model_file`]).
     pub model: String,
-    /// The DexGraspBench hand config ([`HAND_CONFIG`]).
+    /// The DexGraspBench hand config ([`hand_config_file`]).
     pub config: String,
     /// The root body, placed by the first 7 numbers of every vector.
     pub root_body: String,
-    /// The joints of the other 16 numbers, in order.
+    /// The joints of the other numbers, in order.
     pub joints: Vec<String>,
     /// The palm site.
     pub palm_site: String,
@@ -201,7 +209,25 @@ pub fn export_records(
     records: &[(PathBuf, GraspRecord)],
     dir: &Path,
 ) -> Result<Manifest, ExportError> {
-    let hand = FloatingHand::allegro()?;
+    let described = match records.first() {
+        Some((_, record)) => record.hand()?,
+        None => crate::scene::Hand::allegro()?,
+    };
+    for (path, record) in records {
+        let other = record.hand()?;
+        if other.hash() != described.hash() {
+            return Err(ExportError::Unsupported {
+                path: path.display().to_string(),
+                reason: format!(
+                    "its hand `{}` is not the first record's `{}`: export one hand at a time",
+                    other.name(),
+                    described.name()
+                ),
+            });
+        }
+    }
+    let hand = FloatingHand::of(&described)?;
+    let (model_file, config_file) = (hand_model_file(&hand), hand_config_file(described.name()));
     let folder = |p: &Path| {
         std::fs::create_dir_all(p).map_err(|e| FileError::Io {
             path: p.display().to_string(),
@@ -216,10 +242,10 @@ pub fn export_records(
     // Every file, relative to `root`, written only once every record has passed.
     let mut files: Vec<(String, Vec<u8>)> = Vec::new();
     let mut write = |relative: &str, bytes: &[u8]| files.push((relative.into(), bytes.to_vec()));
-    write(HAND_MODEL, hand.mjcf.as_bytes());
+    write(&model_file, hand.mjcf.as_bytes());
     write(
-        HAND_CONFIG,
-        hand_config(&hand, &root.join(HAND_MODEL)).as_bytes(),
+        &config_file,
+        hand_config(&hand, described.name(), &root.join(&model_file)).as_bytes(),
     );
 
     let mut objects: Vec<ObjectEntry> = Vec::new();
@@ -231,12 +257,7 @@ pub fn export_records(
             reason,
         };
         let object = match (&record.scene, &record.object) {
-            (SceneSource::Composed { hand: h, .. }, Some(object)) if h == "allegro_right" => object,
-            (SceneSource::Composed { hand: h, .. }, Some(_)) => {
-                return Err(unsupported(format!(
-                    "the hand `{h}` has no export (allegro_right has)"
-                )));
-            }
+            (SceneSource::Composed { .. }, Some(object)) => object,
             _ => {
                 return Err(unsupported(
                     "only records of composed scenes (our arm, hand and object) can be exported, not of a loaded MJCF scene".into(),
@@ -386,8 +407,8 @@ pub fn export_records(
         created_by: format!("dexgrasp {}", env!("CARGO_PKG_VERSION")),
         frame_offset: FRAME_OFFSET,
         hand: HandEntry {
-            model: HAND_MODEL.into(),
-            config: HAND_CONFIG.into(),
+            model: model_file.clone(),
+            config: config_file.clone(),
             root_body: hand.root_body.clone(),
             joints: hand.joints.clone(),
             palm_site: hand.palm_site.clone(),
@@ -446,10 +467,10 @@ fn shifted_pose(pose: [f64; 7]) -> [f64; 7] {
     [p[0], p[1], p[2], pose[3], pose[4], pose[5], pose[6]]
 }
 
-/// The DexGraspBench hand config (a Hydra YAML file of its `hand` group) for our
-/// hand: the model's absolute path, a mocap-driven free root, the finger prefixes,
-/// the bodies whose contacts count, and the fingertip bodies.
-fn hand_config(hand: &FloatingHand, model: &Path) -> String {
+/// The DexGraspBench hand config (a Hydra YAML file of its `hand` group) for the
+/// hand named `name`: the model's absolute path, a mocap-driven free root, the
+/// finger prefixes, the bodies whose contacts count, and the fingertip bodies.
+fn hand_config(hand: &FloatingHand, name: &str, model: &Path) -> String {
     let list = |items: &[String]| {
         let quoted: Vec<String> = items.iter().map(|s| format!("'{s}'")).collect();
         format!("[{}]", quoted.join(", "))
@@ -460,7 +481,7 @@ fn hand_config(hand: &FloatingHand, model: &Path) -> String {
         .map(|s| s.split('_').next().unwrap_or(s).to_string())
         .collect();
     format!(
-        "# DexGraspBench hand config for dexgrasp's Allegro hand, written by dexgrasp {version}.\n\
+        "# DexGraspBench hand config for dexgrasp's hand `{name}`, written by dexgrasp {version}.\n\
          # Root body `{root}` (the free joint DexGraspBench adds places it); joints in order:\n\
          # {joints}.\n\
          xml_path: '{model}'\n\

@@ -22,7 +22,7 @@ use std::path::Path;
 use serde::{Deserialize, Serialize};
 
 pub use dexgraspbench::{
-    ExportError, FRAME_OFFSET, GraspEntry, HAND_CONFIG, HAND_MODEL, HandEntry, MANIFEST_FORMAT,
+    ExportError, FRAME_OFFSET, GraspEntry, HandEntry, MANIFEST_FORMAT, hand_config_file, hand_model_file,
     MANIFEST_VERSION, Manifest, ObjectEntry, export_dexgraspbench, export_records,
 };
 pub use replay::{Replay, Verdict, replay};

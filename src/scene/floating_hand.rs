@@ -1,24 +1,29 @@
-//! Our hand on its own, as a floating hand: [`ALLEGRO_MJCF`] compiled without the
-//! arm, for tools that place a hand by its root pose and fill in its joints (the
+//! A hand on its own, as a floating hand: its model compiled without the arm,
+//! for tools that place a hand by its root pose and fill in its joints (the
 //! DexGraspBench export).
 //!
-//! The file's world holds one body, `palm`, at the origin with the identity
-//! orientation: the hand's root body of [`Handles::hand_root`] (the nearest common
-//! ancestor of the palm site and the digits' sites). A free joint added above it
-//! (as DexGraspBench adds one to the attached world body) therefore places the root
-//! body exactly at the free joint's pose, which is what
+//! The model's world holds one body, the hand's root body of
+//! [`Handles::hand_root`] (the nearest common ancestor of the palm site and the
+//! digits' sites), at the origin with the identity orientation (our models are
+//! written so; a model file's root has its own pose dropped, as when it is
+//! mounted). A free joint added above it (as DexGraspBench adds one to the
+//! attached world body) therefore places the root body exactly at the free
+//! joint's pose, which is what
 //! [`GraspRecord::hand_root_pose`](crate::record::GraspRecord::hand_root_pose) records.
 
 use mujoco_rs::prelude::MjtObjBase;
 
-use super::compose::{ALLEGRO_MJCF, compile, hand_spec};
+use super::compose::{HAND_MODELS, compile, hand_spec, save_mjcf};
 use super::{Hand, Handles, SceneError};
 
 /// The hand model's facts a floating-hand tool needs.
 #[derive(Debug, Clone, PartialEq)]
 pub struct FloatingHand {
-    /// The MJCF text (the file as embedded in the binary).
-    pub mjcf: &'static str,
+    /// The model's name: our model's (`allegro_right`, …) or the model file's stem.
+    pub model: String,
+    /// The MJCF text: our model as embedded in the binary, or a model file as
+    /// MuJoCo saves it (asset paths absolute).
+    pub mjcf: String,
     /// The root body's name (`palm`).
     pub root_body: String,
     /// The hand's joints, in the model's order: the order of its `qpos` after a
@@ -35,13 +40,33 @@ pub struct FloatingHand {
 }
 
 impl FloatingHand {
-    /// Our right Allegro hand. Compiles [`ALLEGRO_MJCF`] alone and checks that its
-    /// root body hangs on the world at the origin with the identity orientation.
+    /// Our right Allegro hand ([`FloatingHand::of`]).
     pub fn allegro() -> Result<Self, SceneError> {
-        let hand = Hand::allegro()?;
-        let (mut spec, _) = hand_spec(&hand)?;
+        Self::of(&Hand::allegro()?)
+    }
+
+    /// The hand that `hand` describes, compiled alone ([`hand_spec`]), its
+    /// root body checked to hang on the world at the origin with the identity
+    /// orientation.
+    pub fn of(hand: &Hand) -> Result<Self, SceneError> {
+        let (mut spec, _) = hand_spec(hand)?;
         let model = compile(&mut spec)?;
-        let handles = Handles::resolve(&model, &hand)?;
+        let (name, mjcf) = match hand.model_file() {
+            Some(file) => (
+                file.file_stem()
+                    .map_or("hand".into(), |s| s.to_string_lossy().to_string()),
+                save_mjcf(&spec)?,
+            ),
+            None => {
+                let wanted = hand.description().model.as_deref().unwrap_or_default();
+                let (name, text) = HAND_MODELS
+                    .iter()
+                    .find(|(n, _)| *n == wanted)
+                    .ok_or(SceneError::Internal("hand_spec found our model"))?;
+                (name.to_string(), text.to_string())
+            }
+        };
+        let handles = Handles::resolve(&model, hand)?;
         let root = handles.hand_root.0;
         let body_name = |b: usize| {
             model
@@ -52,7 +77,7 @@ impl FloatingHand {
         let (pos, quat) = (model.body_pos()[root], model.body_quat()[root]);
         if model.body_parentid()[root] != 0 || pos != [0.0; 3] || quat != [1.0, 0.0, 0.0, 0.0] {
             return Err(SceneError::Model(format!(
-                "allegro_right.xml: the root body `{}` must be a child of the world at the origin, identity orientation (is at {pos:?}, {quat:?})",
+                "{name}: the root body `{}` must be a child of the world at the origin, identity orientation (is at {pos:?}, {quat:?})",
                 body_name(root)
             )));
         }
@@ -64,7 +89,8 @@ impl FloatingHand {
             }
         }
         Ok(Self {
-            mjcf: ALLEGRO_MJCF,
+            model: name,
+            mjcf,
             root_body: body_name(root),
             joints: handles.hand_joints.iter().map(|j| j.name.clone()).collect(),
             palm_site: hand.palm_site().to_string(),
