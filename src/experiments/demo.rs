@@ -398,8 +398,9 @@ fn grasp_section(r: &mut Report, objects: &[ObjectDemo], heights: &[SweepRow]) {
     }
     r.section("Starting height (the seed's Table I, ball)");
     r.paragraph(
-        "The seed synthesised at exactly the starting height and succeeded at 0.13–0.16 m, \
-         failing at 0.12 and 0.18 m. Per starting height, ours (palm distances searched from \
+        "In the course report this project grew from, synthesis at exactly the starting \
+         height succeeded at 0.13–0.16 m and failed at 0.12 and 0.18 m (its Table I). Here, \
+         per starting height, ours (palm distances searched from \
          that height down to 0.09 m, the nearest that closes wins) beside the seed's method \
          (synthesis at exactly that height, no search), both validated in physics; lift is \
          how far the object rose. ○ ours, △ fixed height in the plot.",
