@@ -283,8 +283,8 @@ fn candidates(scene: &Scene, approaches: &[Approach]) -> Vec<Candidate> {
 }
 
 /// The chosen attempt's result with the metrics of its contacts
-/// ([`HandGeometry::quality`] at its `qpos`), the whole search's time and the
-/// starting distance asked for.
+/// ([`HandGeometry::quality`] at its `qpos`) and its hold check, the whole
+/// search's time and the starting distance asked for.
 fn finished(
     scene: &Scene,
     tried: Attempt,
@@ -297,6 +297,7 @@ fn finished(
     kinematics.set_qpos(&result.qpos);
     let tips = geometry.tips(&mut kinematics);
     result.quality = geometry.quality(&kinematics, settings, &tips)?;
+    result.hold = super::hold::check(scene, &geometry, &mut kinematics);
     result.synthesis_ms = started.elapsed().as_secs_f64() * 1e3;
     result.starting_height = settings.height;
     Ok(result)
@@ -410,7 +411,6 @@ fn synthesize_at(
     hand.set(&x);
     let tips = geometry.tips(&mut hand.kinematics);
     let verdict = geometry.verdict(&hand.kinematics, settings, &tips)?;
-    let hold = super::hold::check(scene, &geometry, &mut hand.kinematics);
     let fingers = geometry.fingers(&hand.kinematics, &tips);
     let penetrating_pairs = geometry.penetrations(&mut hand.kinematics, scene);
     let deepest = penetrating_pairs.first();
@@ -471,7 +471,7 @@ fn synthesize_at(
         fingers,
         penetrating_pairs,
         max_pair_penetration,
-        hold,
+        hold: None,
         iterations,
         loss_history: history,
         contact_iteration,
