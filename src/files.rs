@@ -74,7 +74,10 @@ pub fn relative_path(target: &Path, from: &Path) -> std::path::PathBuf {
     else {
         return target.to_path_buf();
     };
-    let (t, f): (Vec<_>, Vec<_>) = (target_abs.components().collect(), from.components().collect());
+    let (t, f): (Vec<_>, Vec<_>) = (
+        target_abs.components().collect(),
+        from.components().collect(),
+    );
     let common = t.iter().zip(&f).take_while(|(a, b)| a == b).count();
     let mut path = std::path::PathBuf::new();
     for _ in common..f.len() {
@@ -299,7 +302,10 @@ mod tests {
             relative_path(&target, &dir.0.join("descriptions")),
             Path::new("../model/hand.xml")
         );
-        assert_eq!(relative_path(&target, &dir.0.join("model")), Path::new("hand.xml"));
+        assert_eq!(
+            relative_path(&target, &dir.0.join("model")),
+            Path::new("hand.xml")
+        );
         let missing = dir.0.join("missing.xml");
         assert_eq!(relative_path(&missing, &dir.0), missing);
     }
@@ -348,7 +354,10 @@ mod tests {
             // A FIFO with no writer: refused, not waited on.
             let dir = TempDir::new("fifo");
             let fifo = dir.0.join("model.xml");
-            let made = std::process::Command::new("mkfifo").arg(&fifo).status().unwrap();
+            let made = std::process::Command::new("mkfifo")
+                .arg(&fifo)
+                .status()
+                .unwrap();
             assert!(made.success());
             let e = read_capped(&fifo, MAX_MODEL_BYTES, "model").unwrap_err();
             assert!(matches!(e, FileError::NotRegular { .. }), "{e}");

@@ -90,7 +90,10 @@ fn a_floating_hands_dataset_is_the_same_on_any_shard_count() {
     let (dir_one, dir_two) = (temp_dir("float-one"), temp_dir("float-two"));
     let one = generate(&floating(1), &dir_one, 2);
     let two = generate(&floating(2), &dir_two, 1);
-    assert!(same_rows(&one, &two), "2 shards on 1 thread differ from 1 on 2");
+    assert!(
+        same_rows(&one, &two),
+        "2 shards on 1 thread differ from 1 on 2"
+    );
     let manifest = dexgrasp::dataset::Manifest::read(&dir_one).unwrap();
     assert_eq!(manifest.spec.arm, Arm::Floating);
     assert_eq!(manifest.joints.arm[0], "float_x");
@@ -104,7 +107,10 @@ fn a_floating_hands_dataset_is_the_same_on_any_shard_count() {
     let e = run_shard(&on_the_arm, &dir_one, Shard { index: 0, count: 1 }, &|_| {})
         .unwrap_err()
         .to_string();
-    assert!(e.contains("its hand is carried by `floating`, not `sawyer`"), "{e}");
+    assert!(
+        e.contains("its hand is carried by `floating`, not `sawyer`"),
+        "{e}"
+    );
 }
 
 /// Chunk files written so far in `dir`'s only shard.

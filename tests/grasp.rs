@@ -129,28 +129,50 @@ fn trials_with_the_same_seed_give_the_same_table() {
     }
 }
 
+/// `trials` randomised trials of each of `objects` by `hand` on `arm`, every
+/// one lifted and held; the record of the last object's first trial, which
+/// replays to the same verdict with every number identical.
+fn recorded_trials(
+    hand: dexgrasp::scene::Hand,
+    arm: dexgrasp::scene::Arm,
+    objects: &[&str],
+    trials: usize,
+) -> dexgrasp::record::GraspRecord {
+    use dexgrasp::experiments::run_trials_with;
+    let robot = dexgrasp::scene::Robot { hand, arm };
+    let tag = format!("{}-{arm}", robot.hand.name());
+    let dir = std::env::temp_dir().join(format!("dexgrasp-{tag}-{}", std::process::id()));
+    let task = TrialTask::Grasp(validated());
+    for name in objects {
+        let object = ObjectSpec::builtin(name).unwrap();
+        let report = run_trials_with(name, &object, &robot, trials, 0, &task, Some(&dir)).unwrap();
+        assert_eq!(
+            report.success_rate, 1.0,
+            "{tag} {name}: {:?}",
+            report.trial_list
+        );
+    }
+    let last = objects.last().unwrap();
+    let record =
+        dexgrasp::record::GraspRecord::read(&dir.join(format!("{last}_0000.grasp.json"))).unwrap();
+    let again = dexgrasp::record::replay(&record).unwrap();
+    assert!(
+        again.agrees && again.identical,
+        "{tag}: {:?}",
+        again.replayed
+    );
+    std::fs::remove_dir_all(&dir).ok();
+    record
+}
+
 /// Our three-digit hand on the arm, from its description: randomised balls
 /// are lifted and held, and every record names the hand and replays the same.
 #[test]
 fn the_three_digit_hand_grasps_randomised_balls() {
-    use dexgrasp::experiments::run_trials_with;
-    use dexgrasp::scene::{Arm, Hand, Robot};
-    let robot = Robot {
-        hand: Hand::builtin("tri3").unwrap(),
-        arm: Arm::Sawyer,
-    };
-    let ball = ObjectSpec::builtin("ball").unwrap();
-    let dir = std::env::temp_dir().join(format!("dexgrasp-tri3-{}", std::process::id()));
-    let task = TrialTask::Grasp(validated());
-    let report = run_trials_with("ball", &ball, &robot, 4, 0, &task, Some(&dir)).unwrap();
-    assert_eq!(report.success_rate, 1.0, "{:?}", report.trial_list);
-    let path = dir.join("ball_0000.grasp.json");
-    let record = dexgrasp::record::GraspRecord::read(&path).unwrap();
+    use dexgrasp::scene::{Arm, Hand};
+    let record = recorded_trials(Hand::builtin("tri3").unwrap(), Arm::Sawyer, &["ball"], 4);
     assert_eq!(record.hand.as_ref().unwrap().name, "tri3");
     assert_eq!(record.joints.hand.len(), 8);
-    let again = dexgrasp::record::replay(&record).unwrap();
-    assert!(again.agrees && again.identical, "{:?}", again.replayed);
-    std::fs::remove_dir_all(&dir).ok();
 }
 
 /// Our Allegro floating (no arm, the palm on six servoed virtual joints):
@@ -158,24 +180,14 @@ fn the_three_digit_hand_grasps_randomised_balls() {
 /// floating scene and replays the same.
 #[test]
 fn a_floating_hand_grasps_randomised_balls_and_cubes() {
-    use dexgrasp::experiments::run_trials_with;
-    use dexgrasp::scene::{Arm, FLOAT_JOINTS, Hand, Robot};
-    let robot = Robot {
-        hand: Hand::allegro().unwrap(),
-        arm: Arm::Floating,
-    };
-    let dir = std::env::temp_dir().join(format!("dexgrasp-floating-{}", std::process::id()));
-    let task = TrialTask::Grasp(validated());
-    for name in ["ball", "cube"] {
-        let object = ObjectSpec::builtin(name).unwrap();
-        let report = run_trials_with(name, &object, &robot, 4, 0, &task, Some(&dir)).unwrap();
-        assert_eq!(report.success_rate, 1.0, "{name}: {:?}", report.trial_list);
-    }
-    let record = dexgrasp::record::GraspRecord::read(&dir.join("cube_0000.grasp.json")).unwrap();
+    use dexgrasp::scene::{Arm, FLOAT_JOINTS, Hand};
+    let record = recorded_trials(
+        Hand::allegro().unwrap(),
+        Arm::Floating,
+        &["ball", "cube"],
+        4,
+    );
     assert_eq!(record.joints.arm, FLOAT_JOINTS);
-    let again = dexgrasp::record::replay(&record).unwrap();
-    assert!(again.agrees && again.identical, "{:?}", again.replayed);
-    std::fs::remove_dir_all(&dir).ok();
 }
 
 /// Our five-digit hand with coupled distal joints, from its description:
@@ -184,18 +196,8 @@ fn a_floating_hand_grasps_randomised_balls_and_cubes() {
 /// replays the same.
 #[test]
 fn the_five_digit_hand_with_coupled_joints_grasps_randomised_balls() {
-    use dexgrasp::experiments::run_trials_with;
-    use dexgrasp::scene::{Arm, Hand, Robot};
-    let robot = Robot {
-        hand: Hand::builtin("penta5").unwrap(),
-        arm: Arm::Sawyer,
-    };
-    let ball = ObjectSpec::builtin("ball").unwrap();
-    let dir = std::env::temp_dir().join(format!("dexgrasp-penta5-{}", std::process::id()));
-    let task = TrialTask::Grasp(validated());
-    let report = run_trials_with("ball", &ball, &robot, 3, 0, &task, Some(&dir)).unwrap();
-    assert_eq!(report.success_rate, 1.0, "{:?}", report.trial_list);
-    let record = dexgrasp::record::GraspRecord::read(&dir.join("ball_0000.grasp.json")).unwrap();
+    use dexgrasp::scene::{Arm, Hand};
+    let record = recorded_trials(Hand::builtin("penta5").unwrap(), Arm::Sawyer, &["ball"], 3);
     assert_eq!(record.hand.as_ref().unwrap().name, "penta5");
     let names = &record.joints.hand;
     assert_eq!(names.len(), 22);
@@ -208,7 +210,4 @@ fn the_five_digit_hand_with_coupled_joints_grasps_randomised_balls() {
         assert!((j1 - j2).abs() < 1e-12, "{finger}: j1 {j1}, j2 {j2}");
         assert!(j2 > 0.0, "{finger} curls");
     }
-    let again = dexgrasp::record::replay(&record).unwrap();
-    assert!(again.agrees && again.identical, "{:?}", again.replayed);
-    std::fs::remove_dir_all(&dir).ok();
 }

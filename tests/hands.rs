@@ -100,7 +100,11 @@ fn a_users_hand_file_composes_grasps_and_replays_on_the_arm_and_floating() {
         assert_eq!(report.success_rate, 1.0, "{arm}: {:?}", report.trial_list);
         let record = GraspRecord::read(&records.join("ball_0000.grasp.json")).unwrap();
         let again = replay(&record).unwrap();
-        assert!(again.agrees && again.identical, "{arm}: {:?}", again.replayed);
+        assert!(
+            again.agrees && again.identical,
+            "{arm}: {:?}",
+            again.replayed
+        );
     }
     std::fs::remove_dir_all(&dir).ok();
 }
@@ -111,7 +115,10 @@ fn a_users_hand_that_is_missing_floats_freely_or_sits_inside_the_arm_is_one_clea
     let path = users_hand(&dir);
     std::fs::remove_file(dir.join("model/my_tri.xml")).unwrap();
     let e = Hand::read(&path).unwrap_err().to_string();
-    assert!(e.contains("model `../model/my_tri.xml`") && !e.contains('\n'), "{e}");
+    assert!(
+        e.contains("model `../model/my_tri.xml`") && !e.contains('\n'),
+        "{e}"
+    );
     // A root body on a free joint (as a floating hand's file may have it).
     let floating = TRI3_MJCF.replacen(
         r#"<body name="tri_palm" childclass="tri" gravcomp="1">"#,
@@ -139,7 +146,9 @@ fn a_users_hand_that_is_missing_floats_freely_or_sits_inside_the_arm_is_one_clea
         .unwrap_err()
         .to_string();
     assert!(
-        e.contains("the hand is inside the arm: geoms `") && e.contains("forearm") && !e.contains('\n'),
+        e.contains("the hand is inside the arm: geoms `")
+            && e.contains("forearm")
+            && !e.contains('\n'),
         "{e}"
     );
     Scene::build_on(&ball, &hand, Arm::Floating).unwrap();

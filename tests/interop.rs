@@ -142,20 +142,42 @@ fn every_hand_of_ours_exports_and_one_hand_at_a_time() {
     for (hand, arm, joints) in [("tri3", "floating", 8), ("penta5", "sawyer", 22)] {
         let grasps = dir.join(format!("grasp-{hand}"));
         let g = grasps.to_str().unwrap();
-        let run = dexgrasp(&["grasp", "--object", "ball", "--hand", hand, "--arm", arm, "--out", g]);
+        let run = dexgrasp(&[
+            "grasp", "--object", "ball", "--hand", hand, "--arm", arm, "--out", g,
+        ]);
         ok(&run, &format!("grasp {hand}"));
         let out = dir.join(format!("dgb-{hand}"));
-        let export = dexgrasp(&["export", "dexgraspbench", g, "--out", out.to_str().unwrap(), "--json"]);
+        let export = dexgrasp(&[
+            "export",
+            "dexgraspbench",
+            g,
+            "--out",
+            out.to_str().unwrap(),
+            "--json",
+        ]);
         ok(&export, &format!("export {hand}"));
         let manifest: serde_json::Value = serde_json::from_slice(&export.stdout).unwrap();
         assert_eq!(manifest["hand"]["model"], format!("hand/{hand}.xml"));
-        assert_eq!(manifest["hand"]["config"], format!("hand/dexgrasp_{hand}.yaml"));
+        assert_eq!(
+            manifest["hand"]["config"],
+            format!("hand/dexgrasp_{hand}.yaml")
+        );
         assert_eq!(manifest["hand"]["joints"].as_array().unwrap().len(), joints);
-        let check = Command::new(&python).arg(&script).arg(&out).output().expect("python runs");
+        let check = Command::new(&python)
+            .arg(&script)
+            .arg(&out)
+            .output()
+            .expect("python runs");
         ok(&check, &format!("check_dexgraspbench_export.py {hand}"));
-        assert!(String::from_utf8_lossy(&check.stdout).contains("floating hand"), "{hand}");
+        assert!(
+            String::from_utf8_lossy(&check.stdout).contains("floating hand"),
+            "{hand}"
+        );
     }
-    let (tri3, penta5) = (dir.join("grasp-tri3/ball.grasp.json"), dir.join("grasp-penta5/ball.grasp.json"));
+    let (tri3, penta5) = (
+        dir.join("grasp-tri3/ball.grasp.json"),
+        dir.join("grasp-penta5/ball.grasp.json"),
+    );
     let out = dir.join("mixed");
     let o = dexgrasp(&[
         "export",
@@ -167,7 +189,10 @@ fn every_hand_of_ours_exports_and_one_hand_at_a_time() {
     ]);
     assert_eq!(o.status.code(), Some(1));
     let err = String::from_utf8_lossy(&o.stderr);
-    assert!(err.contains("export one hand at a time") && err.lines().count() == 1, "{err}");
+    assert!(
+        err.contains("export one hand at a time") && err.lines().count() == 1,
+        "{err}"
+    );
     assert!(!out.join("manifest.json").exists(), "nothing written");
 }
 

@@ -164,7 +164,11 @@ fn step_times(spec: &DatasetSpec, o: usize) -> Result<Option<(f64, f64)>, Datase
         let report = validate_grasp(&scene, &record.to_grasp(), settings)
             .map_err(|e| DatasetError::Bad(e.to_string()))?;
         let (steps1, seconds1) = step_clock();
-        (steps, seconds, timed) = (steps + steps1 - steps0, seconds + seconds1 - seconds0, timed + 1);
+        (steps, seconds, timed) = (
+            steps + steps1 - steps0,
+            seconds + seconds1 - seconds0,
+            timed + 1,
+        );
         if held.is_none() {
             held = Some(held_step_us(&scene, &report.final_state)?);
         }
@@ -174,10 +178,7 @@ fn step_times(spec: &DatasetSpec, o: usize) -> Result<Option<(f64, f64)>, Datase
 
 /// One held step's time \[µs\] from `state`: the fastest of three runs of
 /// [`TIMED_STEPS`].
-fn held_step_us(
-    scene: &Scene,
-    state: &crate::scene::SimulationState,
-) -> Result<f64, DatasetError> {
+fn held_step_us(scene: &Scene, state: &crate::scene::SimulationState) -> Result<f64, DatasetError> {
     let mut data = scene.start_data();
     let runs = (0..3)
         .map(|_| {

@@ -8,8 +8,8 @@ use rand::RngExt;
 use serde::{Deserialize, Serialize};
 
 use crate::math::Vec3;
-use crate::scene::Arm;
 use crate::random::seeded_rng;
+use crate::scene::Arm;
 use crate::synthesis::Approach;
 
 /// Stream key of dataset draws: b"dataset" as a little-endian number.

@@ -110,10 +110,14 @@ impl Manifest {
                 a.shards, b.shards
             ))
         } else if a.arm != b.arm {
-            Some(format!("its hand is carried by `{}`, not `{}`", a.arm, b.arm))
+            Some(format!(
+                "its hand is carried by `{}`, not `{}`",
+                a.arm, b.arm
+            ))
         } else if a.hand != b.hand {
             let name = |h: &Option<crate::record::HandRecord>| {
-                h.as_ref().map_or("allegro_right".to_string(), |h| h.name.clone())
+                h.as_ref()
+                    .map_or("allegro_right".to_string(), |h| h.name.clone())
             };
             Some(format!(
                 "its hand is `{}` (another description than `{}`)",

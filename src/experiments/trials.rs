@@ -327,7 +327,15 @@ pub fn run_trials(
     task: &TrialTask,
     records: Option<&Path>,
 ) -> Result<TrialReport, ExperimentError> {
-    run_trials_with(name, object, &Robot::allegro()?, trials, seed, task, records)
+    run_trials_with(
+        name,
+        object,
+        &Robot::allegro()?,
+        trials,
+        seed,
+        task,
+        records,
+    )
 }
 
 /// Runs `trials` randomised trials of `object` (the label `name` in the

@@ -22,8 +22,8 @@ use std::path::Path;
 use serde::{Deserialize, Serialize};
 
 pub use dexgraspbench::{
-    ExportError, FRAME_OFFSET, GraspEntry, HandEntry, MANIFEST_FORMAT, hand_config_file, hand_model_file,
-    MANIFEST_VERSION, Manifest, ObjectEntry, export_dexgraspbench, export_records,
+    ExportError, FRAME_OFFSET, GraspEntry, HandEntry, MANIFEST_FORMAT, MANIFEST_VERSION, Manifest,
+    ObjectEntry, export_dexgraspbench, export_records, hand_config_file, hand_model_file,
 };
 pub use replay::{Replay, Verdict, replay};
 

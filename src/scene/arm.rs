@@ -22,7 +22,14 @@ use crate::math::{Vec3, wxyz};
 pub const ARM_START: [f64; 7] = [0.0, -0.8, 0.0, 2.0, 0.0, -1.2, 3.2];
 /// The floating mount's start: the palm 30 cm above the table's object spot
 /// \[m\], yaw, pitch and roll 0 (palm down, fingers along +x).
-pub const FLOAT_START: [f64; 6] = [TABLE_SPOT_XY[0], TABLE_SPOT_XY[1], TABLE_TOP_Z + 0.3, 0.0, 0.0, 0.0];
+pub const FLOAT_START: [f64; 6] = [
+    TABLE_SPOT_XY[0],
+    TABLE_SPOT_XY[1],
+    TABLE_TOP_Z + 0.3,
+    0.0,
+    0.0,
+    0.0,
+];
 /// The floating mount's joints, in chain order: slides x, y, z \[m\], hinges
 /// yaw, pitch, roll \[rad\].
 pub const FLOAT_JOINTS: [&str; 6] = [
@@ -78,7 +85,9 @@ pub const ARMS: [(&str, Arm); 2] = [("sawyer", Arm::Sawyer), ("floating", Arm::F
 impl Arm {
     /// The arm's name (`sawyer`, `floating`).
     pub fn name(self) -> &'static str {
-        ARMS.iter().find(|(_, a)| *a == self).map_or("sawyer", |(n, _)| n)
+        ARMS.iter()
+            .find(|(_, a)| *a == self)
+            .map_or("sawyer", |(n, _)| n)
     }
 
     /// The arm a composed scene's source names; `None` for any other source.
@@ -101,10 +110,13 @@ impl Arm {
 impl std::str::FromStr for Arm {
     type Err = String;
     fn from_str(s: &str) -> Result<Self, Self::Err> {
-        ARMS.iter().find(|(n, _)| *n == s).map(|(_, a)| *a).ok_or_else(|| {
-            let valid: Vec<&str> = ARMS.iter().map(|(n, _)| *n).collect();
-            format!("unknown arm `{s}` (valid: {})", valid.join(", "))
-        })
+        ARMS.iter()
+            .find(|(n, _)| *n == s)
+            .map(|(_, a)| *a)
+            .ok_or_else(|| {
+                let valid: Vec<&str> = ARMS.iter().map(|(n, _)| *n).collect();
+                format!("unknown arm `{s}` (valid: {})", valid.join(", "))
+            })
     }
 }
 
@@ -290,8 +302,16 @@ mod tests {
             assert!((palm - Vec3::new(x, y, z)).norm() < 1e-9);
             let r = k.site_rotation(h.palm);
             let spec = &hand.description().palm;
-            assert!((r * spec.normal.vector() + Vec3::z()).norm() < 1e-9, "{}", hand.name());
-            assert!((r * spec.fingers.vector() - Vec3::x()).norm() < 1e-9, "{}", hand.name());
+            assert!(
+                (r * spec.normal.vector() + Vec3::z()).norm() < 1e-9,
+                "{}",
+                hand.name()
+            );
+            assert!(
+                (r * spec.fingers.vector() - Vec3::x()).norm() < 1e-9,
+                "{}",
+                hand.name()
+            );
         }
     }
 }

@@ -341,7 +341,11 @@ fn our_hand_model(description: &Hand) -> Result<(&'static str, &'static str), Sc
 pub(crate) fn user_hand(path: &Path) -> Result<MjSpec, SceneError> {
     let path = &super::model_file::checked_model_file(path, "hand model")?;
     let mut spec = MjSpec::from_xml(path).map_err(|e| {
-        SceneError::Model(format!("{}: {}", path.display(), super::one_line(&e.to_string())))
+        SceneError::Model(format!(
+            "{}: {}",
+            path.display(),
+            super::one_line(&e.to_string())
+        ))
     })?;
     let folder = path.parent().unwrap_or(Path::new("."));
     let (meshdir, texturedir) = (
@@ -352,26 +356,20 @@ pub(crate) fn user_hand(path: &Path) -> Result<MjSpec, SceneError> {
         (!file.is_empty() && Path::new(file).is_relative())
             .then(|| dir.join(file).display().to_string())
     };
-    for mesh in spec.mesh_iter_mut() {
-        if let Some(f) = absolute(&meshdir, mesh.file()) {
-            mesh.set_file(&f);
-        }
+    // Each asset kind is its own type with the same `file` accessors.
+    macro_rules! make_absolute {
+        ($assets:expr, $dir:expr) => {
+            for asset in $assets {
+                if let Some(f) = absolute($dir, asset.file()) {
+                    asset.set_file(&f);
+                }
+            }
+        };
     }
-    for hfield in spec.hfield_iter_mut() {
-        if let Some(f) = absolute(&meshdir, hfield.file()) {
-            hfield.set_file(&f);
-        }
-    }
-    for skin in spec.skin_iter_mut() {
-        if let Some(f) = absolute(&meshdir, skin.file()) {
-            skin.set_file(&f);
-        }
-    }
-    for texture in spec.texture_iter_mut() {
-        if let Some(f) = absolute(&texturedir, texture.file()) {
-            texture.set_file(&f);
-        }
-    }
+    make_absolute!(spec.mesh_iter_mut(), &meshdir);
+    make_absolute!(spec.hfield_iter_mut(), &meshdir);
+    make_absolute!(spec.skin_iter_mut(), &meshdir);
+    make_absolute!(spec.texture_iter_mut(), &texturedir);
     spec.compiler_mut().set_meshdir("");
     spec.compiler_mut().set_texturedir("");
     Ok(spec)

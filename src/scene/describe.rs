@@ -68,7 +68,11 @@ fn toml_key(name: &str) -> String {
         && name
             .chars()
             .all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-');
-    if bare { name.to_string() } else { format!("{name:?}") }
+    if bare {
+        name.to_string()
+    } else {
+        format!("{name:?}")
+    }
 }
 
 fn name(model: &MjModel, kind: MjtObjBase, id: usize) -> String {
@@ -416,7 +420,10 @@ fn open_toml(model: &MjModel, joints: &[usize], guesses: &mut Vec<String>) -> St
     for &j in joints {
         let v = open_value(model, j);
         if v != 0.0 {
-            text += &format!("{} = {v}\n", toml_key(&name(model, MjtObjBase::mjOBJ_JOINT, j)));
+            text += &format!(
+                "{} = {v}\n",
+                toml_key(&name(model, MjtObjBase::mjOBJ_JOINT, j))
+            );
         }
     }
     guesses.push(
@@ -505,7 +512,10 @@ fn close_toml(
     }
     let motors = !actuators.is_empty() && actuators.iter().all(|&a| is_motor(model, a));
     let line = |a: usize, value: f64| {
-        format!("{} = {value}\n", toml_key(&name(model, MjtObjBase::mjOBJ_ACTUATOR, a)))
+        format!(
+            "{} = {value}\n",
+            toml_key(&name(model, MjtObjBase::mjOBJ_ACTUATOR, a))
+        )
     };
     let (drive, mut effort, mut squeeze) = (
         if motors { "torque" } else { "position" },
@@ -583,7 +593,9 @@ mod tests {
         assert_eq!(fingers(&d.squeeze), fingers(&o.squeeze));
         assert!(draft.guesses.len() >= 8 && draft.text.starts_with("# guess: palm body `palm`"));
         // The draft, naming our model, fits the composed scene.
-        let text = draft.text.replace("model = \"x.xml\"", "model = \"allegro_right\"");
+        let text = draft
+            .text
+            .replace("model = \"x.xml\"", "model = \"allegro_right\"");
         let drafted = Hand::parse(&text, "draft.toml").unwrap();
         Scene::build_with(&ObjectSpec::builtin("ball").unwrap(), &drafted).unwrap();
     }
@@ -609,7 +621,8 @@ mod tests {
     #[test]
     fn our_three_digit_hand_is_drafted_as_described() {
         let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/models/tri3.xml");
-        let drafted = Hand::parse(&describe_hand(&path, "x.xml").unwrap().text, "tri3 draft").unwrap();
+        let drafted =
+            Hand::parse(&describe_hand(&path, "x.xml").unwrap().text, "tri3 draft").unwrap();
         let ours = Hand::builtin("tri3").unwrap();
         let (d, o) = (drafted.description(), ours.description());
         assert_eq!(

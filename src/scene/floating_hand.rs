@@ -45,7 +45,7 @@ impl FloatingHand {
         Self::of(&Hand::allegro()?)
     }
 
-    /// The hand that `hand` describes, compiled alone ([`hand_spec`]), its
+    /// The hand that `hand` describes, its model compiled alone, its
     /// root body checked to hang on the world at the origin with the identity
     /// orientation.
     pub fn of(hand: &Hand) -> Result<Self, SceneError> {

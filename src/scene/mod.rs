@@ -43,12 +43,12 @@ use mujoco_rs::prelude::{MjData, MjModel, MjSpec, MjtObjBase};
 
 use crate::math;
 
+pub use arm::{ARM_START, ARMS, Arm, FLOAT_JOINTS, FLOAT_START, Robot};
 pub use compose::{
     ALLEGRO_MJCF, ARM_BASE, DEXGRASPBENCH_CONDIM, DEXGRASPBENCH_FRICTION,
     DEXGRASPBENCH_HAND_SOLIMP, DEXGRASPBENCH_HAND_SOLREF, DEXGRASPBENCH_OBJECT_MASS,
     HAND_FREE_JOINT, HAND_MOCAP, HAND_MODELS, SAWYER_MJCF, START_KEY, TRI3_MJCF,
 };
-pub use arm::{ARM_START, ARMS, Arm, FLOAT_JOINTS, FLOAT_START, Robot};
 pub use contacts::{ContactDepth, GeomSet, contact_depth};
 pub use container::ContainerSpec;
 pub use decompose::{
@@ -67,8 +67,8 @@ pub use handles::{
 };
 pub use kinematics::{GeomDistance, Kinematics};
 pub use mesh::{TriangleMesh, WELD_TOLERANCE};
-pub use model_file::MAX_INCLUDES;
 pub use mesh_object::{DecompositionReport, ObjectSurface};
+pub use model_file::MAX_INCLUDES;
 pub use object::{
     BUILTIN_OBJECTS, MAX_EXTENT, MAX_MASS, MAX_POSITION, ObjectSpec, Part, SHAPE_SPECS, Shape,
     TABLE_SPOT_XY, TABLE_TOP_Z, part_name,

@@ -89,15 +89,29 @@ mod tests {
         std::fs::create_dir_all(dir.join("sub")).unwrap();
         let main = dir.join("main.xml");
         std::fs::write(&main, r#"<mujoco><include file="sub/part.xml"/></mujoco>"#).unwrap();
-        let e = checked_model_file(&main, "model file").unwrap_err().to_string();
-        assert!(e.contains("<include file=\"sub/part.xml\">") && !e.contains('\n'), "{e}");
+        let e = checked_model_file(&main, "model file")
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("<include file=\"sub/part.xml\">") && !e.contains('\n'),
+            "{e}"
+        );
         // Included from its own folder, cycles followed once.
-        std::fs::write(dir.join("sub/part.xml"), r#"<mujoco><include file="../main.xml"/></mujoco>"#).unwrap();
-        assert_eq!(checked_model_file(&main, "model file").unwrap(), std::fs::canonicalize(&main).unwrap());
+        std::fs::write(
+            dir.join("sub/part.xml"),
+            r#"<mujoco><include file="../main.xml"/></mujoco>"#,
+        )
+        .unwrap();
+        assert_eq!(
+            checked_model_file(&main, "model file").unwrap(),
+            std::fs::canonicalize(&main).unwrap()
+        );
         // A huge include is refused before MuJoCo reads it.
         let huge = std::fs::File::create(dir.join("sub/part.xml")).unwrap();
         huge.set_len(MAX_MODEL_BYTES + 1).unwrap();
-        let e = checked_model_file(&main, "model file").unwrap_err().to_string();
+        let e = checked_model_file(&main, "model file")
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("larger than the 64 MiB"), "{e}");
         std::fs::remove_dir_all(&dir).ok();
     }

@@ -139,17 +139,14 @@ pub struct DexGraspBenchReport {
 /// must be empty; its pre-grasp is [`Grasp::open_shape`], its squeeze
 /// [`Grasp::squeeze_targets`] (the hand's squeeze when it has none).
 ///
-/// A pre-grasp penetration over [`DEXGRASPBENCH_MAX_PENETRATION`] fails outright.
-/// Then for −x, +x, −y, +y, −z, +z: reset to the pre-grasp, close linearly to
-/// the grasp and then to the squeeze ([`DEXGRASPBENCH_STAGE_SECONDS`] each),
-/// push with F = 10·m for [`DEXGRASPBENCH_PUSH_SECONDS`], checking every
-/// [`DEXGRASPBENCH_CHECK_SECONDS`] the displacement and rotation from the pose
-/// before the close; stop at the first failure (docs/method.md, "Disturbance test").
+/// A pre-grasp penetration over [`DEXGRASPBENCH_MAX_PENETRATION`] fails outright;
+/// then per push direction (−x, +x, −y, +y, −z, +z) the pre-grasp, a linear close
+/// to the grasp and the squeeze, and a push of F = 10·m, checked against the pose
+/// before the close; the first failure stops it (docs/method.md, "Disturbance test").
 ///
 /// Errors: [`ValidationError::NotFloating`] for another scene,
-/// [`ValidationError::PositionServosOnly`] for a hand that motors drive, no
-/// object, a grasp that does not fit the hand, a joint without a servo, an
-/// unstable simulation.
+/// [`ValidationError::PositionServosOnly`] for a motor-driven hand, no object, a
+/// grasp that does not fit the hand, a joint without a servo, an unstable simulation.
 pub fn dexgraspbench_test(
     scene: &Scene,
     grasp: &Grasp,
