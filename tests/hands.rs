@@ -154,3 +154,58 @@ fn a_users_hand_that_is_missing_floats_freely_or_sits_inside_the_arm_is_one_clea
     Scene::build_on(&ball, &hand, Arm::Floating).unwrap();
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// Our three-digit hand behind a wrist of its own (a hinge between the file's
+/// root body and the palm, with its servo), as Shadow-like hand files have it:
+/// the wrist is a hand joint, on the Sawyer and floating, and records carry it.
+#[test]
+fn a_hand_with_a_wrist_of_its_own_composes_and_grasps() {
+    let dir = temp_dir("wrist");
+    let model = dir.join("model");
+    std::fs::create_dir_all(&model).unwrap();
+    let mjcf = TRI3_MJCF
+        .replacen(
+            r#"<body name="tri_palm" childclass="tri" gravcomp="1">"#,
+            r#"<body name="wrist_link" childclass="tri" gravcomp="1">
+      <inertial pos="0 0 -0.06" mass="0.05" diaginertia="1e-5 1e-5 1e-5"/>
+      <joint name="wrist_flex" axis="0 1 0" range="-0.3 0.3"/>
+      <body name="tri_palm" pos="0 0 0.05" gravcomp="1">"#,
+            1,
+        )
+        .replacen("  </worldbody>", "  </body>\n  </worldbody>", 1)
+        .replacen(
+            "<actuator>",
+            r#"<actuator>
+    <general name="wrist_flex" class="tri" joint="wrist_flex" ctrlrange="-0.3 0.3"/>"#,
+            1,
+        );
+    std::fs::write(model.join("wrist_tri.xml"), mjcf).unwrap();
+    let text = TRI3_HAND
+        .replacen(r#"name = "tri3""#, r#"name = "wrist_tri""#, 1)
+        .replacen(r#"model = "tri3""#, r#"model = "model/wrist_tri.xml""#, 1);
+    let path = dir.join("wrist_tri.toml");
+    std::fs::write(&path, text).unwrap();
+    let hand = Hand::read(&path).unwrap();
+    let ball = ObjectSpec::builtin("ball").unwrap();
+    let task = TrialTask::Grasp(GraspOptions {
+        validation: Some(ValidationSettings::default()),
+        ..GraspOptions::default()
+    });
+    for arm in [Arm::Sawyer, Arm::Floating] {
+        let scene = Scene::build_on(&ball, &hand, arm).unwrap();
+        let h = scene.handles();
+        assert_eq!(h.hand_joints[0].name, "wrist_flex", "{arm}");
+        assert_eq!(h.hand_joints.len(), 9);
+        let robot = Robot {
+            hand: hand.clone(),
+            arm,
+        };
+        let records = dir.join(format!("records_{arm}"));
+        let report = run_trials_with("ball", &ball, &robot, 3, 0, &task, Some(&records)).unwrap();
+        assert_eq!(report.success_rate, 1.0, "{arm}: {:?}", report.trial_list);
+        let record = GraspRecord::read(&records.join("ball_0000.grasp.json")).unwrap();
+        assert_eq!(record.joints.hand[0], "wrist_flex");
+        assert!(replay(&record).unwrap().identical, "{arm}");
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}

@@ -253,7 +253,7 @@ pub(crate) fn compose_floating(
     geom.solref_mut()[..2].copy_from_slice(&[0.02, 1.0]);
     geom.solimp_mut()
         .copy_from_slice(&[0.9, 0.95, 0.001, 0.5, 2.0]);
-    finish(spec, &[], object, description)
+    finish(spec, (&[], &hand_root), object, description)
 }
 
 /// The hand model that `description` names: one of ours ([`HAND_MODELS`]) or
@@ -393,27 +393,28 @@ pub(crate) fn compose(
     arm: Arm,
 ) -> Result<Composed, SceneError> {
     let mut spec = parse(&world_mjcf(object, container, arm == Arm::Sawyer)?, "scene")?;
-    let (mut hand, _) = hand_spec(description)?;
+    let (mut hand, hand_root) = hand_spec(description)?;
     let mut carrier = match arm {
         Arm::Sawyer => parse(SAWYER_MJCF, "sawyer.xml")?,
         Arm::Floating => parse(&floating_mount_mjcf(description)?, "floating mount")?,
     };
     attach_at_site(&mut carrier, "hand_mount", &mut hand)?;
     attach_at_site(&mut spec, "arm_mount", &mut carrier)?;
-    finish(spec, arm.start(), object, description)
+    finish(spec, (arm.start(), &hand_root), object, description)
 }
 
-/// Compiles `spec` once to resolve its handles (`hand` checked against it),
-/// adds the `start` keyframe (the arm at `arm`, the hand open, `object` at its
-/// pose) and compiles it again.
+/// Compiles `spec` once to resolve its handles (`hand` checked against it,
+/// rooted at the attached hand model's root body `root`), adds the `start`
+/// keyframe (the arm at `arm`, the hand open, `object` at its pose) and
+/// compiles it again.
 fn finish(
     mut spec: MjSpec,
-    arm: &[f64],
+    (arm, root): (&[f64], &str),
     object: &ObjectSpec,
     hand: &Hand,
 ) -> Result<Composed, SceneError> {
     let layout = compile(&mut spec)?;
-    let handles = Handles::resolve(&layout, hand)?;
+    let handles = Handles::resolve_rooted(&layout, hand, Some(root))?;
     let start = Start::posture(&layout, &handles, arm, object)?;
     let key = spec.add_key();
     key.set_name(START_KEY)

@@ -49,7 +49,7 @@ impl FloatingHand {
     /// root body checked to hang on the world at the origin with the identity
     /// orientation.
     pub fn of(hand: &Hand) -> Result<Self, SceneError> {
-        let (mut spec, _) = hand_spec(hand)?;
+        let (mut spec, root_name) = hand_spec(hand)?;
         let model = compile(&mut spec)?;
         let (name, mjcf) = match hand.model_file() {
             Some(file) => (
@@ -66,7 +66,7 @@ impl FloatingHand {
                 (name.to_string(), text.to_string())
             }
         };
-        let handles = Handles::resolve(&model, hand)?;
+        let handles = Handles::resolve_rooted(&model, hand, Some(&root_name))?;
         let root = handles.hand_root.0;
         let body_name = |b: usize| {
             model

@@ -100,8 +100,9 @@ pub struct Handles {
     pub close_effort: Vec<(usize, f64)>,
     /// The hand bodies that may touch the object; `None`: every one.
     pub touch: Option<Vec<BodyId>>,
-    /// The hand's root body: the nearest common ancestor of the palm's and the
-    /// digit sites' bodies (where a floating hand's free joint would sit).
+    /// The hand's root body: an attached hand model's root, else the nearest
+    /// common ancestor of the palm's and the digit sites' bodies (where a
+    /// floating hand's free joint would sit).
     pub hand_root: BodyId,
     /// Arm joints: the 1-dof joints on the kinematic chain from the world to the palm's body.
     pub arm_joints: Vec<RobotJoint>,
@@ -135,6 +136,18 @@ impl Handles {
     /// later. Each error is one line naming what is missing and the valid
     /// names.
     pub fn resolve(model: &MjModel, hand: &Hand) -> Result<Self, SceneError> {
+        Self::resolve_rooted(model, hand, None)
+    }
+
+    /// [`Handles::resolve`] with the hand's root body named: the root of a hand
+    /// model we attached (its file's only body), so that joints between it and
+    /// the palm (a wrist) are hand joints; `None`: the nearest common ancestor
+    /// of the palm's and the digit sites' bodies.
+    pub fn resolve_rooted(
+        model: &MjModel,
+        hand: &Hand,
+        root: Option<&str>,
+    ) -> Result<Self, SceneError> {
         let err = |reason: String| SceneError::Hand {
             hand: hand.name().to_string(),
             reason,
@@ -149,7 +162,10 @@ impl Handles {
             .map(|d| site(&d.site, &format!("digit `{}`", d.name)))
             .collect::<Result<Vec<_>, _>>()?;
         let palm_body = model.site_bodyid()[palm.0] as usize;
-        let hand_root = hand_root(model, palm_body, &tips);
+        let hand_root = match root.and_then(|r| model.name_to_id(MjtObjBase::mjOBJ_BODY, r)) {
+            Some(body) => body,
+            None => hand_root(model, palm_body, &tips),
+        };
         let (arm_joints, hand_joints) = split_joints(model, hand_root);
         let couplings = coupling::couplings(model, &hand_joints).map_err(err)?;
         let drive = hand.description().close.drive;
