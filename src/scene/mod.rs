@@ -110,10 +110,9 @@ pub enum SceneError {
         /// What is wrong, naming the valid choices.
         reason: String,
     },
-    /// A model whose arm does not have the expected number of joints: the
-    /// hand model has joints between its root body and its palm (a wrist).
+    /// A model whose arm does not have the expected number of joints.
     #[error(
-        "expected {expected} arm joints on the chain to the palm, found {found} ({joints}): joints between a hand model's root body and its palm (a wrist) are not supported; remove them from the hand model or make the palm its root"
+        "expected {expected} arm joints on the chain to the hand's root, found {found} ({joints})"
     )]
     ArmJoints {
         /// How many the posture has.
