@@ -73,16 +73,38 @@ fn users_hand(dir: &Path) -> PathBuf {
     path
 }
 
+/// Three randomised balls grasped by `hand` on `arm`, every one lifted and
+/// held, their records in `dir`; the first trial's record, which replays to
+/// the same verdict with every number identical.
+fn balls_recorded(hand: &Hand, arm: Arm, dir: &Path) -> GraspRecord {
+    let ball = ObjectSpec::builtin("ball").unwrap();
+    let task = TrialTask::Grasp(GraspOptions {
+        validation: Some(ValidationSettings::default()),
+        ..GraspOptions::default()
+    });
+    let robot = Robot {
+        hand: hand.clone(),
+        arm,
+    };
+    let records = dir.join(format!("records_{arm}"));
+    let report = run_trials_with("ball", &ball, &robot, 3, 0, &task, Some(&records)).unwrap();
+    assert_eq!(report.success_rate, 1.0, "{arm}: {:?}", report.trial_list);
+    let record = GraspRecord::read(&records.join("ball_0000.grasp.json")).unwrap();
+    let again = replay(&record).unwrap();
+    assert!(
+        again.agrees && again.identical,
+        "{arm}: {:?}",
+        again.replayed
+    );
+    record
+}
+
 #[test]
 fn a_users_hand_file_composes_grasps_and_replays_on_the_arm_and_floating() {
     let dir = temp_dir("users");
     let hand = Hand::read(&users_hand(&dir)).unwrap();
     assert!(hand.model_file().unwrap().ends_with("model/my_tri.xml"));
     let ball = ObjectSpec::builtin("ball").unwrap();
-    let task = TrialTask::Grasp(GraspOptions {
-        validation: Some(ValidationSettings::default()),
-        ..GraspOptions::default()
-    });
     for arm in [Arm::Sawyer, Arm::Floating] {
         let scene = Scene::build_on(&ball, &hand, arm).unwrap();
         assert_eq!(scene.handles().hand_joints.len(), 8);
@@ -91,20 +113,7 @@ fn a_users_hand_file_composes_grasps_and_replays_on_the_arm_and_floating() {
         scene.export(&export).unwrap();
         let loaded = Scene::load_with(&export, &hand).unwrap();
         assert_eq!(loaded.model().ffi().nmesh, scene.model().ffi().nmesh);
-        let robot = Robot {
-            hand: hand.clone(),
-            arm,
-        };
-        let records = dir.join(format!("records_{arm}"));
-        let report = run_trials_with("ball", &ball, &robot, 3, 0, &task, Some(&records)).unwrap();
-        assert_eq!(report.success_rate, 1.0, "{arm}: {:?}", report.trial_list);
-        let record = GraspRecord::read(&records.join("ball_0000.grasp.json")).unwrap();
-        let again = replay(&record).unwrap();
-        assert!(
-            again.agrees && again.identical,
-            "{arm}: {:?}",
-            again.replayed
-        );
+        balls_recorded(&hand, arm, &dir);
     }
     std::fs::remove_dir_all(&dir).ok();
 }
@@ -187,25 +196,13 @@ fn a_hand_with_a_wrist_of_its_own_composes_and_grasps() {
     std::fs::write(&path, text).unwrap();
     let hand = Hand::read(&path).unwrap();
     let ball = ObjectSpec::builtin("ball").unwrap();
-    let task = TrialTask::Grasp(GraspOptions {
-        validation: Some(ValidationSettings::default()),
-        ..GraspOptions::default()
-    });
     for arm in [Arm::Sawyer, Arm::Floating] {
         let scene = Scene::build_on(&ball, &hand, arm).unwrap();
         let h = scene.handles();
         assert_eq!(h.hand_joints[0].name, "wrist_flex", "{arm}");
         assert_eq!(h.hand_joints.len(), 9);
-        let robot = Robot {
-            hand: hand.clone(),
-            arm,
-        };
-        let records = dir.join(format!("records_{arm}"));
-        let report = run_trials_with("ball", &ball, &robot, 3, 0, &task, Some(&records)).unwrap();
-        assert_eq!(report.success_rate, 1.0, "{arm}: {:?}", report.trial_list);
-        let record = GraspRecord::read(&records.join("ball_0000.grasp.json")).unwrap();
+        let record = balls_recorded(&hand, arm, &dir);
         assert_eq!(record.joints.hand[0], "wrist_flex");
-        assert!(replay(&record).unwrap().identical, "{arm}");
     }
     std::fs::remove_dir_all(&dir).ok();
 }

@@ -10,10 +10,9 @@
 //! rest of the library sees it as an arm of six joints: IK, synthesis, the lift
 //! and the carry run unchanged, and records store it as `arm = "floating"`.
 
-use mujoco_rs::prelude::{MjData, MjtObjBase};
+use mujoco_rs::prelude::{MjData, MjModel, MjtObjBase};
 use nalgebra::{Matrix3, Quaternion, Rotation3, UnitQuaternion};
 
-use super::compose::{compile, hand_spec};
 use super::object::{TABLE_SPOT_XY, TABLE_TOP_Z, fmt_list};
 use super::{GeomId, GeomSet, Hand, Scene, SceneError, SceneSource};
 use crate::math::{Vec3, wxyz};
@@ -85,9 +84,10 @@ pub const ARMS: [(&str, Arm); 2] = [("sawyer", Arm::Sawyer), ("floating", Arm::F
 impl Arm {
     /// The arm's name (`sawyer`, `floating`).
     pub fn name(self) -> &'static str {
-        ARMS.iter()
-            .find(|(_, a)| *a == self)
-            .map_or("sawyer", |(n, _)| n)
+        match self {
+            Self::Sawyer => "sawyer",
+            Self::Floating => "floating",
+        }
     }
 
     /// The arm a composed scene's source names; `None` for any other source.
@@ -169,11 +169,16 @@ pub(crate) fn check_mount(scene: &Scene) -> Result<(), SceneError> {
     }
 }
 
-/// The floating mount's MJCF for `hand`: the six-joint chain with its servos
-/// and a site `hand_mount` posed so that the hand's palm site sits at the
-/// hinges' centre in the top approach's orientation.
-pub(crate) fn floating_mount_mjcf(hand: &Hand) -> Result<String, SceneError> {
-    let (pos, quat) = mount_pose(hand)?;
+/// The floating mount's MJCF for `hand` (its model `alone` as `hand_spec`
+/// compiles it, its root body `root`): the six-joint chain with its servos and
+/// a site `hand_mount` posed so that the hand's palm site sits at the hinges'
+/// centre in the top approach's orientation.
+pub(crate) fn floating_mount_mjcf(
+    hand: &Hand,
+    alone: &MjModel,
+    root: &str,
+) -> Result<String, SceneError> {
+    let (pos, quat) = mount_pose(hand, alone, root)?;
     let body = |k: usize, axis: &str| {
         let name = FLOAT_JOINTS[k];
         let (kind, range, (_, _, armature)) = if k < 3 {
@@ -219,14 +224,17 @@ pub(crate) fn floating_mount_mjcf(hand: &Hand) -> Result<String, SceneError> {
 
 /// The pose (position \[m\], orientation) of the hand's root in the mount's
 /// last frame: T = (R_top, 0) · T_palm⁻¹, with T_palm the palm site's pose in
-/// the root's frame (the hand model compiled alone, at `qpos0`) and R_top the
-/// palm site's orientation in the top approach (local normal to −z, fingers to +x).
-fn mount_pose(hand: &Hand) -> Result<(Vec3, UnitQuaternion<f64>), SceneError> {
-    let (mut spec, root) = hand_spec(hand)?;
-    let model = compile(&mut spec)?;
+/// the root's frame (`model`, the hand compiled alone, at `qpos0`; `root` its
+/// root body) and R_top the palm site's orientation in the top approach (local
+/// normal to −z, fingers to +x).
+fn mount_pose(
+    hand: &Hand,
+    model: &MjModel,
+    root: &str,
+) -> Result<(Vec3, UnitQuaternion<f64>), SceneError> {
     let (site, root_body) = (
         model.name_to_id(MjtObjBase::mjOBJ_SITE, hand.palm_site()),
-        model.name_to_id(MjtObjBase::mjOBJ_BODY, &root),
+        model.name_to_id(MjtObjBase::mjOBJ_BODY, root),
     );
     let (Some(site), Some(root_body)) = (site, root_body) else {
         return Err(SceneError::Hand {
@@ -234,7 +242,7 @@ fn mount_pose(hand: &Hand) -> Result<(Vec3, UnitQuaternion<f64>), SceneError> {
             reason: format!("no palm site `{}` in its model", hand.palm_site()),
         });
     };
-    let mut data = MjData::new(&model);
+    let mut data = MjData::new(model);
     data.forward();
     let rotation = |m: [f64; 9]| {
         UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(

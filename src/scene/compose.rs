@@ -230,7 +230,7 @@ pub(crate) fn compose_floating(
     root: &[f64; 7],
     description: &Hand,
 ) -> Result<Composed, SceneError> {
-    let (mut hand, hand_root) = hand_spec(description)?;
+    let (mut hand, hand_root, _) = hand_spec(description)?;
     let mut spec = parse(&floating_mjcf(object, root, &hand_root)?, "floating scene")?;
     for geom in hand.geom_iter_mut() {
         geom.solref_mut()[..2].copy_from_slice(&DEXGRASPBENCH_HAND_SOLREF);
@@ -261,8 +261,9 @@ pub(crate) fn compose_floating(
 /// and readied for it ([`Hand::prepare`]), and the name of its root body (the
 /// world's first child), which must not have a free joint (the arm or the
 /// floating mount carries the hand); the root's own pose in its file is
-/// dropped, so that the mount places it.
-pub(crate) fn hand_spec(description: &Hand) -> Result<(MjSpec, String), SceneError> {
+/// dropped, so that the mount places it. Also the model compiled alone as its
+/// file has it (readied too, the root's pose kept).
+pub(crate) fn hand_spec(description: &Hand) -> Result<(MjSpec, String, MjModel), SceneError> {
     let read = || -> Result<MjSpec, SceneError> {
         match description.model_file() {
             Some(path) => user_hand(path),
@@ -273,6 +274,7 @@ pub(crate) fn hand_spec(description: &Hand) -> Result<(MjSpec, String), SceneErr
         }
     };
     let mut alone = read()?;
+    description.prepare(&mut alone)?;
     let model = compile(&mut alone)?;
     let root = model
         .id_to_name(mujoco_rs::prelude::MjtObjBase::mjOBJ_BODY, 1)
@@ -312,11 +314,13 @@ pub(crate) fn hand_spec(description: &Hand) -> Result<(MjSpec, String), SceneErr
         body.alt_mut().type_ = mujoco_rs::wrappers::mj_editing::MjtOrientation::mjORIENTATION_QUAT;
     }
     description.prepare(&mut hand)?;
-    Ok((hand, root))
+    Ok((hand, root, model))
 }
 
 /// Our hand model that the description's `model` names; the error lists them.
-fn our_hand_model(description: &Hand) -> Result<(&'static str, &'static str), SceneError> {
+pub(crate) fn our_hand_model(
+    description: &Hand,
+) -> Result<(&'static str, &'static str), SceneError> {
     let valid: Vec<&str> = HAND_MODELS.iter().map(|(n, _)| *n).collect();
     let wanted = description.description().model.as_deref();
     HAND_MODELS
@@ -393,10 +397,13 @@ pub(crate) fn compose(
     arm: Arm,
 ) -> Result<Composed, SceneError> {
     let mut spec = parse(&world_mjcf(object, container, arm == Arm::Sawyer)?, "scene")?;
-    let (mut hand, hand_root) = hand_spec(description)?;
+    let (mut hand, hand_root, alone) = hand_spec(description)?;
     let mut carrier = match arm {
         Arm::Sawyer => parse(SAWYER_MJCF, "sawyer.xml")?,
-        Arm::Floating => parse(&floating_mount_mjcf(description)?, "floating mount")?,
+        Arm::Floating => parse(
+            &floating_mount_mjcf(description, &alone, &hand_root)?,
+            "floating mount",
+        )?,
     };
     attach_at_site(&mut carrier, "hand_mount", &mut hand)?;
     attach_at_site(&mut spec, "arm_mount", &mut carrier)?;

@@ -53,12 +53,7 @@ pub fn describe_hand(path: &Path, model: &str) -> Result<HandDraft, SceneError> 
     let stem = path
         .file_stem()
         .map_or("hand".into(), |s| s.to_string_lossy().to_string());
-    let mut drafted = draft(&compiled, &stem)?;
-    let name = format!("name = {stem:?}\n");
-    drafted.text = drafted
-        .text
-        .replacen(&name, &format!("{name}model = {model:?}\n"), 1);
-    Ok(drafted)
+    draft(&compiled, (&stem, model))
 }
 
 /// A name as a TOML key: bare when it is only ASCII letters, digits, `_` and
@@ -229,8 +224,8 @@ fn chain(
     })
 }
 
-/// Drafts the description of the hand in `model`; `stem` names it.
-fn draft(model: &MjModel, stem: &str) -> Result<HandDraft, SceneError> {
+/// Drafts the description of the hand in `model`; `header` is its `name` and `model`.
+fn draft(model: &MjModel, header: (&str, &str)) -> Result<HandDraft, SceneError> {
     let kids = children(model);
     let palm = find_palm(model, &kids)?;
     let hand_joints: Vec<usize> = subtree(&kids, palm)
@@ -246,7 +241,7 @@ fn draft(model: &MjModel, stem: &str) -> Result<HandDraft, SceneError> {
     let mut digits = digits_of(model, &kids, &open, palm, &mut guesses)?;
     let turn = rotation_from_xmat(&open.xmat()[palm]).inverse();
     let axes = palm_axes([&open, &closed], palm, &mut digits, &mut guesses)?;
-    let mut text = palm_toml(model, palm, stem, axes, &mut guesses);
+    let mut text = palm_toml(model, palm, header, axes, &mut guesses);
     for d in &digits {
         text += &digit_toml(model, d, &mut guesses);
     }
@@ -330,10 +325,11 @@ fn palm_axes(
 }
 
 /// `name` and `[palm]`: the palm body's site (or the body), the axes, no shift.
+/// The description's `name` and `model` (`header`) and its `[palm]` table.
 fn palm_toml(
     model: &MjModel,
     palm: usize,
-    stem: &str,
+    (stem, hand_model): (&str, &str),
     (normal, fingers): (Axis, Axis),
     guesses: &mut Vec<String>,
 ) -> String {
@@ -354,7 +350,7 @@ fn palm_toml(
     };
     guesses.push("palm.shift = 0: no shift across the palm (tune it to centre the opposing digit on the others)".into());
     format!(
-        "name = {stem:?}\n\n[palm]\n{frame}\nnormal = \"{}\"\nfingers = \"{}\"\nshift = 0.0\n",
+        "name = {stem:?}\nmodel = {hand_model:?}\n\n[palm]\n{frame}\nnormal = \"{}\"\nfingers = \"{}\"\nshift = 0.0\n",
         normal.label(),
         fingers.label()
     )

@@ -13,7 +13,7 @@
 
 use mujoco_rs::prelude::MjtObjBase;
 
-use super::compose::{HAND_MODELS, compile, hand_spec, save_mjcf};
+use super::compose::{compile, hand_spec, our_hand_model, save_mjcf};
 use super::{Hand, Handles, SceneError};
 
 /// The hand model's facts a floating-hand tool needs.
@@ -49,7 +49,7 @@ impl FloatingHand {
     /// root body checked to hang on the world at the origin with the identity
     /// orientation.
     pub fn of(hand: &Hand) -> Result<Self, SceneError> {
-        let (mut spec, root_name) = hand_spec(hand)?;
+        let (mut spec, root_name, _) = hand_spec(hand)?;
         let model = compile(&mut spec)?;
         let (name, mjcf) = match hand.model_file() {
             Some(file) => (
@@ -58,11 +58,7 @@ impl FloatingHand {
                 save_mjcf(&spec)?,
             ),
             None => {
-                let wanted = hand.description().model.as_deref().unwrap_or_default();
-                let (name, text) = HAND_MODELS
-                    .iter()
-                    .find(|(n, _)| *n == wanted)
-                    .ok_or(SceneError::Internal("hand_spec found our model"))?;
+                let (name, text) = our_hand_model(hand)?;
                 (name.to_string(), text.to_string())
             }
         };
