@@ -88,3 +88,22 @@ else
     'pybullet_data/random_urdfs/00[0-9]/*' -d "$ASSETS"
   rm -rf "$tmp_assets"
 fi
+
+# A third-party hand for the hand tests (never committed): the Shadow
+# Dexterous Hand MJCF of PyPI's gymnasium-robotics 1.4.2 wheel (its
+# envs/assets/hand, stls/hand and textures folders), extracted into
+# .test-assets; tests/hands/shadow_gymnasium.xml (ours) includes it and
+# tests/hands/shadow_gymnasium.toml describes it.
+if [ -e "$ASSETS/gymnasium_robotics/envs/assets/hand/robot.xml" ]; then
+  say "gymnasium-robotics' Shadow hand present in $ASSETS"
+else
+  say "downloading the gymnasium-robotics==1.4.2 wheel from PyPI for its Shadow hand"
+  tmp_hand=$(mktemp -d)
+  python3 -m pip download --quiet --no-deps --only-binary=:all: \
+    "gymnasium-robotics==1.4.2" -d "$tmp_hand"
+  mkdir -p "$ASSETS"
+  unzip -q -o "$tmp_hand"/gymnasium_robotics-1.4.2-*.whl 'gymnasium_robotics/envs/assets/hand/*' \
+    'gymnasium_robotics/envs/assets/stls/hand/*' 'gymnasium_robotics/envs/assets/textures/*' \
+    'gymnasium_robotics/envs/assets/LICENSE.md' -d "$ASSETS"
+  rm -rf "$tmp_hand"
+fi

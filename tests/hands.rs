@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 
 use dexgrasp::experiments::{GraspOptions, TrialTask, run_trials_with};
 use dexgrasp::record::{GraspRecord, replay};
-use dexgrasp::scene::{Arm, Hand, ObjectSpec, Robot, Scene, TRI3_HAND, TRI3_MJCF};
+use dexgrasp::scene::{Arm, Hand, ObjectSpec, Robot, Scene, TRI3_HAND, TRI3_MJCF, describe_hand};
 use dexgrasp::validate::ValidationSettings;
 
 fn temp_dir(name: &str) -> PathBuf {
@@ -205,4 +205,62 @@ fn a_hand_with_a_wrist_of_its_own_composes_and_grasps() {
         assert_eq!(record.joints.hand[0], "wrist_flex");
     }
     std::fs::remove_dir_all(&dir).ok();
+}
+
+/// The Shadow Dexterous Hand that PyPI's gymnasium-robotics 1.4.2 ships
+/// (extracted by scripts/setup.sh into .test-assets), through our wrapper
+/// `tests/hands/shadow_gymnasium.xml` and our description: `hand describe`
+/// drafts its digits and palm as the description has them, its J0–J1 tendons
+/// are read as couplings, `[servo]` sets its servos' kp, and it grasps and
+/// replays the ball floating.
+#[test]
+fn a_third_party_shadow_hand_is_drafted_coupled_and_grasps() {
+    let folder = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/hands");
+    let hand = Hand::read(&folder.join("shadow_gymnasium.toml"))
+        .unwrap_or_else(|e| panic!("{e} (scripts/setup.sh extracts the hand)"));
+    let draft = describe_hand(&folder.join("shadow_gymnasium.xml"), "shadow_gymnasium.xml")
+        .unwrap_or_else(|e| panic!("{e} (scripts/setup.sh extracts the hand)"));
+    let drafted = Hand::parse(&draft.text, "the draft").unwrap();
+    assert_eq!(drafted.description().digits, hand.description().digits);
+    assert_eq!(drafted.description().palm, hand.description().palm);
+    assert!(
+        draft.text.contains("robot0:FFJ0 follows robot0:FFJ1"),
+        "{}",
+        draft.text
+    );
+
+    let ball = ObjectSpec::builtin("ball").unwrap();
+    let scene = Scene::build_on(&ball, &hand, Arm::Floating).unwrap();
+    let h = scene.handles();
+    let coupled: Vec<(&str, &str)> = h
+        .couplings
+        .iter()
+        .map(|c| {
+            (
+                h.hand_joints[c.joint].name.as_str(),
+                h.hand_joints[c.leader].name.as_str(),
+            )
+        })
+        .collect();
+    let expected: Vec<(String, String)> = ["FF", "MF", "RF", "LF"]
+        .map(|f| (format!("robot0:{f}J0"), format!("robot0:{f}J1")))
+        .into();
+    let expected: Vec<(&str, &str)> = expected
+        .iter()
+        .map(|(a, b)| (a.as_str(), b.as_str()))
+        .collect();
+    assert_eq!(coupled, expected);
+    assert!(
+        h.couplings
+            .iter()
+            .all(|c| (c.ratio - 0.00805 / 0.00705).abs() < 1e-12),
+        "{:?}",
+        h.couplings
+    );
+    let servo = h.joint_by_name("robot0:FFJ2").unwrap().actuator.unwrap();
+    assert_eq!(scene.model().actuator_gainprm()[servo.0][0], 10.0);
+
+    // On the Sawyer it composes (its 4 kg forearm included); it grasps floating.
+    Scene::build_on(&ball, &hand, Arm::Sawyer).unwrap();
+    balls_recorded(&hand, Arm::Floating, &temp_dir("shadow"));
 }

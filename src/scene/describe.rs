@@ -10,6 +10,7 @@ use mujoco_rs::prelude::{MjData, MjModel, MjtJoint, MjtObjBase};
 
 use super::SceneError;
 use super::hand::{Axis, MAX_DIGITS, MIN_DIGITS};
+use super::handles::{joint_actuator, model_couplings};
 use crate::math::{Vec3, rotation_from_xmat};
 
 /// Squeeze drafted for a hinge's servo \[rad\] (our Allegro's).
@@ -210,13 +211,8 @@ fn chain(
             d(a).total_cmp(&d(b))
         });
     let body_name = name(model, MjtObjBase::mjOBJ_BODY, tip_body);
-    let short = body_name
-        .split('_')
-        .next()
-        .unwrap_or(&body_name)
-        .to_string();
     (!joints.is_empty()).then_some(Chain {
-        name: short,
+        name: digit_name(&body_name),
         joints,
         geom,
         site,
@@ -284,16 +280,18 @@ fn digits_of(
 }
 
 /// Marks the opposing digit and finds the palm's (normal, fingers) axes from
-/// the tips at the open and closed poses, in the palm's frame.
+/// the tips at the open and closed poses, each in that pose's palm frame (a
+/// wrist that moves the palm between the two poses moves no tip).
 fn palm_axes(
     [open, closed]: [&MjData<&MjModel>; 2],
     palm: usize,
     digits: &mut [Chain],
     guesses: &mut Vec<String>,
 ) -> Result<(Axis, Axis), SceneError> {
-    let turn = rotation_from_xmat(&open.xmat()[palm]).inverse();
-    let p0 = Vec3::from(open.xpos()[palm]);
-    let local = |data: &MjData<&MjModel>, g: usize| turn * (Vec3::from(data.geom_xpos()[g]) - p0);
+    let local = |data: &MjData<&MjModel>, g: usize| {
+        rotation_from_xmat(&data.xmat()[palm]).inverse()
+            * (Vec3::from(data.geom_xpos()[g]) - Vec3::from(data.xpos()[palm]))
+    };
     let dirs: Vec<Vec3> = digits
         .iter()
         .map(|d| local(open, d.geom).normalize())
@@ -342,10 +340,11 @@ fn palm_toml(
             format!("site = {n:?}")
         }
         None => {
+            let pos = palm_face(model, palm, normal);
             guesses.push(format!(
-                "palm.body `{palm_name}`: the palm body has no site; one is added at its origin"
+                "palm.body `{palm_name}`: the palm body has no site; one is added at pos {pos:?} (the centre of the face toward the normal of the box around its collision geoms)"
             ));
-            format!("body = {palm_name:?}")
+            format!("body = {palm_name:?}\npos = {pos:?}")
         }
     };
     guesses.push("palm.shift = 0: no shift across the palm (tune it to centre the opposing digit on the others)".into());
@@ -354,6 +353,54 @@ fn palm_toml(
         normal.label(),
         fingers.label()
     )
+}
+
+/// A digit's name from its tip body's: without a namespace prefix (up to the
+/// last `:` or `/`), up to the first `_`, without a trailing `distal` or `tip`
+/// (`robot0:ffdistal` → `ff`, `ff_tip` → `ff`).
+fn digit_name(body: &str) -> String {
+    let local = body.rsplit([':', '/']).next().unwrap_or(body);
+    let stem = local.split('_').next().unwrap_or(local);
+    ["distal", "tip"]
+        .iter()
+        .find_map(|end| stem.strip_suffix(end).filter(|s| !s.is_empty()))
+        .unwrap_or(stem)
+        .to_string()
+}
+
+/// The centre of the `normal` face of the box, in the palm body's frame,
+/// around its collision geoms' bounding boxes (`geom_aabb`), rounded to 0.1 mm;
+/// the body's origin when it has none.
+fn palm_face(model: &MjModel, palm: usize, normal: Axis) -> [f64; 3] {
+    let (adr, num) = (
+        model.body_geomadr()[palm].max(0) as usize,
+        model.body_geomnum()[palm] as usize,
+    );
+    let corners: Vec<Vec3> = (adr..adr + num)
+        .filter(|&g| model.geom_contype()[g] != 0 || model.geom_conaffinity()[g] != 0)
+        .flat_map(|g| {
+            let [cx, cy, cz, ex, ey, ez] = model.geom_aabb()[g];
+            let q = model.geom_quat()[g];
+            let turn = nalgebra::UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(
+                q[0], q[1], q[2], q[3],
+            ));
+            let at = Vec3::from(model.geom_pos()[g]);
+            (0..8).map(move |k| {
+                let s = |bit: usize, e: f64| if k & bit == 0 { -e } else { e };
+                at + turn * Vec3::new(cx + s(1, ex), cy + s(2, ey), cz + s(4, ez))
+            })
+        })
+        .collect();
+    let Some(first) = corners.first() else {
+        return [0.0; 3];
+    };
+    let (lo, hi) = corners
+        .iter()
+        .fold((*first, *first), |(lo, hi), c| (lo.inf(c), hi.sup(c)));
+    let (centre, half) = ((lo + hi) / 2.0, (hi - lo) / 2.0);
+    let n = normal.vector();
+    let face = centre + n.component_mul(&half);
+    [0, 1, 2].map(|i| (face[i] * 1e4).round() / 1e4)
 }
 
 /// Digit names from their tip bodies' prefixes; `digit_k` where they repeat.
@@ -428,27 +475,6 @@ fn open_toml(model: &MjModel, joints: &[usize], guesses: &mut Vec<String>) -> St
     text
 }
 
-/// The actuator (joint transmission) of joint `j`, if any.
-fn actuator_of(model: &MjModel, j: usize) -> Option<usize> {
-    (0..model.ffi().nu as usize).find(|&a| {
-        model.actuator_trntype()[a] == mujoco_rs::prelude::MjtTrn::mjTRN_JOINT
-            && model.actuator_trnid()[a][0] as usize == j
-    })
-}
-
-/// The joint that joint `j` follows through an active joint equality
-/// (`joint1 = j`, `joint2` its leader), if any.
-fn leader_of(model: &MjModel, j: usize) -> Option<usize> {
-    (0..model.ffi().neq as usize)
-        .find(|&e| {
-            model.eq_type()[e] == mujoco_rs::prelude::MjtEq::mjEQ_JOINT
-                && model.eq_active0()[e]
-                && model.eq_obj1id()[e] as usize == j
-                && model.eq_obj2id()[e] >= 0
-        })
-        .map(|e| model.eq_obj2id()[e] as usize)
-}
-
 /// Whether actuator `a` is a motor: a fixed gain and no bias.
 fn is_motor(model: &MjModel, a: usize) -> bool {
     model.actuator_gaintype()[a] == mujoco_rs::prelude::MjtGain::mjGAIN_FIXED
@@ -483,11 +509,15 @@ fn close_toml(
     let (mut missing, mut coupled, mut actuators) = (Vec::new(), Vec::new(), Vec::new());
     let mut pressing: Vec<(usize, f64, f64)> = Vec::new();
     let flexion = normal.vector().cross(&fingers.vector());
+    let leaders = model_couplings(model).unwrap_or_else(|e| {
+        guesses.push(format!("couplings: none read: {e}"));
+        Vec::new()
+    });
     for &j in digits.iter().flat_map(|d| &d.joints) {
-        let Some(a) = actuator_of(model, j) else {
+        let Some(a) = joint_actuator(model, j) else {
             let joint = name(model, MjtObjBase::mjOBJ_JOINT, j);
-            match leader_of(model, j) {
-                Some(l) => coupled.push(format!(
+            match leaders.iter().find(|(f, _)| *f == j) {
+                Some(&(_, l)) => coupled.push(format!(
                     "{joint} follows {}",
                     name(model, MjtObjBase::mjOBJ_JOINT, l)
                 )),
@@ -538,7 +568,7 @@ fn close_toml(
     });
     if !coupled.is_empty() {
         guesses.push(format!(
-            "coupled joints (the model's joint equalities; no actuator of their own, synthesis derives them): {}",
+            "coupled joints (the model's joint equalities and narrow fixed tendons; no actuator of their own, synthesis derives them): {}",
             coupled.join(", ")
         ));
     }
@@ -562,6 +592,19 @@ fn close_toml(
 
 #[cfg(test)]
 mod tests {
+    #[test]
+    fn digit_names_drop_namespaces_and_link_words() {
+        for (body, name) in [
+            ("robot0:ffdistal", "ff"),
+            ("ff_tip", "ff"),
+            ("left/th_distal", "th"),
+            ("distal", "distal"),
+            ("index", "index"),
+        ] {
+            assert_eq!(super::digit_name(body), name, "{body}");
+        }
+    }
+
     use super::*;
     use crate::scene::{Hand, ObjectSpec, Scene};
 

@@ -10,7 +10,7 @@
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
 
-use mujoco_rs::prelude::{MjModel, MjSpec, MjtObjBase, SpecItem};
+use mujoco_rs::prelude::{MjModel, MjSpec, MjtBias, MjtGain, MjtObjBase, MjtTrn, SpecItem};
 use serde::{Deserialize, Serialize};
 
 use super::SceneError;
@@ -109,8 +109,13 @@ impl Axis {
 pub struct PalmSpec {
     /// The palm site (give this or `body`).
     pub site: Option<String>,
-    /// The palm body (give this or `site`): the site [`PALM_BODY_SITE`] is added at its origin.
+    /// The palm body (give this or `site`): the site [`PALM_BODY_SITE`] is
+    /// added to it at `pos`.
     pub body: Option<String>,
+    /// With `body`: where the added site sits in the body's frame \[m\]
+    /// (the palm's centre, on its inner face); default the body's origin.
+    #[serde(default)]
+    pub pos: Option<[f64; 3]>,
     /// The local axis out of the palm's inner face, toward the object.
     pub normal: Axis,
     /// The local axis along the straight fingers (orthogonal to `normal`).
@@ -193,6 +198,21 @@ pub struct HandDescription {
     /// The hand's bodies that may touch the object; `None`: every one.
     #[serde(default)]
     pub touch: Option<Vec<String>>,
+    /// Gains set on the model's digit servos; `None`: the model's own.
+    #[serde(default)]
+    pub servo: Option<ServoSpec>,
+}
+
+/// Gains that replace the model's on every position servo (fixed gain, affine
+/// bias −kp·q − kv·q̇) of a digit joint, set before the model compiles, so
+/// exports and records carry them: for a hand whose servos are too soft to
+/// reach their force limits within their control range.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ServoSpec {
+    /// Stiffness kp \[N·m/rad for hinges, N/m for slides\], > 0; the
+    /// damping kv and the force range stay the model's.
+    pub kp: f64,
 }
 
 /// A hand description and the text it was read from.
@@ -321,18 +341,45 @@ impl Hand {
         format!("{h:016x}")
     }
 
-    /// Readies a hand's (or a scene's) spec before it compiles: adds the site
-    /// [`PALM_BODY_SITE`] at the palm body when the description names a body.
+    /// Readies a hand's (or a scene's) spec before it compiles: sets the
+    /// `[servo]` gains, and adds the site [`PALM_BODY_SITE`] at the palm body
+    /// when the description names a body.
     pub fn prepare(&self, spec: &mut MjSpec) -> Result<(), SceneError> {
+        if let Some(servo) = &self.description.servo {
+            self.set_servo_gains(spec, servo.kp);
+        }
         let Some(body) = &self.description.palm.body else {
             return Ok(());
         };
         let what = self.name();
-        spec.body_mut(body)
+        let site = spec
+            .body_mut(body)
             .ok_or_else(|| hand_error(what, format!("palm.body: no body `{body}` in the model")))?
-            .add_site()
-            .set_name(PALM_BODY_SITE)
+            .add_site();
+        *site.pos_mut() = self.description.palm.pos.unwrap_or_default();
+        site.set_name(PALM_BODY_SITE)
             .map_err(|e| hand_error(what, format!("adding the palm site: {e}")))
+    }
+
+    /// Sets kp on the position servos of the digits' joints ([`ServoSpec`]).
+    fn set_servo_gains(&self, spec: &mut MjSpec, kp: f64) {
+        let joints: BTreeSet<&str> = self
+            .description
+            .digits
+            .iter()
+            .flat_map(|d| d.joints.iter().map(String::as_str))
+            .collect();
+        for actuator in spec.actuator_iter_mut() {
+            let servo = actuator.trntype() == MjtTrn::mjTRN_JOINT
+                && actuator.gaintype() == MjtGain::mjGAIN_FIXED
+                && actuator.biastype() == MjtBias::mjBIAS_AFFINE
+                && actuator.biasprm()[0] == 0.0
+                && actuator.biasprm()[1] == -actuator.gainprm()[0];
+            if servo && joints.contains(actuator.target()) {
+                actuator.gainprm_mut()[0] = kp;
+                actuator.biasprm_mut()[1] = -kp;
+            }
+        }
     }
 
     /// The palm site's name.
@@ -409,6 +456,11 @@ impl HandDescription {
             }
             _ => {}
         }
+        if let Some(servo) = &self.servo
+            && !(servo.kp.is_finite() && servo.kp > 0.0)
+        {
+            return Err(format!("servo.kp = {} must be finite and > 0", servo.kp));
+        }
         for (table, values) in [
             ("open", &self.open),
             ("squeeze", &self.squeeze),
@@ -425,6 +477,17 @@ impl HandDescription {
         let p = &self.palm;
         if p.site.is_some() == p.body.is_some() {
             return Err("[palm] needs exactly one of `site` or `body`".into());
+        }
+        match p.pos {
+            Some(_) if p.site.is_some() => {
+                return Err("palm.pos places the site added at palm.body; with palm.site, move the site in the model".into());
+            }
+            Some(pos) if !pos.iter().all(|x| x.is_finite() && x.abs() <= MAX_SHIFT) => {
+                return Err(format!(
+                    "palm.pos = {pos:?} m: each coordinate must be finite and within ±{MAX_SHIFT} m"
+                ));
+            }
+            _ => {}
         }
         if p.normal.vector().dot(&p.fingers.vector()) != 0.0 {
             return Err(format!(

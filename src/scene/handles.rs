@@ -395,15 +395,32 @@ fn split_joints(model: &MjModel, hand_root: usize) -> (Vec<RobotJoint>, Vec<Robo
     (arm, hand)
 }
 
+/// The couplings among all of `model`'s joints, by the rules hand joints are
+/// read with (joint equalities, narrow fixed tendons; see [`Coupling`]): each
+/// as (follower, leader) joint ids. For drafting a description, before the
+/// hand's joints are known.
+pub(crate) fn model_couplings(model: &MjModel) -> Result<Vec<(usize, usize)>, String> {
+    let joints: Vec<RobotJoint> = (0..model.ffi().njnt as usize)
+        .map(|j| robot_joint(model, j))
+        .collect();
+    Ok(coupling::couplings(model, &joints)?
+        .iter()
+        .map(|c| (c.joint, c.leader))
+        .collect())
+}
+
+/// Joint `j`'s actuator with a joint transmission, if any.
+pub(crate) fn joint_actuator(model: &MjModel, j: usize) -> Option<usize> {
+    (0..model.ffi().nu as usize).find(|&a| {
+        model.actuator_trntype()[a] == MjtTrn::mjTRN_JOINT
+            && model.actuator_trnid()[a][0] as usize == j
+    })
+}
+
 fn robot_joint(model: &MjModel, j: usize) -> RobotJoint {
     let limited = model.jnt_limited()[j];
     let r = model.jnt_range()[j];
-    let actuator = (0..model.ffi().nu as usize)
-        .find(|&a| {
-            model.actuator_trntype()[a] == MjtTrn::mjTRN_JOINT
-                && model.actuator_trnid()[a][0] as usize == j
-        })
-        .map(ActuatorId);
+    let actuator = joint_actuator(model, j).map(ActuatorId);
     RobotJoint {
         id: JointId(j),
         name: model

@@ -46,6 +46,14 @@ pub enum Failure {
         /// The accepted limit \[m\].
         limit: f64,
     },
+    /// The arm (or the floating mount) did not raise the palm as far as the
+    /// object must rise: it cannot carry the hand and the object.
+    PalmNotLifted {
+        /// Rise of the palm at the top of the lift \[m\].
+        palm_rise: f64,
+        /// The required rise of the object \[m\].
+        required: f64,
+    },
     /// The object did not rise far enough.
     NotLifted {
         /// Rise of the object's centre at the end of the hold \[m\].
@@ -88,6 +96,15 @@ impl std::fmt::Display for Failure {
                 "the hand penetrates the object by {:.1} mm (limit {:.1} mm)",
                 penetration * 1e3,
                 limit * 1e3
+            ),
+            Failure::PalmNotLifted {
+                palm_rise,
+                required,
+            } => write!(
+                f,
+                "the arm raised the palm {:.0} mm, under the {:.0} mm the object must rise: it cannot carry the hand and the object",
+                palm_rise * 1e3,
+                required * 1e3
             ),
             Failure::NotLifted {
                 rise,
@@ -397,6 +414,14 @@ mod tests {
                 }
                 .to_string(),
                 "slipped in the hand by 23 mm and 17°",
+            ),
+            (
+                Failure::PalmNotLifted {
+                    palm_rise: 0.039,
+                    required: 0.15,
+                }
+                .to_string(),
+                "the arm raised the palm 39 mm, under the 150 mm the object must rise",
             ),
             (
                 Failure::NotLifted {

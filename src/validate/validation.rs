@@ -320,8 +320,15 @@ impl<'a> Validation<'a> {
     }
 }
 
-/// The verdict on the lift and hold: not lifted first, then slipped.
+/// The verdict on the lift and hold: the palm not lifted first, then the
+/// object not lifted, then slipped.
 fn judge(lift: &LiftReport, settings: &ValidationSettings) -> Option<Failure> {
+    if lift.object_rise < settings.min_object_rise && lift.palm_rise < settings.min_object_rise {
+        return Some(Failure::PalmNotLifted {
+            palm_rise: lift.palm_rise,
+            required: settings.min_object_rise,
+        });
+    }
     if lift.object_rise < settings.min_object_rise {
         return Some(Failure::NotLifted {
             rise: lift.object_rise,

@@ -1,9 +1,11 @@
 //! Coupled hand joints: a joint that follows another through a MuJoCo joint
 //! equality, `<equality><joint joint1="F" joint2="L" polycoef="a0 a1 0 0 0"/>`,
-//! as the Shadow hand's distal joint follows its middle one. Such a joint needs
-//! no actuator of its own, and synthesis derives it from the joint it follows.
+//! or through a limited fixed tendon of the two joints with a narrow range (at
+//! most [`MAX_TENDON_PLAY`] of play), as the Shadow hand's distal joint follows
+//! its middle one. Such a joint needs no actuator of its own, and synthesis
+//! derives it from the joint it follows.
 
-use mujoco_rs::prelude::{MjModel, MjtEq, MjtObjBase};
+use mujoco_rs::prelude::{MjModel, MjtEq, MjtObjBase, MjtWrap};
 
 use super::RobotJoint;
 
@@ -41,13 +43,20 @@ impl Coupling {
 /// Largest |a2|, |a3|, |a4| of a joint equality read as linear.
 const LINEAR: f64 = 1e-12;
 
+/// Most play a limited fixed tendon of two hand joints may leave the
+/// following joint (its range's width ÷ |the follower's coefficient|) to be
+/// read as a coupling \[rad, or m for slides\]: 0.35 rad is 20°; the Shadow
+/// hand's J0–J1 tendons leave 0.28 rad. Wider tendons are limits, not couplings.
+pub const MAX_TENDON_PLAY: f64 = 0.35;
+
 /// The couplings among `hand_joints` that the model's active joint equalities
 /// hold, each read as MuJoCo states it: q₁ − q₁₀ = a0 + a1 (q₂ − q₂₀) (joint1
 /// follows joint2; q₀ from `qpos0`). Errors, one line each: an equality that
 /// fixes a hand joint alone (no joint2), couples it to a joint outside the
 /// hand, is not linear (a2…a4 ≠ 0) or has a1 = 0; a joint that follows two
 /// joints, or follows a joint that itself follows one; a leader whose range
-/// leaves its follower no value within the follower's range.
+/// leaves its follower no value within the follower's range. Then the
+/// [`tendon_couplings`].
 pub(super) fn couplings(
     model: &MjModel,
     hand_joints: &[RobotJoint],
@@ -95,8 +104,62 @@ pub(super) fn couplings(
             offset: q10 + a[0] - a[1] * q20,
         });
     }
+    found.extend(tendon_couplings(model, hand_joints));
     check(&found, hand_joints)?;
     Ok(found)
+}
+
+/// The couplings that limited fixed tendons hold: a tendon of exactly two hand
+/// joints, length L = c_f·q_f + c_l·q_l within [lo, hi] (MuJoCo's fixed
+/// tendon, q the joints' positions), whose play (hi − lo) ÷ |c_f| is at most
+/// [`MAX_TENDON_PLAY`], holds q_f = ((lo + hi)/2 − c_l·q_l) ÷ c_f at the middle
+/// of its range. The follower f is the joint without an actuator, or, when
+/// both or neither have one, the one farther down the tree.
+fn tendon_couplings(model: &MjModel, hand_joints: &[RobotJoint]) -> Vec<Coupling> {
+    let index = |id: i32| hand_joints.iter().position(|j| j.id.0 as i32 == id);
+    let (adr, num) = (model.tendon_adr(), model.tendon_num());
+    let mut found = Vec::new();
+    for t in 0..model.ffi().ntendon as usize {
+        if !model.tendon_limited()[t] || num[t] != 2 {
+            continue;
+        }
+        let w = adr[t] as usize;
+        let wraps = [w, w + 1];
+        if wraps
+            .iter()
+            .any(|&k| model.wrap_type()[k] != MjtWrap::mjWRAP_JOINT)
+        {
+            continue;
+        }
+        let [Some(a), Some(b)] = wraps.map(|k| index(model.wrap_objid()[k])) else {
+            continue;
+        };
+        let (ca, cb) = (model.wrap_prm()[w], model.wrap_prm()[w + 1]);
+        let a_follows = match (
+            hand_joints[a].actuator.is_some(),
+            hand_joints[b].actuator.is_some(),
+        ) {
+            (false, true) => true,
+            (true, false) => false,
+            _ => hand_joints[a].id.0 > hand_joints[b].id.0,
+        };
+        let ((f, cf), (l, cl)) = if a_follows {
+            ((a, ca), (b, cb))
+        } else {
+            ((b, cb), (a, ca))
+        };
+        let [lo, hi] = model.tendon_range()[t];
+        if cf == 0.0 || cl == 0.0 || (hi - lo) / cf.abs() > MAX_TENDON_PLAY {
+            continue;
+        }
+        found.push(Coupling {
+            joint: f,
+            leader: l,
+            ratio: -cl / cf,
+            offset: 0.5 * (lo + hi) / cf,
+        });
+    }
+    found
 }
 
 /// Each joint follows at most one, no leader follows, and every leader keeps
@@ -106,7 +169,7 @@ fn check(found: &[Coupling], joints: &[RobotJoint]) -> Result<(), String> {
         let name = |k: usize| joints[k].name.as_str();
         if found[..i].iter().any(|o| o.joint == c.joint) {
             return Err(format!(
-                "joint `{}` follows two joints (equalities): it may follow one",
+                "joint `{}` follows two joints (equalities or tendons): it may follow one",
                 name(c.joint)
             ));
         }
@@ -186,13 +249,19 @@ mod tests {
 
     /// A palm with three hinges in a chain, and `equality` inside `<equality>`.
     fn model(equality: &str) -> (MjModel, Vec<RobotJoint>) {
+        model_with(equality, "")
+    }
+
+    /// [`model`] with `tendon` inside `<tendon>`.
+    fn model_with(equality: &str, tendon: &str) -> (MjModel, Vec<RobotJoint>) {
         let xml = format!(
             r#"<mujoco><compiler angle="radian"/><worldbody><body name="palm"><geom size="0.01"/>
               <body name="a"><joint name="a" range="0 1.5"/><geom size="0.01"/>
                 <body name="b"><joint name="b" range="0 1.5"/><geom size="0.01"/>
                   <body name="c"><joint name="c" range="0 1.5"/><geom size="0.01"/></body>
                 </body>
-              </body></body></worldbody><equality>{equality}</equality></mujoco>"#
+              </body></body></worldbody><equality>{equality}</equality>
+              <tendon>{tendon}</tendon></mujoco>"#
         );
         let model = MjModel::from_xml_string(&xml).unwrap();
         let joints = (0..3)
@@ -230,6 +299,30 @@ mod tests {
             let e = couplings(&m, &joints).unwrap_err();
             assert!(e.contains(expected) && !e.contains('\n'), "{expected}: {e}");
         }
+    }
+
+    #[test]
+    fn narrow_limited_fixed_tendons_couple_and_wide_ones_do_not() {
+        // The Shadow hand's J1c: 0.00705 q_c − 0.00805 q_b within ±0.001 (0.28 rad of play).
+        let narrow = r#"<fixed limited="true" range="-0.001 0.001">
+            <joint joint="c" coef="0.00705"/><joint joint="b" coef="-0.00805"/></fixed>"#;
+        let wide = r#"<fixed limited="true" range="-0.007 0.03">
+            <joint joint="c" coef="0.00705"/><joint joint="b" coef="0.00805"/></fixed>"#;
+        let unlimited = r#"<fixed><joint joint="c" coef="1"/><joint joint="a" coef="-1"/></fixed>"#;
+        let (m, joints) = model_with("", &format!("{narrow}{wide}{unlimited}"));
+        let found = couplings(&m, &joints).unwrap();
+        assert_eq!(found.len(), 1, "{found:?}");
+        let c = found[0];
+        // No joint has an actuator: the one farther down the tree (c) follows.
+        assert_eq!((c.joint, c.leader), (2, 1));
+        assert!((c.ratio - 0.00805 / 0.00705).abs() < 1e-12 && c.offset.abs() < 1e-12);
+        // The leader's range keeps the follower within [0, 1.5].
+        let (lo, hi) = free_range(&found, &joints, 1);
+        assert!(lo.abs() < 1e-12 && (hi - 1.5 / c.ratio).abs() < 1e-9);
+        // A tendon beside a joint equality on the same joint: it follows two.
+        let (m, joints) = model_with(r#"<joint joint1="c" joint2="a"/>"#, narrow);
+        let e = couplings(&m, &joints).unwrap_err();
+        assert!(e.contains("`c` follows two joints"), "{e}");
     }
 
     #[test]
