@@ -5,7 +5,6 @@ use std::path::PathBuf;
 use clap::{Args, Parser, Subcommand, ValueEnum};
 
 use dexgrasp::ik::IkSettings;
-use dexgrasp::scene::Arm;
 use dexgrasp::synthesis::SynthesisSettings;
 
 /// Multi-fingered grasping in MuJoCo: an Allegro hand on a Sawyer arm.
@@ -250,10 +249,15 @@ pub struct RobotArgs {
     /// (TOML, docs/formats.md "Hand description") [default: allegro_right].
     #[arg(long, value_name = "NAME|FILE.toml")]
     pub hand: Option<PathBuf>,
-    /// What carries the hand: our Sawyer arm, or floating (no arm: the palm
-    /// driven in 6 DoF by virtual joints; docs/hands.md).
-    #[arg(long, default_value = "sawyer", value_name = "sawyer|floating")]
-    pub arm: Arm,
+    /// What carries the hand: our Sawyer arm, floating (no arm: the palm
+    /// driven in 6 DoF by virtual joints), our 7-DoF fr7 arm, or an arm
+    /// description file (TOML, docs/formats.md "Arm description"; docs/hands.md).
+    #[arg(
+        long,
+        default_value = "sawyer",
+        value_name = "sawyer|floating|fr7|FILE.toml"
+    )]
+    pub arm: String,
 }
 
 #[derive(Debug, Subcommand)]

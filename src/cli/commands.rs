@@ -253,11 +253,12 @@ fn hand_of(hand: Option<&std::path::Path>) -> anyhow::Result<Hand> {
     })
 }
 
-/// The robot of `--hand` (else our Allegro) and `--arm`.
+/// The robot of `--hand` (else our Allegro) and `--arm` (a name or a
+/// description file, [`Arm`]'s `from_str`).
 fn robot_of(args: &RobotArgs) -> anyhow::Result<Robot> {
     Ok(Robot {
         hand: hand_of(args.hand.as_deref())?,
-        arm: args.arm,
+        arm: args.arm.parse::<Arm>().map_err(anyhow::Error::msg)?,
     })
 }
 

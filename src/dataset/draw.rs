@@ -48,12 +48,13 @@ impl Default for DrawSettings {
 }
 
 impl DrawSettings {
-    /// The draws for a hand on `arm`: the defaults for the Sawyer (azimuth
-    /// within ±60° of +x, the directions it reaches), approaches from all
+    /// The draws for a hand on `arm`: the defaults for the Sawyer and the
+    /// described arms (azimuth within ±60° of +x, the directions the Sawyer
+    /// reaches), approaches from all
     /// around (azimuth ±180°) for a floating hand.
     pub fn for_arm(arm: Arm) -> Self {
         match arm {
-            Arm::Sawyer => Self::default(),
+            Arm::Sawyer | Arm::Described(_) => Self::default(),
             Arm::Floating => Self {
                 azimuth_deg: 180.0,
                 ..Self::default()

@@ -317,8 +317,7 @@ impl GraspRecord {
         let hand = self.hand()?;
         let scene = match (&self.scene, &self.object) {
             (SceneSource::Composed { arm, .. }, Some(object)) => {
-                let arm = arm.parse().map_err(RecordError::Mismatch)?;
-                Scene::build_on(&object.object()?, &hand, arm)?
+                Scene::build_on(&object.object()?, &hand, *arm)?
             }
             (SceneSource::Composed { .. }, None) => {
                 return Err(RecordError::Mismatch(

@@ -13,6 +13,9 @@
 use mujoco_rs::prelude::{MjData, MjModel, MjtObjBase};
 use nalgebra::{Matrix3, Quaternion, Rotation3, UnitQuaternion};
 
+use super::compose::ARM_BASE;
+use super::described_arm::{ArmRecord, BUILTIN_ARMS, DescribedArm};
+use super::hand::PalmSpec;
 use super::object::{TABLE_SPOT_XY, TABLE_TOP_Z, fmt_list};
 use super::{GeomId, GeomSet, Hand, Scene, SceneError, SceneSource};
 use crate::math::{Vec3, wxyz};
@@ -50,13 +53,43 @@ const HINGE_SERVO: (f64, f64, f64) = (500.0, 20.0, 0.1);
 
 /// What carries the hand.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
-#[serde(rename_all = "snake_case")]
+#[serde(try_from = "ArmRepr", into = "ArmRepr")]
 pub enum Arm {
     /// Our Sawyer arm on its pedestal (the course's robot).
     #[default]
     Sawyer,
     /// No arm: the palm driven in six degrees of freedom (see the module's doc).
     Floating,
+    /// An arm from its description: our fr7, or a user's (a [`DescribedArm`]).
+    Described(&'static DescribedArm),
+}
+
+/// An [`Arm`] as records and manifests store it: `sawyer`, `floating`, or a
+/// described arm whole ([`ArmRecord`]).
+#[derive(serde::Serialize, serde::Deserialize)]
+#[serde(untagged)]
+enum ArmRepr {
+    Name(String),
+    Described(ArmRecord),
+}
+
+impl From<Arm> for ArmRepr {
+    fn from(arm: Arm) -> Self {
+        match arm {
+            Arm::Described(d) => Self::Described(ArmRecord::of(d)),
+            _ => Self::Name(arm.name().to_string()),
+        }
+    }
+}
+
+impl TryFrom<ArmRepr> for Arm {
+    type Error = String;
+    fn try_from(repr: ArmRepr) -> Result<Self, String> {
+        match repr {
+            ArmRepr::Name(name) => name.parse(),
+            ArmRepr::Described(record) => record.arm().map_err(|e| e.to_string()),
+        }
+    }
 }
 
 /// A robot: a hand and what carries it.
@@ -78,45 +111,94 @@ impl Robot {
     }
 }
 
-/// The arms by name, as `--arm` and records name them.
+/// The arms by name that are not described ones, as `--arm` and records name them.
 pub const ARMS: [(&str, Arm); 2] = [("sawyer", Arm::Sawyer), ("floating", Arm::Floating)];
 
+/// Where an arm's base stands: the world pose of the site `arm_mount` the
+/// arm's model is attached at, and whether a pedestal stands under it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Base {
+    pub pos: [f64; 3],
+    pub quat: [f64; 4],
+    pub pedestal: bool,
+}
+
 impl Arm {
-    /// The arm's name (`sawyer`, `floating`).
+    /// The arm's name (`sawyer`, `floating`, or the description's).
     pub fn name(self) -> &'static str {
         match self {
             Self::Sawyer => "sawyer",
             Self::Floating => "floating",
+            Self::Described(d) => d.name(),
         }
     }
 
     /// The arm a composed scene's source names; `None` for any other source.
     pub fn of_source(source: &SceneSource) -> Option<Self> {
         match source {
-            SceneSource::Composed { arm, .. } => arm.parse().ok(),
+            SceneSource::Composed { arm, .. } => Some(*arm),
             _ => None,
         }
     }
 
-    /// The start posture of the arm's joints, in chain order.
-    pub fn start(self) -> &'static [f64] {
+    /// The start posture of the arm's joints, in chain order; `None` for a
+    /// described arm whose start our IK finds ([`DescribedArm::start`]).
+    pub fn start(self) -> Option<&'static [f64]> {
         match self {
-            Self::Sawyer => &ARM_START,
-            Self::Floating => &FLOAT_START,
+            Self::Sawyer => Some(&ARM_START),
+            Self::Floating => Some(&FLOAT_START),
+            Self::Described(d) => d.description().start.as_deref(),
+        }
+    }
+
+    /// Where the arm's base stands; the floating mount's chain starts at the
+    /// world's origin, on no pedestal.
+    pub(crate) fn base(self) -> Base {
+        match self {
+            Self::Sawyer => Base {
+                pos: ARM_BASE,
+                quat: [1.0, 0.0, 0.0, 0.0],
+                pedestal: true,
+            },
+            Self::Floating => Base {
+                pos: [0.0; 3],
+                quat: [1.0, 0.0, 0.0, 0.0],
+                pedestal: false,
+            },
+            Self::Described(d) => {
+                let description = d.description();
+                Base {
+                    pos: description.base.pos,
+                    quat: description.base_quat(),
+                    pedestal: description.base.pedestal,
+                }
+            }
         }
     }
 }
 
 impl std::str::FromStr for Arm {
     type Err = String;
+    /// `sawyer`, `floating`, one of our described arms ([`BUILTIN_ARMS`]) or
+    /// a description file (`*.toml`); the error lists the valid names.
     fn from_str(s: &str) -> Result<Self, Self::Err> {
-        ARMS.iter()
-            .find(|(n, _)| *n == s)
-            .map(|(_, a)| *a)
-            .ok_or_else(|| {
-                let valid: Vec<&str> = ARMS.iter().map(|(n, _)| *n).collect();
-                format!("unknown arm `{s}` (valid: {})", valid.join(", "))
-            })
+        if s.ends_with(".toml") {
+            return DescribedArm::read(std::path::Path::new(s)).map_err(|e| e.to_string());
+        }
+        if let Some(arm) = ARMS.iter().find(|(n, _)| *n == s).map(|(_, a)| *a) {
+            return Ok(arm);
+        }
+        match DescribedArm::builtin(s) {
+            Some(arm) => arm.map_err(|e| e.to_string()),
+            None => {
+                let names = ARMS.iter().map(|(n, _)| *n);
+                let valid: Vec<&str> = names.chain(BUILTIN_ARMS.iter().map(|(n, _)| *n)).collect();
+                Err(format!(
+                    "unknown arm `{s}` (valid: {}, or an arm description FILE.toml)",
+                    valid.join(", ")
+                ))
+            }
+        }
     }
 }
 
@@ -222,11 +304,25 @@ pub(crate) fn floating_mount_mjcf(
     ))
 }
 
+/// The palm site's world orientation R_top in the top approach: its local
+/// normal to −z, fingers to +x (the palm's local frame L = (normal, f × n,
+/// fingers) goes to (−z, +y, +x): R_top = F Lᵀ).
+pub(crate) fn palm_down(palm: &PalmSpec) -> UnitQuaternion<f64> {
+    let (n, f) = (palm.normal.vector(), palm.fingers.vector());
+    let local = Rotation3::from_matrix_unchecked(Matrix3::from_columns(&[n, f.cross(&n), f]));
+    let top = Rotation3::from_matrix_unchecked(Matrix3::from_columns(&[
+        -Vec3::z(),
+        Vec3::y(),
+        Vec3::x(),
+    ]));
+    UnitQuaternion::from_rotation_matrix(&top)
+        * UnitQuaternion::from_rotation_matrix(&local).inverse()
+}
+
 /// The pose (position \[m\], orientation) of the hand's root in the mount's
 /// last frame: T = (R_top, 0) · T_palm⁻¹, with T_palm the palm site's pose in
 /// the root's frame (`model`, the hand compiled alone, at `qpos0`; `root` its
-/// root body) and R_top the palm site's orientation in the top approach (local
-/// normal to −z, fingers to +x).
+/// root body) and R_top = [`palm_down`].
 fn mount_pose(
     hand: &Hand,
     model: &MjModel,
@@ -255,18 +351,7 @@ fn mount_pose(
     let palm_rotation = root_rotation.inverse() * rotation(data.site_xmat()[site]);
     let palm_position =
         root_rotation.inverse() * (Vec3::from(data.site_xpos()[site]) - root_position);
-    let palm = &hand.description().palm;
-    let (n, f) = (palm.normal.vector(), palm.fingers.vector());
-    // The palm's local frame L (normal, f × n, fingers) goes to (−z, +y, +x):
-    // R_top = F Lᵀ with F's columns the top approach's normal, f × n and fingers.
-    let local = Rotation3::from_matrix_unchecked(Matrix3::from_columns(&[n, f.cross(&n), f]));
-    let top = Rotation3::from_matrix_unchecked(Matrix3::from_columns(&[
-        -Vec3::z(),
-        Vec3::y(),
-        Vec3::x(),
-    ]));
-    let r_top = UnitQuaternion::from_rotation_matrix(&top)
-        * UnitQuaternion::from_rotation_matrix(&local).inverse();
+    let r_top = palm_down(&hand.description().palm);
     let inverse_rotation = palm_rotation.inverse();
     let rotation = r_top * inverse_rotation;
     let position = r_top * (inverse_rotation * -palm_position);
@@ -285,7 +370,10 @@ mod tests {
             assert_eq!(arm.to_string(), name);
         }
         let e = "franka".parse::<Arm>().unwrap_err();
-        assert_eq!(e, "unknown arm `franka` (valid: sawyer, floating)");
+        assert_eq!(
+            e,
+            "unknown arm `franka` (valid: sawyer, floating, fr7, or an arm description FILE.toml)"
+        );
     }
 
     /// Every hand of ours floats on the six virtual joints with its palm at

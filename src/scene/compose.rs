@@ -1,13 +1,14 @@
 //! Composition of the grasping scene with MjSpec: a world (floor, pedestal, table,
-//! container, object, lights, cameras) into which the Sawyer arm is attached at
-//! the pedestal's `arm_mount` site, and the Allegro hand at the arm's
-//! `hand_mount` site. The composed spec gets a keyframe `start` and is compiled.
+//! container, object, lights, cameras) into which the arm (the Sawyer, the
+//! floating mount or a described arm) is attached at the site `arm_mount`, and
+//! the hand at the arm's mount site. The composed spec gets a keyframe `start`
+//! and is compiled.
 
 use std::path::Path;
 
 use mujoco_rs::prelude::{Attach, MjModel, MjSpec, SpecItem};
 
-use super::arm::{Arm, floating_mount_mjcf};
+use super::arm::{Arm, Base, floating_mount_mjcf};
 use super::container::ContainerSpec;
 use super::hand::Hand;
 use super::handles::{Handles, OBJECT};
@@ -38,14 +39,15 @@ pub const START_KEY: &str = "start";
 /// compared with it in `docs/benchmarks.md`, "Time step".
 const OPTION: &str = r#"<option timestep="0.004" integrator="implicitfast" cone="elliptic" impratio="10" solver="Newton"/>"#;
 
-/// The world MJCF: everything except the robot; the Sawyer's pedestal with
-/// the site `arm_mount` on top when `pedestal`, else that site at the origin.
+/// The world MJCF: everything except the robot; the site `arm_mount` at the
+/// arm's `base`, on top of a pedestal (a column from the floor) when it has one.
 fn world_mjcf(
     object: &ObjectSpec,
     container: &ContainerSpec,
-    pedestal: bool,
+    base: Base,
 ) -> Result<String, SceneError> {
-    let [bx, by, bz] = ARM_BASE;
+    let [bx, by, bz] = base.pos;
+    let quat = fmt_list(&base.quat);
     let o = object.world_position();
     Ok(format!(
         r#"<mujoco model="dexgrasp">
@@ -82,16 +84,16 @@ fn world_mjcf(
   </worldbody>
 </mujoco>
 "#,
-        pedestal = if pedestal {
+        pedestal = if base.pedestal {
             format!(
                 r#"<body name="pedestal" pos="{bx} {by} 0">
       <geom name="pedestal" type="cylinder" size="0.12 {ph}" pos="0 0 {ph}" material="pedestal"/>
-      <site name="arm_mount" pos="0 0 {bz}"/>
+      <site name="arm_mount" pos="0 0 {bz}" quat="{quat}"/>
     </body>"#,
                 ph = bz / 2.0
             )
         } else {
-            r#"<site name="arm_mount"/>"#.to_string()
+            format!(r#"<site name="arm_mount" pos="{bx} {by} {bz}" quat="{quat}"/>"#)
         },
         container = container.body_mjcf(),
         object = object.body_mjcf()?,
@@ -257,7 +259,7 @@ pub(crate) fn compose_floating(
 }
 
 /// The hand model that `description` names: one of ours ([`HAND_MODELS`]) or
-/// the user's MJCF file ([`Hand::model_file`], read by [`user_hand`]); parsed
+/// the user's MJCF file ([`Hand::model_file`], read by [`user_model`]); parsed
 /// and readied for it ([`Hand::prepare`]), and the name of its root body (the
 /// world's first child), which must not have a free joint (the arm or the
 /// floating mount carries the hand); the root's own pose in its file is
@@ -266,7 +268,7 @@ pub(crate) fn compose_floating(
 pub(crate) fn hand_spec(description: &Hand) -> Result<(MjSpec, String, MjModel), SceneError> {
     let read = || -> Result<MjSpec, SceneError> {
         match description.model_file() {
-            Some(path) => user_hand(path),
+            Some(path) => user_model(path, "hand model"),
             None => {
                 let (name, mjcf) = our_hand_model(description)?;
                 parse(mjcf, name)
@@ -336,14 +338,14 @@ pub(crate) fn our_hand_model(
         })
 }
 
-/// A user's hand model read from `path` (at most
+/// A user's hand or arm model (`kind` names it in errors) read from `path` (at most
 /// [`MAX_MODEL_BYTES`](crate::files::MAX_MODEL_BYTES) with its includes), its `<include>`s and
 /// asset files resolved against the file's folder: every mesh, height field,
 /// skin and texture file is made absolute (with the compiler's `meshdir` and
-/// `texturedir`), so that the hand attaches anywhere and an exported scene
+/// `texturedir`), so that the model attaches anywhere and an exported scene
 /// loads in stock MuJoCo.
-pub(crate) fn user_hand(path: &Path) -> Result<MjSpec, SceneError> {
-    let path = &super::model_file::checked_model_file(path, "hand model")?;
+pub(crate) fn user_model(path: &Path, kind: &'static str) -> Result<MjSpec, SceneError> {
+    let path = &super::model_file::checked_model_file(path, kind)?;
     let mut spec = MjSpec::from_xml(path).map_err(|e| {
         SceneError::Model(format!(
             "{}: {}",
@@ -388,26 +390,32 @@ pub(crate) struct Composed {
 }
 
 /// Builds the spec of the whole scene (robot, world, object, container): the
-/// hand on the Sawyer at its pedestal, or on the floating mount at the world's
-/// origin; adds the `start` keyframe and compiles it.
+/// hand on the Sawyer at its pedestal, on the floating mount at the world's
+/// origin, or on a described arm at its base and mount; adds the `start`
+/// keyframe (the arm at `start`, in chain order) and compiles it.
 pub(crate) fn compose(
     object: &ObjectSpec,
     container: &ContainerSpec,
     description: &Hand,
     arm: Arm,
+    start: &[f64],
 ) -> Result<Composed, SceneError> {
-    let mut spec = parse(&world_mjcf(object, container, arm == Arm::Sawyer)?, "scene")?;
+    let mut spec = parse(&world_mjcf(object, container, arm.base())?, "scene")?;
     let (mut hand, hand_root, alone) = hand_spec(description)?;
-    let mut carrier = match arm {
-        Arm::Sawyer => parse(SAWYER_MJCF, "sawyer.xml")?,
-        Arm::Floating => parse(
-            &floating_mount_mjcf(description, &alone, &hand_root)?,
-            "floating mount",
-        )?,
+    let (mut carrier, mount) = match arm {
+        Arm::Sawyer => (parse(SAWYER_MJCF, "sawyer.xml")?, "hand_mount".into()),
+        Arm::Floating => (
+            parse(
+                &floating_mount_mjcf(description, &alone, &hand_root)?,
+                "floating mount",
+            )?,
+            "hand_mount".into(),
+        ),
+        Arm::Described(d) => d.carrier(&mut hand, &hand_root)?,
     };
-    attach_at_site(&mut carrier, "hand_mount", &mut hand)?;
+    attach_at_site(&mut carrier, &mount, &mut hand)?;
     attach_at_site(&mut spec, "arm_mount", &mut carrier)?;
-    finish(spec, (arm.start(), &hand_root), object, description)
+    finish(spec, (start, &hand_root), object, description)
 }
 
 /// Compiles `spec` once to resolve its handles (`hand` checked against it,

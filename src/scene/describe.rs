@@ -48,7 +48,7 @@ struct Chain {
 /// MuJoCo rejecting it, no palm with 2 to 5 jointed chains ending in
 /// collision geoms.
 pub fn describe_hand(path: &Path, model: &str) -> Result<HandDraft, SceneError> {
-    let mut spec = super::compose::user_hand(path)?;
+    let mut spec = super::compose::user_model(path, "hand model")?;
     let compiled = super::compose::compile(&mut spec)?;
     let stem = path
         .file_stem()

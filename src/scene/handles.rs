@@ -253,7 +253,7 @@ const SERVO_BIAS_TOLERANCE: f64 = 1e-9;
 /// (+ damping), gear 1); for [`Drive::Torque`] a motor (a fixed gain > 0,
 /// no bias); for both a force range that pushes both ways when the force is
 /// limited. `None` when it can.
-fn cannot_drive(model: &MjModel, a: usize, drive: Drive) -> Option<String> {
+pub(crate) fn cannot_drive(model: &MjModel, a: usize, drive: Drive) -> Option<String> {
     let (gain, bias) = (model.actuator_gainprm()[a], model.actuator_biasprm()[a]);
     let kp = gain[0];
     let fixed = model.actuator_gaintype()[a] == MjtGain::mjGAIN_FIXED && kp > 0.0;

@@ -16,6 +16,7 @@ mod contacts;
 mod container;
 mod decompose;
 mod describe;
+mod described_arm;
 mod floating_hand;
 mod hand;
 mod handles;
@@ -56,6 +57,11 @@ pub use decompose::{
     MAX_REFINEMENTS, MAX_RESOLUTION, MIN_RESOLUTION, cache_dir, decompose, decompose_in,
 };
 pub use describe::{HandDraft, describe_hand};
+pub use described_arm::{
+    ARM_MODELS, ArmDescription, ArmRecord, BUILTIN_ARMS, BaseSpec, Chain, DescribedArm, FR7_ARM,
+    MAX_ARM_BYTES, MAX_BASE, MAX_MOUNT, MOUNT_BODY_SITE, MountSpec, START_ORIENTATION_TOLERANCE,
+    START_POSITION_TOLERANCE,
+};
 pub use floating_hand::FloatingHand;
 pub use hand::{
     ALLEGRO_HAND, Axis, BUILTIN_HANDS, CloseSpec, Digit, DigitSpec, Drive, Hand, HandDescription,
@@ -107,6 +113,14 @@ pub enum SceneError {
     Hand {
         /// The description's name (or file, when it does not parse).
         hand: String,
+        /// What is wrong, naming the valid choices.
+        reason: String,
+    },
+    /// An arm description that does not parse, or does not fit its model.
+    #[error("arm `{arm}`: {reason}")]
+    Arm {
+        /// The description's name (or file, when it does not parse).
+        arm: String,
         /// What is wrong, naming the valid choices.
         reason: String,
     },
@@ -251,11 +265,12 @@ pub struct Scene {
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(tag = "kind", rename_all = "snake_case")]
 pub enum SceneSource {
-    /// Composed by [`Scene::build_on`]: our arm and hand models (by name) with
-    /// the table, the container and the object.
+    /// Composed by [`Scene::build_on`]: the arm and our hand model (by name)
+    /// with the table, the container and the object.
     Composed {
-        /// What carries the hand ([`Arm`]: `sawyer` or `floating`).
-        arm: String,
+        /// What carries the hand: `sawyer`, `floating`, or a described arm
+        /// whole ([`ArmRecord`]).
+        arm: Arm,
         /// The hand model (`allegro_right`, `tri3`).
         hand: String,
     },
@@ -285,20 +300,45 @@ impl Scene {
         Self::build_on(object, hand, Arm::Sawyer)
     }
 
-    /// [`Scene::build_with`] with the hand carried by `arm`: our Sawyer, or the
-    /// floating mount ([`Arm::Floating`]: six servoed virtual joints, no arm,
-    /// the same table, container and object).
+    /// [`Scene::build_with`] with the hand carried by `arm`: our Sawyer, the
+    /// floating mount ([`Arm::Floating`]: six servoed virtual joints, no arm),
+    /// or a described arm ([`DescribedArm`]: checked on its own model, its
+    /// start found by IK unless it gives one); the same table, container and
+    /// object. The hand must not sit inside the arm at the start.
     pub fn build_on(object: &ObjectSpec, hand: &Hand, arm: Arm) -> Result<Self, SceneError> {
         logging::route_mujoco_messages();
         let container = ContainerSpec::default();
-        let composed = compose::compose(object, &container, hand, arm)?;
-        let source = SceneSource::Composed {
-            arm: arm.name().into(),
-            hand: hand.description().model.clone().unwrap_or_default(),
+        let compose_at = |start: &[f64]| -> Result<Self, SceneError> {
+            let composed = compose::compose(object, &container, hand, arm, start)?;
+            let source = SceneSource::Composed {
+                arm,
+                hand: hand.description().model.clone().unwrap_or_default(),
+            };
+            let container = Some(container.clone());
+            Ok(Self::of_composed(
+                composed,
+                hand,
+                object.clone(),
+                container,
+                source,
+            ))
         };
-        let scene = Self::of_composed(composed, hand, object.clone(), Some(container), source);
+        let scene = match (arm.start(), arm) {
+            (Some(start), _) => compose_at(start)?,
+            (None, Arm::Described(d)) => compose_at(&d.start(hand, compose_at)?)?,
+            (None, _) => return Err(SceneError::Internal("only a described arm has no start")),
+        };
         arm::check_mount(&scene)?;
         Ok(scene)
+    }
+
+    /// The arm's joints at the start, in chain order.
+    pub(crate) fn arm_start(&self) -> Vec<f64> {
+        let h = &self.handles;
+        h.arm_joints
+            .iter()
+            .map(|j| self.start.qpos[j.qpos_adr])
+            .collect()
     }
 
     /// The scene of a composition of ours.

@@ -83,10 +83,7 @@ impl Scene {
             // that it parses back to itself).
             model.cam_pos_mut()[cam][..2].copy_from_slice(&[p[0] - 0.25, p[1]]);
         }
-        let arm = self
-            .arm()
-            .ok_or(SceneError::Internal("a redrawn scene was composed"))?;
-        let start = Start::posture(&model, &self.handles, arm.start(), object)?;
+        let start = Start::posture(&model, &self.handles, &self.arm_start(), object)?;
         let nq = model.ffi().nq as usize;
         let key =
             model
@@ -117,7 +114,7 @@ impl Scene {
         let Some(arm) = self.arm() else {
             return "<!-- no MJCF: the scene has no composed robot -->".into();
         };
-        compose::compose(object, container, &self.hand, arm)
+        compose::compose(object, container, &self.hand, arm, &self.arm_start())
             .map(|c| c.mjcf)
             .unwrap_or_else(|e| format!("<!-- no MJCF: {e} -->"))
     }
