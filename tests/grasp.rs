@@ -1,16 +1,12 @@
 //! Synthesis and validation together, the height sweep, and the trial statistics.
 
-use dexgrasp::experiments::{GraspOptions, TrialTask, run_grasp, run_sweep, run_trials};
+mod common;
+
+use common::{recorded_trials, validated};
+use dexgrasp::experiments::{TrialTask, run_grasp, run_sweep, run_trials};
 use dexgrasp::scene::{GeomSet, ObjectSpec, Scene, contact_depth};
 use dexgrasp::synthesis::{SynthesisSettings, synthesize};
 use dexgrasp::validate::ValidationSettings;
-
-fn validated() -> GraspOptions {
-    GraspOptions {
-        validation: Some(ValidationSettings::default()),
-        ..GraspOptions::default()
-    }
-}
 
 #[test]
 fn ball_and_cube_hold_and_pass_the_disturbance_test() {
@@ -127,42 +123,6 @@ fn trials_with_the_same_seed_give_the_same_table() {
             "a failure has its reason: {t:?}"
         );
     }
-}
-
-/// `trials` randomised trials of each of `objects` by `hand` on `arm`, every
-/// one lifted and held; the record of the last object's first trial, which
-/// replays to the same verdict with every number identical.
-fn recorded_trials(
-    hand: dexgrasp::scene::Hand,
-    arm: dexgrasp::scene::Arm,
-    objects: &[&str],
-    trials: usize,
-) -> dexgrasp::record::GraspRecord {
-    use dexgrasp::experiments::run_trials_with;
-    let robot = dexgrasp::scene::Robot { hand, arm };
-    let tag = format!("{}-{arm}", robot.hand.name());
-    let dir = std::env::temp_dir().join(format!("dexgrasp-{tag}-{}", std::process::id()));
-    let task = TrialTask::Grasp(validated());
-    for name in objects {
-        let object = ObjectSpec::builtin(name).unwrap();
-        let report = run_trials_with(name, &object, &robot, trials, 0, &task, Some(&dir)).unwrap();
-        assert_eq!(
-            report.success_rate, 1.0,
-            "{tag} {name}: {:?}",
-            report.trial_list
-        );
-    }
-    let last = objects.last().unwrap();
-    let record =
-        dexgrasp::record::GraspRecord::read(&dir.join(format!("{last}_0000.grasp.json"))).unwrap();
-    let again = dexgrasp::record::replay(&record).unwrap();
-    assert!(
-        again.agrees && again.identical,
-        "{tag}: {:?}",
-        again.replayed
-    );
-    std::fs::remove_dir_all(&dir).ok();
-    record
 }
 
 /// Our three-digit hand on the arm, from its description: randomised balls

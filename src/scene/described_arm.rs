@@ -616,3 +616,118 @@ impl ArmRecord {
         Ok(DescribedArm::keep(description, &self.description, file))
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use mujoco_rs::prelude::MjData;
+
+    use super::*;
+    use crate::scene::{FLOAT_START, Kinematics, ObjectSpec};
+
+    fn fr7() -> &'static DescribedArm {
+        match "fr7".parse::<Arm>().unwrap() {
+            Arm::Described(d) => d,
+            other => panic!("fr7 is a described arm, not {other}"),
+        }
+    }
+
+    /// Our fr7 is the published DH table: at q = 0 the flange is at (0.088,
+    /// 0, 0.926) m facing down; its chain is its seven joints, with the
+    /// published limits of joints 4 and 6.
+    #[test]
+    fn our_fr7_is_the_published_kinematics() {
+        let (_, mjcf) = ARM_MODELS[0];
+        let model = MjModel::from_xml_string(mjcf).unwrap();
+        let mut data = MjData::new(&model);
+        data.forward();
+        let flange = model
+            .name_to_id(MjtObjBase::mjOBJ_SITE, "fr7_flange")
+            .unwrap();
+        let p = Vec3::from(data.site_xpos()[flange]);
+        assert!((p - Vec3::new(0.088, 0.0, 0.926)).norm() < 1e-6, "{p}");
+        assert!((data.site_xmat()[flange][8] + 1.0).abs() < 1e-6);
+        let chain = fr7().chain().unwrap();
+        let names: Vec<String> = (1..=7).map(|k| format!("fr7_j{k}")).collect();
+        assert_eq!(chain.joints, names);
+        assert_eq!(chain.root, "fr7_link0");
+        assert_eq!(chain.ranges[3], (-3.0718, -0.0698));
+        assert_eq!(chain.ranges[5], (-0.0175, 3.7525));
+    }
+
+    /// A description read twice is one arm; it goes through records and
+    /// manifests whole, while the Sawyer stays a name.
+    #[test]
+    fn an_arm_is_kept_once_and_stored_whole() {
+        let (a, b) = ("fr7".parse::<Arm>().unwrap(), "fr7".parse::<Arm>().unwrap());
+        let (Arm::Described(a), Arm::Described(b)) = (a, b) else {
+            panic!("described");
+        };
+        assert!(std::ptr::eq(a, b));
+        let json = serde_json::to_value(Arm::Described(a)).unwrap();
+        assert_eq!(json["name"], "fr7");
+        assert_eq!(json["description"], FR7_ARM);
+        let again: Arm = serde_json::from_value(json).unwrap();
+        assert_eq!(again, Arm::Described(a));
+        assert_eq!(serde_json::to_value(Arm::Sawyer).unwrap(), "sawyer");
+        let sawyer: Arm = serde_json::from_value("sawyer".into()).unwrap();
+        assert_eq!(sawyer, Arm::Sawyer);
+    }
+
+    /// Without a `start`, our IK puts the palm of each of our hands 30 cm
+    /// above the object's spot, palm down, fingers along +x.
+    #[test]
+    fn the_start_found_by_ik_holds_the_palm_down_above_the_spot() {
+        let ball = ObjectSpec::builtin("ball").unwrap();
+        let arm = Arm::Described(fr7());
+        for hand in [Hand::allegro().unwrap(), Hand::builtin("tri3").unwrap()] {
+            let scene = Scene::build_on(&ball, &hand, arm).unwrap();
+            let h = scene.handles();
+            assert_eq!(h.arm_joints.len(), 7);
+            let mut k = Kinematics::new(&scene);
+            k.set_qpos(&scene.start().qpos);
+            let [x, y, z, ..] = FLOAT_START;
+            let palm = k.site_position(h.palm);
+            assert!((palm - Vec3::new(x, y, z)).norm() < START_POSITION_TOLERANCE);
+            let r = k.site_rotation(h.palm);
+            let spec = &hand.description().palm;
+            assert!((r * spec.normal.vector() + Vec3::z()).norm() < START_ORIENTATION_TOLERANCE);
+            assert!((r * spec.fingers.vector() - Vec3::x()).norm() < START_ORIENTATION_TOLERANCE);
+        }
+    }
+
+    /// The checks that need no model are one line each, naming the field.
+    #[test]
+    fn bad_descriptions_name_the_field() {
+        let cases = [
+            (
+                "[mount]\nsite",
+                "[mount]\nbody = \"b\"\nsite",
+                "exactly one of `site` or `body`",
+            ),
+            (
+                "pos = [0.45, -0.2, 0.91]",
+                "pos = [45.0, -0.2, 0.91]",
+                "base.pos",
+            ),
+            (
+                "[mount]\n",
+                "[mount]\nquat = [0.0, 0.0, 0.0, 0.0]\n",
+                "mount.quat",
+            ),
+            ("name = \"fr7\"", "name = \" \"", "`name` must not be empty"),
+            (
+                "[base]\n",
+                "[base]\nturn = 1\n",
+                "line 10: unknown field `turn`",
+            ),
+        ];
+        for (from, to, needle) in cases {
+            let text = FR7_ARM.replace(from, to);
+            let e = DescribedArm::parse(&text, "x").unwrap_err().to_string();
+            assert!(
+                e.starts_with("arm `x`: ") && e.contains(needle) && !e.contains('\n'),
+                "{e}"
+            );
+        }
+    }
+}

@@ -1,0 +1,49 @@
+//! Helpers that several integration tests share.
+
+use dexgrasp::experiments::{GraspOptions, TrialTask};
+use dexgrasp::scene::ObjectSpec;
+use dexgrasp::validate::ValidationSettings;
+
+/// Grasps validated with the default settings.
+pub fn validated() -> GraspOptions {
+    GraspOptions {
+        validation: Some(ValidationSettings::default()),
+        ..GraspOptions::default()
+    }
+}
+
+/// `trials` randomised trials of each of `objects` by `hand` on `arm`, every
+/// one lifted and held; the record of the last object's first trial, which
+/// replays to the same verdict with every number identical.
+pub fn recorded_trials(
+    hand: dexgrasp::scene::Hand,
+    arm: dexgrasp::scene::Arm,
+    objects: &[&str],
+    trials: usize,
+) -> dexgrasp::record::GraspRecord {
+    use dexgrasp::experiments::run_trials_with;
+    let robot = dexgrasp::scene::Robot { hand, arm };
+    let tag = format!("{}-{arm}", robot.hand.name());
+    let dir = std::env::temp_dir().join(format!("dexgrasp-{tag}-{}", std::process::id()));
+    let task = TrialTask::Grasp(validated());
+    for name in objects {
+        let object = ObjectSpec::builtin(name).unwrap();
+        let report = run_trials_with(name, &object, &robot, trials, 0, &task, Some(&dir)).unwrap();
+        assert_eq!(
+            report.success_rate, 1.0,
+            "{tag} {name}: {:?}",
+            report.trial_list
+        );
+    }
+    let last = objects.last().unwrap();
+    let record =
+        dexgrasp::record::GraspRecord::read(&dir.join(format!("{last}_0000.grasp.json"))).unwrap();
+    let again = dexgrasp::record::replay(&record).unwrap();
+    assert!(
+        again.agrees && again.identical,
+        "{tag}: {:?}",
+        again.replayed
+    );
+    std::fs::remove_dir_all(&dir).ok();
+    record
+}
