@@ -698,6 +698,8 @@ mod tests {
     /// The checks that need no model are one line each, naming the field.
     #[test]
     fn bad_descriptions_name_the_field() {
+        let turn = FR7_ARM.lines().position(|l| l == "[base]").unwrap() + 1;
+        let turn = format!("line {turn}: unknown field `turn`");
         let cases = [
             (
                 "[mount]\nsite",
@@ -705,24 +707,21 @@ mod tests {
                 "exactly one of `site` or `body`",
             ),
             (
-                "pos = [0.45, -0.2, 0.91]",
-                "pos = [45.0, -0.2, 0.91]",
+                "pos = [0.4, -0.2, 0.91]",
+                "pos = [40.0, -0.2, 0.91]",
                 "base.pos",
             ),
             (
-                "[mount]\n",
-                "[mount]\nquat = [0.0, 0.0, 0.0, 0.0]\n",
+                "quat = [0.0, 0.7071068, 0.0, 0.7071068]",
+                "quat = [0.0, 0.0, 0.0, 0.0]",
                 "mount.quat",
             ),
             ("name = \"fr7\"", "name = \" \"", "`name` must not be empty"),
-            (
-                "[base]\n",
-                "[base]\nturn = 1\n",
-                "line 10: unknown field `turn`",
-            ),
+            ("[base]\n", "[base]\nturn = 1\n", &turn),
         ];
         for (from, to, needle) in cases {
             let text = FR7_ARM.replace(from, to);
+            assert_ne!(text, FR7_ARM, "{from}");
             let e = DescribedArm::parse(&text, "x").unwrap_err().to_string();
             assert!(
                 e.starts_with("arm `x`: ") && e.contains(needle) && !e.contains('\n'),
