@@ -6,7 +6,6 @@ use common::{recorded_trials, validated};
 use dexgrasp::experiments::{TrialTask, run_grasp, run_sweep, run_trials};
 use dexgrasp::scene::{GeomSet, ObjectSpec, Scene, contact_depth};
 use dexgrasp::synthesis::{SynthesisSettings, synthesize};
-use dexgrasp::validate::ValidationSettings;
 
 #[test]
 fn ball_and_cube_hold_and_pass_the_disturbance_test() {

@@ -142,7 +142,7 @@ impl Arm {
     }
 
     /// The start posture of the arm's joints, in chain order; `None` for a
-    /// described arm whose start our IK finds ([`DescribedArm::start`]).
+    /// described arm whose start our IK finds (see [`DescribedArm`]).
     pub fn start(self) -> Option<&'static [f64]> {
         match self {
             Self::Sawyer => Some(&ARM_START),

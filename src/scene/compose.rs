@@ -311,12 +311,22 @@ pub(crate) fn hand_spec(description: &Hand) -> Result<(MjSpec, String, MjModel),
     let mut hand = read()?;
     // The mount places the root body: its own pose in its file is dropped.
     if let Some(body) = hand.body_mut(&root) {
-        *body.pos_mut() = [0.0; 3];
-        *body.quat_mut() = [1.0, 0.0, 0.0, 0.0];
-        body.alt_mut().type_ = mujoco_rs::wrappers::mj_editing::MjtOrientation::mjORIENTATION_QUAT;
+        set_pose(body, [0.0; 3], [1.0, 0.0, 0.0, 0.0]);
     }
     description.prepare(&mut hand)?;
     Ok((hand, root, model))
+}
+
+/// Sets `body`'s pose in its parent: position `pos`, unit quaternion `quat`
+/// (its orientation in the file, in whatever form, replaced).
+pub(crate) fn set_pose(
+    body: &mut mujoco_rs::wrappers::mj_editing::MjsBody,
+    pos: [f64; 3],
+    quat: [f64; 4],
+) {
+    *body.pos_mut() = pos;
+    *body.quat_mut() = quat;
+    body.alt_mut().type_ = mujoco_rs::wrappers::mj_editing::MjtOrientation::mjORIENTATION_QUAT;
 }
 
 /// Our hand model that the description's `model` names; the error lists them.

@@ -15,7 +15,7 @@ use std::sync::{Mutex, OnceLock, PoisonError};
 use mujoco_rs::prelude::{MjModel, MjSpec, MjtJoint, MjtObjBase, SpecItem};
 use serde::{Deserialize, Serialize};
 
-use super::compose::{compile, parse, user_model};
+use super::compose::{compile, parse, set_pose, user_model};
 use super::hand::{Drive, find};
 use super::handles::cannot_drive;
 use super::{Arm, Hand, Scene, SceneError};
@@ -380,10 +380,7 @@ impl DescribedArm {
         let base = &self.chain()?.root;
         let mut spec = self.spec()?;
         if let Some(body) = spec.body_mut(base) {
-            *body.pos_mut() = [0.0; 3];
-            *body.quat_mut() = [1.0, 0.0, 0.0, 0.0];
-            body.alt_mut().type_ =
-                mujoco_rs::wrappers::mj_editing::MjtOrientation::mjORIENTATION_QUAT;
+            set_pose(body, [0.0; 3], [1.0, 0.0, 0.0, 0.0]);
         }
         let site = match (&m.site, &m.body) {
             (Some(site), _) => site.clone(),
@@ -400,15 +397,13 @@ impl DescribedArm {
         let body = hand
             .body_mut(root)
             .ok_or_else(|| SceneError::Model(format!("no hand root body `{root}`")))?;
-        *body.pos_mut() = m.pos;
-        *body.quat_mut() = normalised(m.quat);
-        body.alt_mut().type_ = mujoco_rs::wrappers::mj_editing::MjtOrientation::mjORIENTATION_QUAT;
+        set_pose(body, m.pos, normalised(m.quat));
         Ok((spec, site))
     }
 
-    /// The start posture on `hand`: the description's, else found by IK on
-    /// the scene that `compose_at` composes at the middle of the joints'
-    /// ranges: the palm at [`FLOAT_START`](super::FLOAT_START)'s position,
+    /// The start posture on `hand` of a description without `start`, found
+    /// by IK on the scene that `compose_at` composes at the middle of the
+    /// joints' ranges: the palm at [`FLOAT_START`](super::FLOAT_START)'s position,
     /// palm down, fingers along +x ([`super::arm::palm_down`]); an error if
     /// the IK does not reach it within [`START_POSITION_TOLERANCE`] and
     /// [`START_ORIENTATION_TOLERANCE`]. Found once per hand (the IK is
@@ -418,9 +413,6 @@ impl DescribedArm {
         hand: &Hand,
         compose_at: impl Fn(&[f64]) -> Result<Scene, SceneError>,
     ) -> Result<Vec<f64>, SceneError> {
-        if let Some(start) = &self.description.start {
-            return Ok(start.clone());
-        }
         let key = format!("{} {:?}", hand.hash(), hand.model_file());
         let found = |starts: &Vec<(String, Vec<f64>)>| {
             starts
