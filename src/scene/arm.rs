@@ -1,5 +1,6 @@
-//! What carries the hand: our Sawyer arm, or a floating mount that drives the
-//! hand's palm in six degrees of freedom with no arm at all.
+//! What carries the hand: our Sawyer arm, a floating mount that drives the
+//! hand's palm in six degrees of freedom with no arm at all, or an arm from
+//! its description ([`DescribedArm`]: our fr7, or a user's MJCF arm).
 //!
 //! The floating mount is a chain of six virtual joints above the world (slides
 //! along world x, y, z, then hinges about the rotated z, y, x axes: yaw, pitch,
