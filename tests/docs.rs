@@ -168,12 +168,11 @@ fn fresh_dir(doc: &str) -> PathBuf {
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).unwrap();
     std::os::unix::fs::symlink(Path::new(ROOT).join("assets"), dir.join("assets")).unwrap();
-    // The third-party meshes the set-up extracted (objects.md's examples).
-    std::os::unix::fs::symlink(
-        Path::new(ROOT).join(".test-assets"),
-        dir.join(".test-assets"),
-    )
-    .unwrap();
+    // The third-party meshes and hand the set-up extracted (objects.md's and
+    // hands.md's examples), and our test hand files that use them.
+    for linked in [".test-assets", "tests"] {
+        std::os::unix::fs::symlink(Path::new(ROOT).join(linked), dir.join(linked)).unwrap();
+    }
     dir
 }
 
