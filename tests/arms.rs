@@ -103,14 +103,9 @@ fn refused(dir: &Path, edit: impl Fn(String) -> String, needle: &str) {
     let text = std::fs::read_to_string(dir.join("my_arm.toml")).unwrap();
     let bad = dir.join("bad.toml");
     std::fs::write(&bad, edit(text)).unwrap();
-    let out = dexgrasp(&["scene", "--arm", bad.to_str().unwrap()]);
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(out.status.code(), Some(1), "{stderr}");
-    let lines: Vec<&str> = stderr.lines().filter(|l| !l.trim().is_empty()).collect();
-    assert_eq!(lines.len(), 1, "{stderr}");
-    assert!(
-        lines[0].starts_with("error: ") && lines[0].contains(needle),
-        "{needle}: {stderr}"
+    common::assert_error(
+        &dexgrasp(&["scene", "--arm", bad.to_str().unwrap()]),
+        needle,
     );
 }
 

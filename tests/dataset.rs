@@ -2,10 +2,13 @@
 //! resumes with no duplicate and no missing row; bad requests are refused
 //! without touching what a folder holds; pandas, polars and pyarrow read it.
 
+mod common;
+
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 use std::time::{Duration, Instant};
 
+use common::assert_error;
 use dexgrasp::dataset::{DatasetSpec, Shard, merge, read_parquet, run_shard, same_rows, schema};
 
 fn temp_dir(name: &str) -> PathBuf {
@@ -172,18 +175,6 @@ fn a_killed_shard_resumes_with_no_duplicate_and_no_missing_row() {
     assert!(
         same_rows(&killed, &whole),
         "the resumed dataset is the uninterrupted one"
-    );
-}
-
-/// Fails unless the command failed with one `error:` line holding `needle`.
-fn assert_error(out: &Output, needle: &str) {
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(out.status.code(), Some(1), "{stderr}");
-    let lines: Vec<&str> = stderr.lines().filter(|l| !l.trim().is_empty()).collect();
-    assert_eq!(lines.len(), 1, "{stderr}");
-    assert!(
-        lines[0].starts_with("error: ") && lines[0].contains(needle),
-        "{stderr}"
     );
 }
 

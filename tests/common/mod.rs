@@ -1,4 +1,6 @@
-//! Helpers that several integration tests share.
+//! Helpers that several integration tests share (each test binary uses
+//! some of them, hence `dead_code` allowed).
+#![allow(dead_code)]
 
 use dexgrasp::experiments::{GraspOptions, TrialTask};
 use dexgrasp::scene::ObjectSpec;
@@ -46,4 +48,17 @@ pub fn recorded_trials(
     );
     std::fs::remove_dir_all(&dir).ok();
     record
+}
+
+/// Fails unless the command failed with exit code 1 and one `error:` line
+/// holding `needle`.
+pub fn assert_error(out: &std::process::Output, needle: &str) {
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{stderr}");
+    let lines: Vec<&str> = stderr.lines().filter(|l| !l.trim().is_empty()).collect();
+    assert_eq!(lines.len(), 1, "{stderr}");
+    assert!(
+        lines[0].starts_with("error: ") && lines[0].contains(needle),
+        "{needle}: {stderr}"
+    );
 }
