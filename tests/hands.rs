@@ -210,7 +210,7 @@ fn a_hand_with_a_wrist_of_its_own_composes_and_grasps() {
 /// The Shadow Dexterous Hand that PyPI's gymnasium-robotics 1.4.2 ships
 /// (extracted by scripts/setup.sh into .test-assets), through our wrapper
 /// `tests/hands/shadow_gymnasium.xml` and our description: `hand describe`
-/// drafts its digits and palm as the description has them, its J0–J1 tendons
+/// drafts its digits and palm frame as the description has them, its J0–J1 tendons
 /// are read as couplings, `[servo]` sets its servos' kp, and it grasps and
 /// replays the ball floating.
 #[test]
@@ -222,7 +222,10 @@ fn a_third_party_shadow_hand_is_drafted_coupled_and_grasps() {
         .unwrap_or_else(|e| panic!("{e} (scripts/setup.sh extracts the hand)"));
     let drafted = Hand::parse(&draft.text, "the draft").unwrap();
     assert_eq!(drafted.description().digits, hand.description().digits);
-    assert_eq!(drafted.description().palm, hand.description().palm);
+    // The palm as drafted, but for the reviewed shift (the draft's is 0).
+    let mut palm = hand.description().palm.clone();
+    palm.shift = 0.0;
+    assert_eq!(drafted.description().palm, palm);
     assert!(
         draft.text.contains("robot0:FFJ0 follows robot0:FFJ1"),
         "{}",
