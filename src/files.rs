@@ -25,7 +25,10 @@ pub const MAX_LIST_BYTES: u64 = 1 << 20;
 #[derive(Debug, thiserror::Error)]
 pub enum FileError {
     /// The file holds more than the limit of its kind.
-    #[error("{path}: larger than the {limit_mib} MiB allowed for a {kind}")]
+    #[error(
+        "{path}: larger than the {limit_mib} MiB allowed for {}",
+        article(kind)
+    )]
     TooLarge {
         /// The file.
         path: String,
@@ -87,6 +90,14 @@ pub fn relative_path(target: &Path, from: &Path) -> std::path::PathBuf {
         path.push(c);
     }
     path
+}
+
+/// `kind` with its indefinite article: "an arm description", "a mesh".
+fn article(kind: &str) -> String {
+    match kind.starts_with(['a', 'e', 'i', 'o', 'u']) {
+        true => format!("an {kind}"),
+        false => format!("a {kind}"),
+    }
 }
 
 /// The bytes of the file at `path`, at most `limit` of them; `kind` names the file in the

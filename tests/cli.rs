@@ -924,7 +924,7 @@ fn bad_hands_give_one_line_errors_naming_the_choices() {
         ),
         (
             penta5.replace("[open]\n", "[open]\nmf_j1 = 0.2\n"),
-            "open: `mf_j1` follows `mf_j2` (the model's joint equality): set `mf_j2` instead",
+            "open: `mf_j1` follows `mf_j2` (the model's joint equality or tendon): set `mf_j2` instead",
         ),
         (
             penta5.replace(ff_joints, "joints = []"),

@@ -147,9 +147,7 @@ impl DescribedArm {
     /// Parses and checks a description; `what` names it in errors.
     fn parse(text: &str, what: &str) -> Result<ArmDescription, SceneError> {
         let description: ArmDescription = toml::from_str(text).map_err(|e| {
-            let line = e
-                .span()
-                .map_or(0, |s| text[..s.start].lines().count().max(1));
+            let line = super::toml_line(text, e.span());
             arm_error(
                 what,
                 format!("line {line}: {}", super::one_line(e.message())),

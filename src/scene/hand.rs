@@ -37,6 +37,10 @@ pub const MAX_DIGITS: usize = 5;
 pub const MAX_HAND_BYTES: u64 = 1 << 20;
 /// Largest |`palm.shift`| \[m\].
 pub const MAX_SHIFT: f64 = 0.5;
+/// Largest `[servo] kp` \[N·m/rad, N/m\], against mistakes: 170 × our hands'
+/// 6 N·m/rad. Servos this stiff on light fingers may still be unstable at the
+/// 4 ms step, which validation then reports.
+pub const MAX_SERVO_KP: f64 = 1000.0;
 /// Name of the site added at the palm body when a description gives `palm.body`.
 pub const PALM_BODY_SITE: &str = "dexgrasp_palm";
 
@@ -265,9 +269,7 @@ impl Hand {
     /// line each and name the valid choices.
     pub fn parse(text: &str, what: &str) -> Result<Self, SceneError> {
         let description: HandDescription = toml::from_str(text).map_err(|e| {
-            let line = e
-                .span()
-                .map_or(0, |s| text[..s.start].lines().count().max(1));
+            let line = super::toml_line(text, e.span());
             hand_error(
                 what,
                 format!("line {line}: {}", super::one_line(e.message())),
@@ -457,9 +459,12 @@ impl HandDescription {
             _ => {}
         }
         if let Some(servo) = &self.servo
-            && !(servo.kp.is_finite() && servo.kp > 0.0)
+            && !(servo.kp > 0.0 && servo.kp <= MAX_SERVO_KP)
         {
-            return Err(format!("servo.kp = {} must be finite and > 0", servo.kp));
+            return Err(format!(
+                "servo.kp = {} must be in (0, {MAX_SERVO_KP}] (N·m/rad, N/m)",
+                servo.kp
+            ));
         }
         for (table, values) in [
             ("open", &self.open),
@@ -666,7 +671,7 @@ pub(crate) fn resolve_parts(
         let k = hand_joint(name, "open")?;
         if let Some(c) = couplings.iter().find(|c| c.joint == k) {
             return Err(err(format!(
-                "open: `{name}` follows `{}` (the model's joint equality): set `{}` instead",
+                "open: `{name}` follows `{}` (the model's joint equality or tendon): set `{}` instead",
                 hand_joints[c.leader].name, hand_joints[c.leader].name
             )));
         }

@@ -109,7 +109,7 @@ pub struct Handles {
     /// Hand joints: the 1-dof joints in the subtree of the hand's root body.
     pub hand_joints: Vec<RobotJoint>,
     /// The hand joints that follow another through the model's joint
-    /// equalities ([`Coupling`]); empty for a hand without.
+    /// equalities or narrow fixed tendons ([`Coupling`]); empty for a hand without.
     pub couplings: Vec<Coupling>,
     /// The object, when the model has a body named `object` with a free joint.
     pub object: Option<ObjectHandles>,
@@ -129,8 +129,9 @@ impl Handles {
     /// its palm site, each digit's site, geoms and joints (hand joints: hinges
     /// and slides below the hand's root), the open pre-shape's joints, the
     /// squeeze's actuators and the touch links; the couplings the model's
-    /// joint equalities hold ([`Coupling`]); and that the actuators can close
-    /// the hand (the drive's actuator on every hand joint that follows none,
+    /// joint equalities and narrow fixed tendons hold ([`Coupling`]); and that
+    /// the actuators can close the hand (the drive's actuator on every hand
+    /// joint that follows none,
     /// `check_close`), unless the hand has no actuator at all: a kinematic
     /// model (for `ik`, `quality`, synthesis), which validation refuses
     /// later. Each error is one line naming what is missing and the valid

@@ -65,7 +65,8 @@ pub use described_arm::{
 pub use floating_hand::FloatingHand;
 pub use hand::{
     ALLEGRO_HAND, Axis, BUILTIN_HANDS, CloseSpec, Digit, DigitSpec, Drive, Hand, HandDescription,
-    MAX_DIGITS, MAX_HAND_BYTES, MAX_SHIFT, MIN_DIGITS, PALM_BODY_SITE, PalmSpec, TRI3_HAND,
+    MAX_DIGITS, MAX_HAND_BYTES, MAX_SERVO_KP, MAX_SHIFT, MIN_DIGITS, PALM_BODY_SITE, PalmSpec,
+    ServoSpec, TRI3_HAND,
 };
 pub use handles::{
     ActuatorId, BodyId, CONTAINER, Coupling, GeomId, Handles, JointId, OBJECT, ObjectHandles,
@@ -572,6 +573,17 @@ impl Scene {
 }
 
 /// The first line of a (possibly multi-line) MuJoCo message.
+/// The 1-based line of `text` on which a TOML error's `span` starts (0 when
+/// it has none).
+pub(crate) fn toml_line(text: &str, span: Option<std::ops::Range<usize>>) -> usize {
+    span.map_or(0, |s| {
+        1 + text[..s.start.min(text.len())]
+            .bytes()
+            .filter(|&b| b == b'\n')
+            .count()
+    })
+}
+
 pub(crate) fn one_line(message: &str) -> String {
     message
         .lines()

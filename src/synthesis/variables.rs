@@ -1,9 +1,10 @@
 //! The hand optimisation's variables: the hand joints that follow no other
 //! ([`Handles::independent_joints`]). A joint that follows another through the
-//! model's joint equality ([`Coupling`]) is derived from it, q = offset +
-//! ratio · q_leader, so every configuration the optimiser visits is one the
-//! constrained hand can take, and the Jacobian's column of a leader is, by the
-//! chain rule, ∂r/∂q_leader + Σ ratio · ∂r/∂q_follower.
+//! model's joint equality or a narrow fixed tendon ([`Coupling`]) is derived
+//! from it, q = offset + ratio · q_leader, so every configuration the
+//! optimiser visits is one the constrained hand can take, and the Jacobian's
+//! column of a leader is, by the chain rule, ∂r/∂q_leader + Σ ratio ·
+//! ∂r/∂q_follower.
 
 use nalgebra::DVector;
 
