@@ -1091,7 +1091,7 @@ fn bench_dataset_cmd(
         println!("{}", serde_json::to_string_pretty(&b)?);
     } else {
         println!(
-            "{} grasps ({} valid) in {:.1} s on {} threads: {:.2} grasps/s ({:.2} valid/s); {:.0} steps a grasp at {:.1} µs a held step: physics limit {:.2} grasps/s; {:.0} % of it; at {:.1} µs a step of the same validations run alone: limit {:.2} grasps/s, {:.0} % of it. A grasp takes {:.1} ms: synthesis {:.1} ms ({:.0} %, {:.0} syntheses/s a core); the dataset's own steps took {:.1} µs each, {:.0} % of the threads' time. {}",
+            "{} grasps ({} valid) in {:.1} s on {} threads: {:.2} grasps/s ({:.2} valid/s); {:.0} steps a grasp at {:.1} µs a held step: physics limit {:.2} grasps/s; {:.0} % of it; at {:.1} µs a step of the same validations run alone: limit {:.2} grasps/s, {:.0} % of it; at {:.1} µs a step of them run on all threads at once: limit {:.2} grasps/s, {:.0} % of it. A grasp takes {:.1} ms: synthesis {:.1} ms ({:.0} %, {:.0} syntheses/s a core); the dataset's own steps took {:.1} µs each, {:.0} % of the threads' time. {}",
             b.grasps,
             b.valid,
             b.seconds,
@@ -1105,6 +1105,9 @@ fn bench_dataset_cmd(
             b.validation_step_us,
             b.validation_limit,
             100.0 * b.fraction_of_validation_limit,
+            b.concurrent_step_us,
+            b.concurrent_limit,
+            100.0 * b.fraction_of_concurrent_limit,
             b.grasp_ms,
             b.synthesis_ms,
             100.0 * b.synthesis_share,

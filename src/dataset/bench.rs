@@ -2,6 +2,7 @@
 //! the machine.
 
 use std::path::Path;
+use std::sync::Barrier;
 use std::time::Instant;
 
 use serde::Serialize;
@@ -10,7 +11,7 @@ use super::{DatasetError, DatasetSpec, Shard, merge, run_shard};
 use crate::experiments::machine;
 use crate::record::{GraspRecord, Outcome};
 use crate::scene::{Arm, Scene};
-use crate::validate::{step_clock, validate_grasp};
+use crate::validate::{ValidationReport, step_clock, thread_step_clock, validate_grasp};
 
 /// Steps timed per object for the step time (three runs, the fastest kept).
 const TIMED_STEPS: usize = 500;
@@ -70,13 +71,23 @@ pub struct DatasetBench {
     pub validation_limit: f64,
     /// r ÷ `validation_limit`.
     pub fraction_of_validation_limit: f64,
+    /// Mean time of one step of the same validations run again on all
+    /// `threads` threads at once, each thread running all of them, t_c \[µs\]
+    /// (per object, averaged over the objects): what a step costs when every
+    /// core steps, as in the dataset, without the dataset's other work.
+    pub concurrent_step_us: f64,
+    /// The physics limit at that step time: threads ÷ (n̄ · t_c) grasps a second.
+    pub concurrent_limit: f64,
+    /// r ÷ `concurrent_limit`.
+    pub fraction_of_concurrent_limit: f64,
 }
 
 /// Validated grasps per object whose validations are run again alone for t_v.
 pub const VALIDATIONS_TIMED: usize = 5;
 
-/// Runs `spec` (one shard) into `dir`, merges it, and measures the step time
-/// on each object's first grasp that synthesised.
+/// Runs `spec` (one shard) into `dir`, merges it, and measures the step times
+/// of each object's first validated grasps made again: held (t_s), their
+/// validations alone on one thread (t_v) and on all threads at once (t_c).
 pub fn bench_dataset(spec: &DatasetSpec, dir: &Path) -> Result<DatasetBench, DatasetError> {
     let started = Instant::now();
     let shard = Shard { index: 0, count: 1 };
@@ -96,23 +107,28 @@ pub fn bench_dataset(spec: &DatasetSpec, dir: &Path) -> Result<DatasetBench, Dat
     let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len().max(1) as f64;
     let (synthesis_ms, grasp_ms) = (mean(&column("synthesis_ms")?), mean(&column("total_ms")?));
     let objects = spec.check()?;
+    let records = (0..objects.len())
+        .map(|o| timed_records(spec, o))
+        .collect::<Result<Vec<_>, _>>()?;
     let (mut steps_us, mut validation_us) = (Vec::new(), Vec::new());
-    for (o, _) in objects.iter().enumerate() {
-        if let Some((held, validation)) = step_times(spec, o)? {
+    for object_records in &records {
+        if let Some((held, validation)) = alone_step_times(object_records)? {
             steps_us.push(held);
             validation_us.push(validation);
         }
     }
     let step_us = mean(&steps_us);
     let validation_step_us = mean(&validation_us);
+    let threads = rayon::current_num_threads();
+    let concurrent_step_us = concurrent_step_us(&records, threads)?.unwrap_or(0.0);
     let timestep = Scene::of_robot(&objects[0], &spec.robot()?)?
         .model()
         .opt()
         .timestep;
     let mean_steps = report.mean_simulated_seconds / timestep;
-    let threads = rayon::current_num_threads();
     let physics_limit = threads as f64 / (mean_steps * step_us * 1e-6);
     let validation_limit = threads as f64 / (mean_steps * validation_step_us * 1e-6);
+    let concurrent_limit = threads as f64 / (mean_steps * concurrent_step_us * 1e-6);
     let rate = report.grasps_run as f64 / seconds;
     Ok(DatasetBench {
         machine: machine(),
@@ -136,44 +152,115 @@ pub fn bench_dataset(spec: &DatasetSpec, dir: &Path) -> Result<DatasetBench, Dat
         validation_step_us,
         validation_limit,
         fraction_of_validation_limit: rate / validation_limit,
+        concurrent_step_us,
+        concurrent_limit,
+        fraction_of_concurrent_limit: rate / concurrent_limit,
     })
 }
 
-/// Object `o`'s step times \[µs\]: the held step t_s of its first validated
-/// grasp (its final state restored and stepped, the fastest of three runs of
-/// [`TIMED_STEPS`]), and t_v, every step of its first [`VALIDATIONS_TIMED`]
-/// validated grasps' validations run again on this thread alone. `None` when
-/// none of its grasps was validated.
-fn step_times(spec: &DatasetSpec, o: usize) -> Result<Option<(f64, f64)>, DatasetError> {
+/// Object `o`'s first [`VALIDATIONS_TIMED`] validated grasps' records, made
+/// again as the dataset made them (none when none of its grasps validated).
+fn timed_records(spec: &DatasetSpec, o: usize) -> Result<Vec<GraspRecord>, DatasetError> {
     let (objects, robot) = (spec.check()?, spec.robot()?);
-    let mut held = None;
-    let (mut steps, mut seconds, mut timed) = (0, 0.0, 0);
+    let mut records = Vec::new();
     for g in 0..spec.grasps_per_object {
-        if timed == VALIDATIONS_TIMED {
+        if records.len() == VALIDATIONS_TIMED {
             break;
         }
         let unit = (o * spec.grasps_per_object + g) as u64;
-        let record: GraspRecord = super::grasp_record(spec, (&robot, &objects), unit)?;
-        let Some(Outcome::Grasp { settings, .. }) = &record.outcome else {
-            continue;
-        };
-        let scene = record
-            .scene()
-            .map_err(|e| DatasetError::Bad(e.to_string()))?;
-        let (steps0, seconds0) = step_clock();
-        let report = validate_grasp(&scene, &record.to_grasp(), settings)
-            .map_err(|e| DatasetError::Bad(e.to_string()))?;
-        let (steps1, seconds1) = step_clock();
-        (steps, seconds, timed) = (
-            steps + steps1 - steps0,
-            seconds + seconds1 - seconds0,
-            timed + 1,
-        );
+        let record = super::grasp_record(spec, (&robot, &objects), unit)?;
+        if matches!(record.outcome, Some(Outcome::Grasp { .. })) {
+            records.push(record);
+        }
+    }
+    Ok(records)
+}
+
+/// `record`'s validation run again in `scene` (the record's) on this thread:
+/// its report, the steps it took and their time \[s\] by this thread's
+/// step clock ([`thread_step_clock`]).
+fn revalidate(
+    record: &GraspRecord,
+    scene: &Scene,
+) -> Result<(ValidationReport, u64, f64), DatasetError> {
+    let Some(Outcome::Grasp { settings, .. }) = &record.outcome else {
+        return Err(DatasetError::Bad("a timed grasp was not validated".into()));
+    };
+    let (steps0, seconds0) = thread_step_clock();
+    let report = validate_grasp(scene, &record.to_grasp(), settings)
+        .map_err(|e| DatasetError::Bad(e.to_string()))?;
+    let (steps1, seconds1) = thread_step_clock();
+    Ok((report, steps1 - steps0, seconds1 - seconds0))
+}
+
+/// The record's scene, or the error as a dataset error.
+fn scene_of(record: &GraspRecord) -> Result<Scene, DatasetError> {
+    record.scene().map_err(|e| DatasetError::Bad(e.to_string()))
+}
+
+/// One object's step times alone on this thread \[µs\]: the held step t_s
+/// of its first record (its final state restored and stepped, the fastest of
+/// three runs of [`TIMED_STEPS`]) and t_v, every step of all its records'
+/// validations run again. `None` without records.
+fn alone_step_times(records: &[GraspRecord]) -> Result<Option<(f64, f64)>, DatasetError> {
+    let (mut held, mut steps, mut seconds) = (None, 0, 0.0);
+    for record in records {
+        let scene = scene_of(record)?;
+        let (report, n, t) = revalidate(record, &scene)?;
+        (steps, seconds) = (steps + n, seconds + t);
         if held.is_none() {
             held = Some(held_step_us(&scene, &report.final_state)?);
         }
     }
     Ok(held.map(|h| (h, seconds * 1e6 / steps.max(1) as f64)))
+}
+
+/// t_c \[µs\]: every object's records' validations run on each of `threads`
+/// threads at once (scenes made first, then started together; thread k
+/// starts k ÷ threads of the way through the list, so the threads run
+/// different grasps at any time, as the dataset's do). Per object, its steps'
+/// time on all threads ÷ their number, averaged over the objects with
+/// records; `None` when no object has any.
+fn concurrent_step_us(
+    records: &[Vec<GraspRecord>],
+    threads: usize,
+) -> Result<Option<f64>, DatasetError> {
+    let list: Vec<(usize, &GraspRecord)> = (records.iter().enumerate())
+        .flat_map(|(o, rs)| rs.iter().map(move |r| (o, r)))
+        .collect();
+    if list.is_empty() {
+        return Ok(None);
+    }
+    let start = Barrier::new(threads);
+    let per_thread: Vec<Vec<(u64, f64)>> = std::thread::scope(|s| {
+        let run = |k: usize| {
+            let (list, start) = (&list, &start);
+            move || -> Result<Vec<(u64, f64)>, DatasetError> {
+                let n = list.len();
+                let order = (0..n).map(|i| list[(i + k * n / threads) % n]);
+                let scenes: Result<Vec<_>, DatasetError> =
+                    order.map(|(o, r)| Ok((o, r, scene_of(r)?))).collect();
+                start.wait();
+                let mut sums = vec![(0, 0.0); records.len()];
+                for (o, record, scene) in scenes? {
+                    let (_, steps, seconds) = revalidate(record, &scene)?;
+                    sums[o] = (sums[o].0 + steps, sums[o].1 + seconds);
+                }
+                Ok(sums)
+            }
+        };
+        let handles: Vec<_> = (0..threads).map(|k| s.spawn(run(k))).collect();
+        (handles.into_iter())
+            .map(|h| h.join().unwrap_or_else(|e| std::panic::resume_unwind(e)))
+            .collect::<Result<_, _>>()
+    })?;
+    let per_object = (0..records.len()).filter_map(|o| {
+        let (steps, seconds) =
+            (per_thread.iter()).fold((0, 0.0), |(n, t), sums| (n + sums[o].0, t + sums[o].1));
+        (steps > 0).then(|| seconds * 1e6 / steps as f64)
+    });
+    let us: Vec<f64> = per_object.collect();
+    Ok(Some(us.iter().sum::<f64>() / us.len() as f64))
 }
 
 /// One held step's time \[µs\] from `state`: the fastest of three runs of
@@ -191,4 +278,21 @@ fn held_step_us(scene: &Scene, state: &crate::scene::SimulationState) -> Result<
         })
         .collect::<Result<Vec<f64>, DatasetError>>()?;
     Ok(runs.into_iter().fold(f64::INFINITY, f64::min))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn validations_run_alone_and_on_every_thread_at_once_are_timed() {
+        let spec = DatasetSpec::new(vec!["ball".into()], 1, 0);
+        let records = vec![timed_records(&spec, 0).unwrap(), Vec::new()];
+        assert_eq!(records[0].len(), 1, "the ball's first grasp validates");
+        let (held, alone) = alone_step_times(&records[0]).unwrap().unwrap();
+        let together = concurrent_step_us(&records, 2).unwrap().unwrap();
+        assert!(held > 0.0 && alone > 0.0 && together > 0.0);
+        assert!(alone_step_times(&records[1]).unwrap().is_none());
+        assert!(concurrent_step_us(&records[1..], 2).unwrap().is_none());
+    }
 }

@@ -38,7 +38,7 @@ use crate::experiments::{ExperimentError, GraspOptions, run_grasp};
 use crate::record::{HandRecord, JointNames};
 use crate::scene::{Arm, Hand, ObjectSpec, Robot, Scene};
 use crate::synthesis::SynthesisSettings;
-use crate::validate::ValidationSettings;
+use crate::validate::{ValidationSettings, settled_object};
 
 /// Most objects in one dataset.
 pub const MAX_OBJECTS: usize = 100_000;
@@ -522,7 +522,7 @@ pub fn grasp_record(
     let g = spec.grasps_per_object as u64;
     let (o, i) = ((u / g) as usize, (u % g) as usize);
     let (object, draw) = drawn_object(spec, &objects[o], i)?;
-    let scene = crate::experiments::resting(drawn_scene(&object, robot)?)?;
+    let scene = rested(drawn_scene(&object, robot)?, robot)?;
     let options = GraspOptions {
         synthesis: SynthesisSettings {
             approaches: vec![draw.approach.clone()],
@@ -532,6 +532,16 @@ pub fn grasp_record(
         dexgraspbench: false,
     };
     Ok(run_grasp(&scene, &options, None)?.record)
+}
+
+/// `scene` with its object where it comes to rest, as
+/// [`crate::experiments::resting`] makes it, but redrawn ([`drawn_scene`])
+/// rather than composed again when the object moved.
+fn rested(scene: Scene, robot: &Robot) -> Result<Scene, DatasetError> {
+    match settled_object(&scene).map_err(ExperimentError::from)? {
+        Some(object) => drawn_scene(&object, robot),
+        None => Ok(scene),
+    }
 }
 
 thread_local! {

@@ -80,8 +80,9 @@ impl Shape {
         }
     }
 
-    /// Every size of the shape \[m\] (for the checks).
-    fn sizes(&self) -> Vec<f64> {
+    /// Every size of the shape \[m\] (for the checks; in the order of its
+    /// MJCF `size`).
+    pub(crate) fn sizes(&self) -> Vec<f64> {
         match self {
             Shape::Sphere { radius } => vec![*radius],
             Shape::Box { half_extents } => half_extents.to_vec(),

@@ -2,16 +2,19 @@
 //! friction), without composing and compiling the whole scene again: what a
 //! dataset does for every grasp.
 
+use std::cell::RefCell;
+use std::mem::Discriminant;
 use std::sync::{Arc, OnceLock};
 
 use mujoco_rs::mujoco_c::{
     mj_deleteData, mj_kinematics, mj_makeData, mj_resetData, mj_setConst, mjData, mjModel,
     mjStatistic,
 };
-use mujoco_rs::prelude::{MjModel, MjtGeomBase, MjtObjBase};
+use mujoco_rs::prelude::{MjModel, MjSpec, MjtGeomBase, MjtObjBase};
 
 use super::compose::{self, START_KEY};
-use super::object::ObjectSpec;
+use super::handles::OBJECT;
+use super::object::{ObjectSpec, Shape};
 use super::{Scene, SceneError, SceneSource, Start};
 
 /// The `top` camera of the composed world, placed from the object's position.
@@ -123,10 +126,39 @@ impl Scene {
     }
 }
 
+thread_local! {
+    /// This thread's specs of an object alone, one per primitive kind, as
+    /// first parsed (never compiled), which [`object_alone`] copies.
+    static ALONE: RefCell<Vec<(Discriminant<Shape>, MjSpec)>> = const { RefCell::new(Vec::new()) };
+}
+
 /// The object alone in a world, compiled as the composed scene compiles it
-/// (same compiler settings, same material).
+/// (same compiler settings, same material): this thread's spec of its
+/// primitive kind ([`ALONE`], parsed from [`object_alone_mjcf`] the first
+/// time) copied, with the object's numbers set in it ([`set_object`]).
 fn object_alone(object: &ObjectSpec) -> Result<MjModel, SceneError> {
-    let xml = format!(
+    let kind = (object.primitive_kind()).ok_or(SceneError::Internal(
+        "a redrawn object is one primitive part",
+    ))?;
+    ALONE.with_borrow_mut(|specs| {
+        let at = match specs.iter().position(|(k, _)| *k == kind) {
+            Some(at) => at,
+            None => {
+                let spec = compose::parse(&object_alone_mjcf(object)?, "object")?;
+                specs.push((kind, spec));
+                specs.len() - 1
+            }
+        };
+        let mut spec = (specs[at].1.try_clone())
+            .map_err(|e| SceneError::Model(format!("copying the object's spec: {e}")))?;
+        set_object(&mut spec, object)?;
+        compose::compile(&mut spec)
+    })
+}
+
+/// The MJCF of the object alone in a world.
+fn object_alone_mjcf(object: &ObjectSpec) -> Result<String, SceneError> {
+    Ok(format!(
         r#"<mujoco model="object">
   <compiler angle="radian" autolimits="true"/>
   <asset>
@@ -140,9 +172,26 @@ fn object_alone(object: &ObjectSpec) -> Result<MjModel, SceneError> {
 "#,
         asset = object.asset_mjcf(),
         body = object.body_mjcf()?,
-    );
-    let mut spec = compose::parse(&xml, "object")?;
-    compose::compile(&mut spec)
+    ))
+}
+
+/// Sets in `spec`, an object alone of the same primitive kind parsed from
+/// [`object_alone_mjcf`], what differs between objects of that kind, to the
+/// numbers [`ObjectSpec::body_mjcf`] writes (which parse back to themselves):
+/// the geom's sizes, mass and sliding friction, the body's pose.
+fn set_object(spec: &mut MjSpec, object: &ObjectSpec) -> Result<(), SceneError> {
+    let [part] = &object.parts[..] else {
+        return Err(SceneError::Internal("a redrawn object is one part"));
+    };
+    let sizes = part.shape.sizes();
+    let geom = (spec.geom_mut(OBJECT)).ok_or(SceneError::Internal("the object's geom"))?;
+    geom.size_mut()[..sizes.len()].copy_from_slice(&sizes);
+    geom.set_mass(object.mass);
+    geom.friction_mut()[0] = object.friction;
+    let body = (spec.body_mut(OBJECT)).ok_or(SceneError::Internal("the object's body"))?;
+    body.pos_mut().copy_from_slice(&object.world_position());
+    body.quat_mut().copy_from_slice(&object.quaternion);
+    Ok(())
 }
 
 /// MuJoCo's constants at `qpos0` (`mj_setConst`) and the statistics its
@@ -331,6 +380,32 @@ mod tests {
             assert_eq!(redrawn.start(), fresh.start(), "{spec}");
             assert_eq!(redrawn.object(), fresh.object(), "{spec}");
             assert_eq!(redrawn.mjcf(), fresh.mjcf(), "{spec}");
+        }
+    }
+
+    /// The second and later objects of a kind on a thread, whose object
+    /// alone is the first one's spec with their numbers set, are redrawn
+    /// byte for byte as composed afresh too.
+    #[test]
+    fn objects_redrawn_after_the_first_of_their_kind_are_composed_afresh() {
+        let template = Scene::build(&ObjectSpec::builtin("cube").unwrap()).unwrap();
+        for k in 0..3 {
+            let s = 0.85 + 0.11 * k as f64;
+            let base = ObjectSpec::parse("box:hx=0.035,hy=0.03,hz=0.045").unwrap();
+            let scaled = base.with_scale(s).unwrap();
+            let p = scaled.world_position();
+            let yaw = 0.7 * k as f64 - 0.4;
+            let object = (scaled.with_pose(
+                [p[0] - 0.01 * k as f64, p[1] + 0.02, p[2]],
+                Some([(yaw / 2.0).cos(), 0.0, 0.0, (yaw / 2.0).sin()]),
+            ))
+            .and_then(|o| o.with_mass(0.1 + 0.13 * k as f64))
+            .and_then(|o| o.with_friction(0.5 + 0.2 * k as f64))
+            .unwrap();
+            let fresh = Scene::build(&object).unwrap();
+            let redrawn = template.redrawn(&object).unwrap().expect("a box");
+            assert!(mjb(redrawn.model()) == mjb(fresh.model()), "box {k}");
+            assert_eq!(redrawn.start(), fresh.start(), "box {k}");
         }
     }
 

@@ -145,11 +145,13 @@ impl PushRule {
     }
 }
 
-/// Puts `data` in the saved state and runs `mj_forward`.
+/// Puts `data` in the saved state and computes its poses (`mj_kinematics`):
+/// all a push reads before its first step, which computes everything else
+/// from the state again (the warm start is part of the state).
 fn restore(data: &mut Data, state: &SavedState) -> Result<(), ValidationError> {
     data.set_state(&state.0, MjtState::mjSTATE_INTEGRATION as u32)
         .map_err(|e| ValidationError::Internal(format!("restoring the grasp: {e}")))?;
-    data.forward();
+    data.kinematics();
     Ok(())
 }
 

@@ -43,7 +43,7 @@ pub use report::{
 };
 pub use settings::{PlaceSettings, ValidationSettings};
 pub use settle::settled_object;
-pub use simulate::{SimulationError, step_checked, step_clock};
+pub use simulate::{SimulationError, step_checked, step_clock, thread_step_clock};
 pub use timeline::FrameCallback;
 pub use validation::{validate_grasp, validate_grasp_recorded};
 

@@ -1,5 +1,6 @@
 //! Stepping with a check for numerical blow-ups.
 
+use std::cell::Cell;
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::time::Instant;
 
@@ -17,6 +18,20 @@ pub fn step_clock() -> (u64, f64) {
         STEPS.load(Ordering::Relaxed),
         STEP_NANOS.load(Ordering::Relaxed) as f64 * 1e-9,
     )
+}
+
+thread_local! {
+    /// Steps taken by [`step_checked`] on this thread, and their nanoseconds.
+    static THREAD_STEPS: Cell<(u64, u64)> = const { Cell::new((0, 0)) };
+}
+
+/// [`step_clock`] for the calling thread alone: the steps [`step_checked`]
+/// has taken on it and their wall-clock time \[s\], whatever other threads
+/// step meanwhile (what `bench dataset` times each thread's steps by when
+/// several step at once).
+pub fn thread_step_clock() -> (u64, f64) {
+    let (steps, nanos) = THREAD_STEPS.get();
+    (steps, nanos as f64 * 1e-9)
 }
 
 /// The simulation became unstable.
@@ -47,8 +62,13 @@ pub fn step_checked(data: &mut Data, steps: usize) -> Result<(), SimulationError
         }
         Ok(())
     })();
+    let nanos = started.elapsed().as_nanos() as u64;
     STEPS.fetch_add(taken, Ordering::Relaxed);
-    STEP_NANOS.fetch_add(started.elapsed().as_nanos() as u64, Ordering::Relaxed);
+    STEP_NANOS.fetch_add(nanos, Ordering::Relaxed);
+    THREAD_STEPS.set({
+        let (s, n) = THREAD_STEPS.get();
+        (s + taken, n + nanos)
+    });
     result
 }
 
@@ -57,4 +77,31 @@ fn diverged_warning(data: &Data) -> bool {
     use mujoco_rs::prelude::MjtWarning;
     let w = &data.ffi().warning;
     w[MjtWarning::mjWARN_BADQACC as usize].number > 0
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scene::{ObjectSpec, Scene};
+
+    #[test]
+    fn each_thread_counts_its_own_steps_and_the_process_all() {
+        let (all0, _) = step_clock();
+        let counted: Vec<u64> = std::thread::scope(|s| {
+            let run = |steps: usize| {
+                move || {
+                    let scene = Scene::build(&ObjectSpec::builtin("ball").unwrap()).unwrap();
+                    let (n0, t0) = thread_step_clock();
+                    step_checked(&mut scene.start_data(), steps).unwrap();
+                    let (n1, t1) = thread_step_clock();
+                    assert!(t1 > t0);
+                    n1 - n0
+                }
+            };
+            let (a, b) = (s.spawn(run(7)), s.spawn(run(11)));
+            vec![a.join().unwrap(), b.join().unwrap()]
+        });
+        assert_eq!(counted, [7, 11]);
+        assert!(step_clock().0 - all0 >= 18);
+    }
 }
