@@ -217,10 +217,10 @@ fn alone_step_times(records: &[GraspRecord]) -> Result<Option<(f64, f64)>, Datas
 
 /// t_c \[µs\]: every object's records' validations run on each of `threads`
 /// threads at once (scenes made first, then started together; thread k
-/// starts k ÷ threads of the way through the list, so the threads run
-/// different grasps at any time, as the dataset's do). Per object, its steps'
-/// time on all threads ÷ their number, averaged over the objects with
-/// records; `None` when no object has any.
+/// starts k grasps into the list, in turn, so the threads run neighbouring
+/// grasps at any time, as the dataset's do). Per object, its steps' time on
+/// all threads ÷ their number, averaged over the objects with records;
+/// `None` when no object has any.
 fn concurrent_step_us(
     records: &[Vec<GraspRecord>],
     threads: usize,
@@ -237,7 +237,7 @@ fn concurrent_step_us(
             let (list, start) = (&list, &start);
             move || -> Result<Vec<(u64, f64)>, DatasetError> {
                 let n = list.len();
-                let order = (0..n).map(|i| list[(i + k * n / threads) % n]);
+                let order = (0..n).map(|i| list[(i + k) % n]);
                 let scenes: Result<Vec<_>, DatasetError> =
                     order.map(|(o, r)| Ok((o, r, scene_of(r)?))).collect();
                 start.wait();
