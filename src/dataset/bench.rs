@@ -216,11 +216,10 @@ fn alone_step_times(records: &[GraspRecord]) -> Result<Option<(f64, f64)>, Datas
 }
 
 /// t_c \[µs\]: every object's records' validations run on each of `threads`
-/// threads at once (scenes made first, then started together; thread k
-/// starts k grasps into the list, in turn, so the threads run neighbouring
-/// grasps at any time, as the dataset's do). Per object, its steps' time on
-/// all threads ÷ their number, averaged over the objects with records;
-/// `None` when no object has any.
+/// threads at once ([`run_in_turn`]: thread k starts k grasps into the list,
+/// so the threads run neighbouring grasps at any time, as the dataset's do).
+/// Per object, its steps' time on all threads ÷ their number, averaged over
+/// the objects with records; `None` when no object has any.
 fn concurrent_step_us(
     records: &[Vec<GraspRecord>],
     threads: usize,
@@ -233,23 +232,10 @@ fn concurrent_step_us(
     }
     let start = Barrier::new(threads);
     let per_thread: Vec<Vec<(u64, f64)>> = std::thread::scope(|s| {
-        let run = |k: usize| {
-            let (list, start) = (&list, &start);
-            move || -> Result<Vec<(u64, f64)>, DatasetError> {
-                let n = list.len();
-                let order = (0..n).map(|i| list[(i + k) % n]);
-                let scenes: Result<Vec<_>, DatasetError> =
-                    order.map(|(o, r)| Ok((o, r, scene_of(r)?))).collect();
-                start.wait();
-                let mut sums = vec![(0, 0.0); records.len()];
-                for (o, record, scene) in scenes? {
-                    let (_, steps, seconds) = revalidate(record, &scene)?;
-                    sums[o] = (sums[o].0 + steps, sums[o].1 + seconds);
-                }
-                Ok(sums)
-            }
-        };
-        let handles: Vec<_> = (0..threads).map(|k| s.spawn(run(k))).collect();
+        let (list, start) = (&list, &start);
+        let handles: Vec<_> = (0..threads)
+            .map(|k| s.spawn(move || run_in_turn(list, k, start, records.len())))
+            .collect();
         (handles.into_iter())
             .map(|h| h.join().unwrap_or_else(|e| std::panic::resume_unwind(e)))
             .collect::<Result<_, _>>()
@@ -261,6 +247,30 @@ fn concurrent_step_us(
     });
     let us: Vec<f64> = per_object.collect();
     Ok(Some(us.iter().sum::<f64>() / us.len() as f64))
+}
+
+/// One thread's part of [`concurrent_step_us`]: the scenes of `list` (object
+/// index, record) made, then, once every thread at `start` has made its own,
+/// the validations run in turn from the `k`-th; per object of `objects`, the
+/// steps taken and their time \[s\].
+fn run_in_turn(
+    list: &[(usize, &GraspRecord)],
+    k: usize,
+    start: &Barrier,
+    objects: usize,
+) -> Result<Vec<(u64, f64)>, DatasetError> {
+    let n = list.len();
+    let scenes: Result<Vec<_>, DatasetError> = (0..n)
+        .map(|i| list[(i + k) % n])
+        .map(|(o, r)| Ok((o, r, scene_of(r)?)))
+        .collect();
+    start.wait();
+    let mut sums = vec![(0, 0.0); objects];
+    for (o, record, scene) in scenes? {
+        let (_, steps, seconds) = revalidate(record, &scene)?;
+        sums[o] = (sums[o].0 + steps, sums[o].1 + seconds);
+    }
+    Ok(sums)
 }
 
 /// One held step's time \[µs\] from `state`: the fastest of three runs of
