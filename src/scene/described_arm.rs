@@ -688,7 +688,8 @@ mod tests {
     /// The checks that need no model are one line each, naming the field.
     #[test]
     fn bad_descriptions_name_the_field() {
-        let turn = FR7_ARM.lines().position(|l| l == "[base]").unwrap() + 1;
+        // `turn` goes on the line after `[base]`: 1-based, index + 2.
+        let turn = FR7_ARM.lines().position(|l| l == "[base]").unwrap() + 2;
         let turn = format!("line {turn}: unknown field `turn`");
         let cases = [
             (
