@@ -64,8 +64,8 @@ pub struct DatasetBench {
     pub physics_share: f64,
     /// Mean time of one step of the grasps' own validations run again alone,
     /// on one thread after the dataset, t_v \[µs\]: per object, every step of
-    /// its first [`VALIDATIONS_TIMED`] validated grasps, averaged over the
-    /// objects. What the dataset's steps cost without another thread beside them.
+    /// every grasp it validated, averaged over the objects. What the
+    /// dataset's steps cost without another thread beside them.
     pub validation_step_us: f64,
     /// The physics limit at that step time: threads ÷ (n̄ · t_v) grasps a second.
     pub validation_limit: f64,
@@ -82,11 +82,8 @@ pub struct DatasetBench {
     pub fraction_of_concurrent_limit: f64,
 }
 
-/// Validated grasps per object whose validations are run again alone for t_v.
-pub const VALIDATIONS_TIMED: usize = 5;
-
 /// Runs `spec` (one shard) into `dir`, merges it, and measures the step times
-/// of each object's first validated grasps made again: held (t_s), their
+/// of each object's validated grasps made again: held (t_s), their
 /// validations alone on one thread (t_v) and on all threads at once (t_c).
 pub fn bench_dataset(spec: &DatasetSpec, dir: &Path) -> Result<DatasetBench, DatasetError> {
     let started = Instant::now();
@@ -158,15 +155,13 @@ pub fn bench_dataset(spec: &DatasetSpec, dir: &Path) -> Result<DatasetBench, Dat
     })
 }
 
-/// Object `o`'s first [`VALIDATIONS_TIMED`] validated grasps' records, made
-/// again as the dataset made them (none when none of its grasps validated).
+/// The records of every grasp of object `o` that was validated in physics,
+/// made again as the dataset made them (none when none was): all of them, so
+/// that the step times are those of the dataset's steps, not of a sample.
 fn timed_records(spec: &DatasetSpec, o: usize) -> Result<Vec<GraspRecord>, DatasetError> {
     let (objects, robot) = (spec.check()?, spec.robot()?);
     let mut records = Vec::new();
     for g in 0..spec.grasps_per_object {
-        if records.len() == VALIDATIONS_TIMED {
-            break;
-        }
         let unit = (o * spec.grasps_per_object + g) as u64;
         let record = super::grasp_record(spec, (&robot, &objects), unit)?;
         if matches!(record.outcome, Some(Outcome::Grasp { .. })) {

@@ -27,7 +27,7 @@ use std::time::Instant;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-pub use bench::{DatasetBench, VALIDATIONS_TIMED, bench_dataset};
+pub use bench::{DatasetBench, bench_dataset};
 pub use draw::{DATASET, Draw, DrawSettings, object_key};
 pub use plots::{grasp_grid, success_plot};
 pub use rows::{GraspRow, TIMING_COLUMNS, relative_pose, schema, to_batch};
