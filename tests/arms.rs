@@ -103,7 +103,7 @@ fn refused(dir: &Path, edit: impl Fn(String) -> String, needle: &str) {
     let text = std::fs::read_to_string(dir.join("my_arm.toml")).unwrap();
     let bad = dir.join("bad.toml");
     std::fs::write(&bad, edit(text)).unwrap();
-    common::assert_error(
+    common::assert_one_line_error(
         &dexgrasp(&["scene", "--arm", bad.to_str().unwrap()]),
         needle,
     );

@@ -8,7 +8,7 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 use std::time::{Duration, Instant};
 
-use common::assert_error;
+use common::assert_one_line_error;
 use dexgrasp::dataset::{DatasetSpec, Shard, merge, read_parquet, run_shard, same_rows, schema};
 
 fn temp_dir(name: &str) -> PathBuf {
@@ -199,9 +199,9 @@ fn bad_requests_are_refused_and_nothing_written_is_lost() {
         ("0/0", "N must be in"),
         ("x", "expected I/N"),
     ] {
-        assert_error(&run(&["--shard", shard]), needle);
+        assert_one_line_error(&run(&["--shard", shard]), needle);
     }
-    assert_error(
+    assert_one_line_error(
         &dexgrasp(&[
             "dataset", "run", "--object", "teapot", "--grasps", "2", "--out", o,
         ]),
@@ -214,19 +214,19 @@ fn bad_requests_are_refused_and_nothing_written_is_lost() {
         v
     };
     let written = files(&out);
-    assert_error(&run(&["--seed", "2"]), "its seed is 1, not 2");
-    assert_error(
+    assert_one_line_error(&run(&["--seed", "2"]), "its seed is 1, not 2");
+    assert_one_line_error(
         &run(&["--seed", "1", "--shard", "0/2"]),
         "split into 1 shards, not 2",
     );
     assert_eq!(files(&out), written, "a refused run touches nothing");
 
     std::fs::remove_file(out.join("shards/0-of-1/chunk-000000.parquet")).unwrap();
-    assert_error(
+    assert_one_line_error(
         &dexgrasp(&["dataset", "merge", o]),
         "chunks are missing (shard 0/1 chunk 0)",
     );
-    assert_error(
+    assert_one_line_error(
         &dexgrasp(&["dataset", "merge", dir.to_str().unwrap()]),
         "not a dataset folder",
     );

@@ -3,6 +3,9 @@
 //! gives the same report; a grasp that does not hold is an honest failure; a
 //! scene without a container and bad input are errors.
 
+mod common;
+use common::assert_one_line_error;
+
 use std::path::PathBuf;
 use std::process::{Command, Output};
 
@@ -247,17 +250,4 @@ fn dexgrasp(args: &[&str]) -> Output {
         .args(args)
         .output()
         .expect("the binary runs")
-}
-
-/// Fails unless the command failed with exactly one `error:` line that contains `needle`.
-fn assert_one_line_error(out: &Output, needle: &str) {
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(out.status.code(), Some(1), "{stderr}");
-    let lines: Vec<&str> = stderr.lines().filter(|l| !l.trim().is_empty()).collect();
-    assert_eq!(lines.len(), 1, "one line expected, got: {stderr}");
-    assert!(
-        lines[0].starts_with("error: ") && lines[0].contains(needle),
-        "{stderr}"
-    );
-    assert!(!stderr.contains("panicked"), "{stderr}");
 }

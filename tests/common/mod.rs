@@ -50,15 +50,16 @@ pub fn recorded_trials(
     record
 }
 
-/// Fails unless the command failed with exit code 1 and one `error:` line
-/// holding `needle`.
-pub fn assert_error(out: &std::process::Output, needle: &str) {
+/// Fails unless the command failed with exit code 1 and exactly one
+/// `error:` line, holding `needle`, and no panic.
+pub fn assert_one_line_error(out: &std::process::Output, needle: &str) {
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(1), "{stderr}");
     let lines: Vec<&str> = stderr.lines().filter(|l| !l.trim().is_empty()).collect();
-    assert_eq!(lines.len(), 1, "{stderr}");
+    assert_eq!(lines.len(), 1, "one line expected, got: {stderr}");
     assert!(
         lines[0].starts_with("error: ") && lines[0].contains(needle),
         "{needle}: {stderr}"
     );
+    assert!(!stderr.contains("panicked"), "{stderr}");
 }
