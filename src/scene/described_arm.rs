@@ -190,22 +190,8 @@ impl DescribedArm {
         let text = crate::files::read_text_capped(path, MAX_ARM_BYTES, "arm description")?;
         let what = path.display().to_string();
         let description = Self::parse(&text, &what)?;
-        let model_file = match names_a_file(&description.model) {
-            true => {
-                let file = path
-                    .parent()
-                    .unwrap_or(Path::new("."))
-                    .join(&description.model);
-                let absolute = std::fs::canonicalize(&file).map_err(|e| {
-                    arm_error(
-                        &what,
-                        format!("model `{}`: {}: {e}", description.model, file.display()),
-                    )
-                })?;
-                Some(absolute)
-            }
-            false => None,
-        };
+        let model_file =
+            super::model_file::beside(path, &description.model).map_err(|r| arm_error(&what, r))?;
         Ok(Self::keep(description, &text, model_file))
     }
 
@@ -466,11 +452,6 @@ fn middle((lo, hi): (f64, f64)) -> f64 {
 
 fn normalised(wxyz_in: [f64; 4]) -> [f64; 4] {
     unit_quaternion(wxyz_in).map_or(wxyz_in, |q| wxyz(&q))
-}
-
-/// Whether a description's `model` names an MJCF file rather than one of our models.
-fn names_a_file(model: &str) -> bool {
-    model.ends_with(".xml") || model.ends_with(".mjcf")
 }
 
 fn joint_name(model: &MjModel, j: usize) -> String {

@@ -228,11 +228,6 @@ pub struct Hand {
     model_file: Option<PathBuf>,
 }
 
-/// Whether a description's `model` names an MJCF file rather than one of our models.
-fn names_a_file(model: &str) -> bool {
-    model.ends_with(".xml") || model.ends_with(".mjcf")
-}
-
 impl Hand {
     /// Our right Allegro hand ([`ALLEGRO_HAND`]).
     pub fn allegro() -> Result<Self, SceneError> {
@@ -292,16 +287,12 @@ impl Hand {
         let text = crate::files::read_text_capped(path, MAX_HAND_BYTES, "hand description")?;
         let what = path.display().to_string();
         let hand = Self::parse(&text, &what)?;
-        match hand.description.model.as_deref() {
-            Some(model) if names_a_file(model) => {
-                let folder = path.parent().unwrap_or(Path::new("."));
-                let file = folder.join(model);
-                let absolute = std::fs::canonicalize(&file).map_err(|e| {
-                    hand_error(&what, format!("model `{model}`: {}: {e}", file.display()))
-                })?;
-                Ok(hand.with_model_file(absolute))
-            }
-            _ => Ok(hand),
+        let Some(model) = hand.description.model.as_deref() else {
+            return Ok(hand);
+        };
+        match super::model_file::beside(path, model).map_err(|r| hand_error(&what, r))? {
+            Some(file) => Ok(hand.with_model_file(file)),
+            None => Ok(hand),
         }
     }
 

@@ -73,6 +73,25 @@ fn included_files(text: &str) -> Vec<&str> {
         .collect()
 }
 
+/// Whether a description's `model` names an MJCF file (`*.xml`, `*.mjcf`)
+/// rather than one of our models.
+fn names_a_file(model: &str) -> bool {
+    model.ends_with(".xml") || model.ends_with(".mjcf")
+}
+
+/// The MJCF file a description at `description` names by `model`, relative
+/// to the description's folder, made absolute; `Ok(None)` when `model` names
+/// one of ours. The error (the file missing) is one line naming both paths.
+pub(crate) fn beside(description: &Path, model: &str) -> Result<Option<PathBuf>, String> {
+    if !names_a_file(model) {
+        return Ok(None);
+    }
+    let file = description.parent().unwrap_or(Path::new(".")).join(model);
+    std::fs::canonicalize(&file)
+        .map(Some)
+        .map_err(|e| format!("model `{model}`: {}: {e}", file.display()))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
