@@ -1,5 +1,6 @@
 //! A small dense two-phase simplex for linear programs in standard form,
-//! min cᵀx s.t. A x = b, x ≥ 0, with Bland's rule (no cycling). Sized for the
+//! min cᵀx s.t. A x = b, x ≥ 0: Dantzig's rule for each phase's first
+//! [`DANTZIG_PIVOTS`] pivots, then Bland's rule (no cycling). Sized for the
 //! hand's hold check (tens of rows and columns); not a general-purpose solver.
 
 use nalgebra::{DMatrix, DVector};
@@ -11,6 +12,9 @@ const TOL: f64 = 1e-10;
 const FEASIBLE: f64 = 1e-8;
 /// Pivots allowed per column of the tableau.
 const PIVOTS_PER_COLUMN: usize = 50;
+/// Pivots of a phase that enter the most negative reduced cost (Dantzig's
+/// rule, fewer pivots); Bland's rule after them, which cannot cycle.
+const DANTZIG_PIVOTS: usize = 100;
 
 /// The outcome of [`minimize`].
 #[derive(Debug, Clone, PartialEq)]
@@ -28,11 +32,18 @@ pub enum LpOutcome {
     Unbounded,
     /// The pivot cap was hit (floating-point trouble).
     IterationLimit,
+    /// The answer misses A x = b or x ≥ 0 by more than [`FEASIBLE`]
+    /// (relative to 1 + ‖b‖∞): rounding has spoilt the tableau.
+    Inaccurate,
 }
 
-/// The tableau [A | I | b] with its basis, rows flipped so that b ≥ 0.
+/// The tableau [A | I | b] with its basis, rows flipped so that b ≥ 0;
+/// stored row by row, so that a pivot's row operations run over contiguous
+/// memory.
 struct Tableau {
-    t: DMatrix<f64>,
+    t: Vec<f64>,
+    rows: usize,
+    width: usize,
     basis: Vec<usize>,
     /// Columns 0..n are x; n..n + m the artificials; the last the right-hand side.
     n: usize,
@@ -41,38 +52,54 @@ struct Tableau {
 impl Tableau {
     fn new(a: &DMatrix<f64>, b: &DVector<f64>) -> Self {
         let (m, n) = a.shape();
-        let mut t = DMatrix::zeros(m, n + m + 1);
+        let width = n + m + 1;
+        let mut t = vec![0.0; m * width];
         for i in 0..m {
             let sign = if b[i] < 0.0 { -1.0 } else { 1.0 };
+            let row = &mut t[i * width..(i + 1) * width];
             for j in 0..n {
-                t[(i, j)] = sign * a[(i, j)];
+                row[j] = sign * a[(i, j)];
             }
-            t[(i, n + i)] = 1.0;
-            t[(i, n + m)] = sign * b[i];
+            row[n + i] = 1.0;
+            row[n + m] = sign * b[i];
         }
         Self {
             t,
+            rows: m,
+            width,
             basis: (n..n + m).collect(),
             n,
         }
     }
 
+    fn at(&self, i: usize, j: usize) -> f64 {
+        self.t[i * self.width + j]
+    }
+
+    fn row(&self, i: usize) -> &[f64] {
+        &self.t[i * self.width..(i + 1) * self.width]
+    }
+
     fn rhs(&self) -> usize {
-        self.t.ncols() - 1
+        self.width - 1
     }
 
     fn pivot(&mut self, row: usize, col: usize) {
-        let p = self.t[(row, col)];
-        let width = self.t.ncols();
-        for j in 0..width {
-            self.t[(row, j)] /= p;
+        let width = self.width;
+        let (before, rest) = self.t.split_at_mut(row * width);
+        let (pivot_row, after) = rest.split_at_mut(width);
+        let p = pivot_row[col];
+        for v in pivot_row.iter_mut() {
+            *v /= p;
         }
-        for i in 0..self.t.nrows() {
-            let f = self.t[(i, col)];
-            if i != row && f != 0.0 {
-                for j in 0..width {
-                    let v = self.t[(row, j)];
-                    self.t[(i, j)] -= f * v;
+        for other in before
+            .chunks_exact_mut(width)
+            .chain(after.chunks_exact_mut(width))
+        {
+            let f = other[col];
+            if f != 0.0 {
+                for (v, &r) in other.iter_mut().zip(pivot_row.iter()) {
+                    *v -= f * r;
                 }
             }
         }
@@ -88,10 +115,11 @@ impl Tableau {
         for (i, &bi) in self.basis.iter().enumerate() {
             let cb = c(bi);
             if cb != 0.0 {
-                for (j, dj) in d.iter_mut().enumerate() {
-                    *dj -= cb * self.t[(i, j)];
+                let row = self.row(i);
+                for (dj, &tij) in d.iter_mut().zip(row) {
+                    *dj -= cb * tij;
                 }
-                value += cb * self.t[(i, self.rhs())];
+                value += cb * row[self.rhs()];
             }
         }
         (d, value)
@@ -99,18 +127,24 @@ impl Tableau {
 
     /// Minimises Σ cost_j x_j with columns `0..cols` allowed to enter.
     fn optimise(&mut self, cost: &[f64], cols: usize) -> Result<(), LpOutcome> {
-        for _ in 0..PIVOTS_PER_COLUMN * self.t.ncols() {
+        for pivots in 0..PIVOTS_PER_COLUMN * self.width {
             let (d, _) = self.reduced(cost, cols);
-            let Some(col) = (0..cols).find(|&j| d[j] < -TOL) else {
+            let improving = (0..cols).filter(|&j| d[j] < -TOL);
+            let entering = if pivots < DANTZIG_PIVOTS {
+                improving.min_by(|&i, &k| d[i].total_cmp(&d[k]))
+            } else {
+                improving.min()
+            };
+            let Some(col) = entering else {
                 return Ok(());
             };
             let rhs = self.rhs();
-            let row = (0..self.t.nrows())
-                .filter(|&i| self.t[(i, col)] > TOL)
+            let row = (0..self.rows)
+                .filter(|&i| self.at(i, col) > TOL)
                 .min_by(|&i, &k| {
                     let (ri, rk) = (
-                        self.t[(i, rhs)] / self.t[(i, col)],
-                        self.t[(k, rhs)] / self.t[(k, col)],
+                        self.at(i, rhs) / self.at(i, col),
+                        self.at(k, rhs) / self.at(k, col),
                     );
                     ri.total_cmp(&rk).then(self.basis[i].cmp(&self.basis[k]))
                 })
@@ -124,7 +158,10 @@ impl Tableau {
 /// Solves min cᵀx s.t. A x = b, x ≥ 0 (A m × n, b of m, c of n): phase 1
 /// minimises the sum of one artificial per row, phase 2 minimises cᵀx from
 /// its basis with the artificials out (a row left with its artificial basic
-/// at 0 is redundant). Bland's rule picks the entering and leaving columns.
+/// at 0 is redundant). The entering column is the most negative reduced
+/// cost for a phase's first [`DANTZIG_PIVOTS`] pivots, then the first
+/// negative one (Bland's rule); the leaving row the least ratio, the lowest
+/// basic column on a tie.
 pub fn minimize(a: &DMatrix<f64>, b: &DVector<f64>, c: &DVector<f64>) -> LpOutcome {
     let (m, n) = a.shape();
     let mut tab = Tableau::new(a, b);
@@ -138,7 +175,7 @@ pub fn minimize(a: &DMatrix<f64>, b: &DVector<f64>, c: &DVector<f64>) -> LpOutco
     }
     for row in 0..m {
         if tab.basis[row] >= n
-            && let Some(col) = (0..n).find(|&j| tab.t[(row, j)].abs() > TOL)
+            && let Some(col) = (0..n).find(|&j| tab.at(row, j).abs() > TOL)
         {
             tab.pivot(row, col);
         }
@@ -150,8 +187,12 @@ pub fn minimize(a: &DMatrix<f64>, b: &DVector<f64>, c: &DVector<f64>) -> LpOutco
     let mut x = DVector::zeros(n);
     for (i, &bi) in tab.basis.iter().enumerate() {
         if bi < n {
-            x[bi] = tab.t[(i, tab.rhs())];
+            x[bi] = tab.at(i, tab.rhs());
         }
+    }
+    let tolerance = FEASIBLE * (1.0 + b.amax());
+    if (a * &x - b).amax() > tolerance || x.min() < -tolerance {
+        return LpOutcome::Inaccurate;
     }
     let value = c.dot(&x);
     LpOutcome::Optimal { x, value }

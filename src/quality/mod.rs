@@ -65,7 +65,7 @@ mod support;
 #[cfg(test)]
 mod properties;
 #[cfg(test)]
-mod reference;
+pub(crate) mod reference;
 
 pub use contact::{Contact, FrictionCone, MAX_CONE_EDGES, MAX_MU, MIN_VECTOR_NORM, ObjectSide};
 pub use directions::{

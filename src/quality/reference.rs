@@ -55,3 +55,46 @@ pub fn qhull_nearest_facet(g: &GraspMatrix) -> (f64, usize) {
         distances.len(),
     )
 }
+
+/// min cᵀx s.t. A x = b, x ≥ 0 by Clarabel; `None` unless solved.
+pub fn clarabel_minimize(
+    a: &nalgebra::DMatrix<f64>,
+    b: &nalgebra::DVector<f64>,
+    c: &nalgebra::DVector<f64>,
+) -> Option<f64> {
+    use clarabel::solver::ZeroConeT;
+    let (m, n) = a.shape();
+    // Rows: A x = b (zero cone), then −x + s = 0, s ≥ 0.
+    let (mut colptr, mut rowval, mut nzval) = (vec![0], Vec::new(), Vec::new());
+    for j in 0..n {
+        for i in 0..m {
+            if a[(i, j)] != 0.0 {
+                rowval.push(i);
+                nzval.push(a[(i, j)]);
+            }
+        }
+        rowval.push(m + j);
+        nzval.push(-1.0);
+        colptr.push(rowval.len());
+    }
+    let big_a = CscMatrix::new(m + n, n, colptr, rowval, nzval);
+    let rhs: Vec<f64> = b
+        .iter()
+        .copied()
+        .chain(std::iter::repeat_n(0.0, n))
+        .collect();
+    let settings = DefaultSettingsBuilder::default()
+        .verbose(false)
+        .build()
+        .unwrap();
+    let p = CscMatrix::zeros((n, n));
+    let q: Vec<f64> = c.iter().copied().collect();
+    let cones = [ZeroConeT(m), NonnegativeConeT(n)];
+    let mut solver = DefaultSolver::new(&p, &q, &big_a, &rhs, &cones, settings).unwrap();
+    solver.solve();
+    matches!(
+        solver.solution.status,
+        SolverStatus::Solved | SolverStatus::AlmostSolved
+    )
+    .then(|| solver.solution.obj_val)
+}

@@ -84,7 +84,8 @@ fn torque_limit(scene: &Scene, joint: &crate::scene::RobotJoint) -> Option<f64> 
 /// Σᵢ (Jᵢ-column of c)ᵀ fᵢ (the torque with which the servo presses, a
 /// leader's column carrying its followers', as synthesis optimises them). Only the
 /// fingertip contacts count (no palm, no other link), friction is the object
-/// geom's. `None` when the contacts are undefined or the scene has no object.
+/// geom's. `None` when the contacts are undefined, the scene has no object,
+/// or rounding spoils the program's answer ([`LpOutcome::Inaccurate`]).
 pub fn hold_check(scene: &Scene, kin: &mut Kinematics) -> Option<HoldCheck> {
     check(scene, &HandGeometry::new(scene).ok()?, kin)
 }
@@ -137,14 +138,27 @@ pub(crate) fn check(
     }
     let weight = mass * gravity.norm();
     let outcome = solve(&edges, &limited, &(gravity * mass));
+    if !matches!(outcome, LpOutcome::Optimal { .. } | LpOutcome::Infeasible) {
+        return None;
+    }
     let names: Vec<String> = vars.joints().map(|j| j.name.clone()).collect();
     Some(summarise(outcome, &edges, &limited, &names, weight, mu))
 }
 
-/// The LP of [`hold_check`]: columns α (one per edge), s, then one slack per
-/// torque row; rows the six wrench equations, then τ_c − s L_c + σ = 0 and
-/// −τ_c − s L_c + σ = 0 for each limited variable.
+/// The LP of [`hold_check`], solved.
 fn solve(edges: &[([f64; 6], Vec<f64>)], limited: &[(usize, f64)], weight: &Vec3) -> LpOutcome {
+    let (a, b, c) = program(edges, limited, weight);
+    minimize(&a, &b, &c)
+}
+
+/// The LP of [`hold_check`] in standard form (A, b, c): columns α (one per
+/// edge), s, then one slack per torque row; rows the six wrench equations,
+/// then τ_c − s L_c + σ = 0 and −τ_c − s L_c + σ = 0 for each limited variable.
+fn program(
+    edges: &[([f64; 6], Vec<f64>)],
+    limited: &[(usize, f64)],
+    weight: &Vec3,
+) -> (DMatrix<f64>, DVector<f64>, DVector<f64>) {
     let (n, r) = (edges.len(), limited.len());
     let (rows, cols) = (6 + 2 * r, n + 1 + 2 * r);
     let mut a = DMatrix::zeros(rows, cols);
@@ -169,7 +183,7 @@ fn solve(edges: &[([f64; 6], Vec<f64>)], limited: &[(usize, f64)], weight: &Vec3
     }
     let mut c = DVector::zeros(cols);
     c[n] = 1.0;
-    minimize(&a, &b, &c)
+    (a, b, c)
 }
 
 fn summarise(
@@ -231,6 +245,61 @@ mod tests {
         let mut kin = Kinematics::new(&scene);
         kin.set_qpos(qpos);
         hold_check(&scene, &mut kin).unwrap()
+    }
+
+    /// Random hold programs: four contacts on a sphere of 4 cm (inward
+    /// normals, μ 0.5) with random lever arms to 16 limited joints.
+    #[test]
+    fn hold_programs_reach_the_optimum_an_interior_point_solver_finds() {
+        use rand::{RngExt, SeedableRng};
+        let mut rng = rand::rngs::StdRng::seed_from_u64(7);
+        let limited: Vec<(usize, f64)> = (0..16).map(|c| (c, 0.7)).collect();
+        let weight = Vec3::new(0.0, 0.0, -9.81 * 0.3);
+        let (mut solved, mut compared) = (0, 0);
+        for _ in 0..200 {
+            let mut edges = Vec::new();
+            for _ in 0..4 {
+                let p = Vec3::new(
+                    rng.random_range(-1.0..1.0),
+                    rng.random_range(-1.0..1.0),
+                    rng.random_range(-1.0..1.0),
+                )
+                .normalize();
+                let n = -p;
+                let t1 = n.cross(&Vec3::z()).normalize();
+                let t2 = n.cross(&t1);
+                let lever: Vec<Vec3> = (0..16)
+                    .map(|_| {
+                        Vec3::new(
+                            rng.random_range(-0.05..0.05),
+                            rng.random_range(-0.05..0.05),
+                            rng.random_range(-0.05..0.05),
+                        )
+                    })
+                    .collect();
+                let widen = 0.5 / (std::f64::consts::PI / EDGES as f64).cos();
+                for k in 0..EDGES {
+                    let theta = 2.0 * std::f64::consts::PI * k as f64 / EDGES as f64;
+                    let e = n + widen * (theta.cos() * t1 + theta.sin() * t2);
+                    let m = (p * 0.04).cross(&e);
+                    let torques = lever.iter().map(|l| l.dot(&e)).collect();
+                    edges.push(([e.x, e.y, e.z, m.x, m.y, m.z], torques));
+                }
+            }
+            let (a, b, c) = program(&edges, &limited, &weight);
+            let reference = crate::quality::reference::clarabel_minimize(&a, &b, &c);
+            match (minimize(&a, &b, &c), reference) {
+                (LpOutcome::Optimal { value, .. }, Some(r)) => {
+                    assert!((value - r).abs() <= 1e-6 * (1.0 + r.abs()), "{value} {r}");
+                    compared += 1;
+                }
+                (LpOutcome::Infeasible, None) => {}
+                (ours, theirs) => panic!("ours {ours:?}, Clarabel's {theirs:?}"),
+            }
+            solved += 1;
+        }
+        assert_eq!(solved, 200);
+        assert!(compared >= 50, "only {compared} feasible programs");
     }
 
     #[test]

@@ -12,7 +12,9 @@
 //!      convex shape) and g a small target gap; its gradient is analytic,
 //!      ∂dᵢ/∂q = nᵢᵀ Jᵢ(q), nᵢ the unit separating direction at the nearest
 //!      points and Jᵢ the translational Jacobian of the fingertip's nearest point.
-//!      Solved by damped Gauss–Newton (Levenberg–Marquardt) within the joint limits;
+//!      Solved by damped Gauss–Newton (Levenberg–Marquardt) within the joint limits,
+//!      at most `max_iterations`, stopping early when the loss has not fallen by
+//!      0.1 % in 15 iterations under one closure term;
 //!    - after every digit touches (|dᵢ − g| ≤ touch tolerance), the
 //!      force-closure term from [`crate::quality`] is added: γ·Q+ until Q+ falls
 //!      below its threshold (its gradient by finite differences over the hand

@@ -17,6 +17,13 @@ use crate::scene::{Kinematics, Scene};
 const MAX_STEP: f64 = 0.2;
 /// Finite-difference step of the closure term's gradient \[rad\].
 const FD_STEP: f64 = 1e-4;
+/// The descent stops when its loss has not fallen by [`STALL_DECREASE`]
+/// (relative) in this many iterations with the same closure term: the
+/// fingertips stuck short of the surface, or Q+ held above its threshold
+/// (`docs/benchmarks.md`, "Synthesis speed").
+const STALL_ITERATIONS: usize = 15;
+/// The relative fall of the loss that counts as progress.
+const STALL_DECREASE: f64 = 1e-3;
 
 /// Which closure term is active. Q− is not descended: once Q+ meets its
 /// threshold, Q− is evaluated once and decides. Descending Q− by finite
@@ -355,6 +362,7 @@ fn synthesize_at(
     let mut iterations = 0;
     let mut now = hand.evaluate(&x, term);
     let mut closed = false;
+    let mut progress = Progress::new(term, now.loss, 0);
     while iterations < settings.max_iterations {
         iterations += 1;
         if hand.touching(&now.residuals.r) {
@@ -377,6 +385,10 @@ fn synthesize_at(
         } else if term != Closure::None {
             term = Closure::None;
             now = hand.evaluate(&x, term);
+        }
+        if progress.stalled(term, now.loss, iterations) {
+            history.push(now.loss);
+            break;
         }
         let (r, jac) = (&now.residuals.r, &now.residuals.jac);
         let g = jac.tr_mul(r) + hand.closure_gradient(&x, term, &now) * settings.gamma;
@@ -496,6 +508,34 @@ fn synthesize_at(
         pregrasp: pre,
     };
     Ok(Attempt { result, verdict })
+}
+
+/// The last real progress of the descent: the loss then, and the iteration,
+/// under one closure term (a change of term, which changes the loss's
+/// scale, starts afresh).
+struct Progress {
+    term: Closure,
+    loss: f64,
+    iteration: usize,
+}
+
+impl Progress {
+    fn new(term: Closure, loss: f64, iteration: usize) -> Self {
+        Self {
+            term,
+            loss,
+            iteration,
+        }
+    }
+
+    /// Records `loss` at `iteration` under `term`; true when the loss has
+    /// not fallen by [`STALL_DECREASE`] of itself in [`STALL_ITERATIONS`].
+    fn stalled(&mut self, term: Closure, loss: f64, iteration: usize) -> bool {
+        if term != self.term || loss < self.loss * (1.0 - STALL_DECREASE) {
+            *self = Self::new(term, loss, iteration);
+        }
+        iteration - self.iteration >= STALL_ITERATIONS
+    }
 }
 
 /// Openings α tried for the open hand at the pre-grasp, q_open = q_grasp +
