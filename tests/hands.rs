@@ -263,7 +263,40 @@ fn a_third_party_shadow_hand_is_drafted_coupled_and_grasps() {
     let servo = h.joint_by_name("robot0:FFJ2").unwrap().actuator.unwrap();
     assert_eq!(scene.model().actuator_gainprm()[servo.0][0], 10.0);
 
-    // On the Sawyer it composes (its 4 kg forearm included); it grasps floating.
-    Scene::build_on(&ball, &hand, Arm::Sawyer).unwrap();
-    balls_recorded(&hand, Arm::Floating, &temp_dir("shadow"));
+    // Cut at the wrist (`root`): no forearm, its joints, tendons and servos all kept.
+    let model = scene.model();
+    let body = |name| model.name_to_id(mujoco_rs::prelude::MjtObjBase::mjOBJ_BODY, name);
+    assert!(body("robot0:forearm").is_none() && body("robot0:wrist").is_some());
+    assert_eq!((h.hand_joints.len(), model.ffi().ntendon), (24, 44));
+    let dir = temp_dir("shadow");
+    let export = dir.join("scene.xml");
+    scene.export(&export).unwrap();
+    assert_eq!(
+        Scene::load_with(&export, &hand)
+            .unwrap()
+            .model()
+            .ffi()
+            .nbody,
+        model.ffi().nbody
+    );
+    // A root that is not a body of the model: one line naming the bodies.
+    let text = std::fs::read_to_string(folder.join("shadow_gymnasium.toml")).unwrap();
+    let wrong = dir.join("wrong_root.toml");
+    let file = folder.join("shadow_gymnasium.xml").display().to_string();
+    let text = text
+        .replace("\"robot0:wrist\"", "\"robot0:elbow\"")
+        .replace("\"shadow_gymnasium.xml\"", &format!("{file:?}"));
+    std::fs::write(&wrong, text).unwrap();
+    let error = Scene::build_on(&ball, &Hand::read(&wrong).unwrap(), Arm::Sawyer)
+        .err()
+        .map(|e| e.to_string())
+        .unwrap_or_default();
+    assert!(
+        error.contains("no body `robot0:elbow`") && error.contains("robot0:wrist, "),
+        "{error}"
+    );
+    for arm in [Arm::Sawyer, Arm::Floating] {
+        balls_recorded(&hand, arm, &dir);
+    }
+    std::fs::remove_dir_all(&dir).ok();
 }

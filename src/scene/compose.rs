@@ -6,7 +6,7 @@
 
 use std::path::Path;
 
-use mujoco_rs::prelude::{Attach, MjModel, MjSpec, SpecItem};
+use mujoco_rs::prelude::{Attach, MjModel, MjSpec, SpecElement, SpecItem};
 
 use super::arm::{Arm, Base, floating_mount_mjcf};
 use super::container::ContainerSpec;
@@ -232,7 +232,15 @@ pub(crate) fn compose_floating(
     root: &[f64; 7],
     description: &Hand,
 ) -> Result<Composed, SceneError> {
-    let (mut hand, hand_root, _) = hand_spec(description)?;
+    let (mut hand, hand_root, alone) = hand_spec(description)?;
+    if alone.body_jntnum()[1] > 0 {
+        return Err(SceneError::Hand {
+            hand: description.name().to_string(),
+            reason: format!(
+                "DexGraspBench's floating scene puts a free joint on the hand's root body, and `{hand_root}` has joints of its own: give a `root` without joints, or use our protocol"
+            ),
+        });
+    }
     let mut spec = parse(&floating_mjcf(object, root, &hand_root)?, "floating scene")?;
     for geom in hand.geom_iter_mut() {
         geom.solref_mut()[..2].copy_from_slice(&DEXGRASPBENCH_HAND_SOLREF);
@@ -267,12 +275,16 @@ pub(crate) fn compose_floating(
 /// file has it (readied too, the root's pose kept).
 pub(crate) fn hand_spec(description: &Hand) -> Result<(MjSpec, String, MjModel), SceneError> {
     let read = || -> Result<MjSpec, SceneError> {
-        match description.model_file() {
-            Some(path) => user_model(path, "hand model"),
+        let spec = match description.model_file() {
+            Some(path) => user_model(path, "hand model")?,
             None => {
                 let (name, mjcf) = our_hand_model(description)?;
-                parse(mjcf, name)
+                parse(mjcf, name)?
             }
+        };
+        match &description.description().root {
+            Some(body) => rerooted(spec, body, description),
+            None => Ok(spec),
         }
     };
     let mut alone = read()?;
@@ -315,6 +327,35 @@ pub(crate) fn hand_spec(description: &Hand) -> Result<(MjSpec, String, MjModel),
     }
     description.prepare(&mut hand)?;
     Ok((hand, root, model))
+}
+
+/// The hand model cut at `body` (the description's `root`): a fresh spec
+/// whose world holds a deep copy of that body's subtree, which brings the
+/// actuators, tendons, sensors, contact pairs and excludes that refer to it;
+/// the bodies above it are left out.
+fn rerooted(mut spec: MjSpec, body: &str, description: &Hand) -> Result<MjSpec, SceneError> {
+    let bodies: Vec<String> = spec
+        .body_iter()
+        .map(|b| b.name().to_string())
+        .filter(|n| !n.is_empty() && n != "world")
+        .collect();
+    let hand_error = |reason: String| SceneError::Hand {
+        hand: description.name().to_string(),
+        reason,
+    };
+    let Some(child) = spec.body_mut(body).filter(|_| body != "world") else {
+        return Err(hand_error(format!(
+            "root: no body `{body}` in the model (its bodies: {})",
+            bodies.join(", ")
+        )));
+    };
+    let mut fresh = parse("<mujoco/>", "the hand's root")?;
+    fresh
+        .world_body_mut()
+        .add_frame()
+        .attach_by_deep_copy(child, "", "")
+        .map_err(|e| hand_error(format!("root: cutting the model at `{body}`: {e}")))?;
+    Ok(fresh)
 }
 
 /// Sets `body`'s pose in its parent: position `pos`, unit quaternion `quat`

@@ -205,6 +205,12 @@ pub struct HandDescription {
     /// Gains set on the model's digit servos; `None`: the model's own.
     #[serde(default)]
     pub servo: Option<ServoSpec>,
+    /// The model's body that the arm's mount (or the floating mount)
+    /// carries; `None`: the world's first child. The bodies above it (a
+    /// forearm) are left out, and with them their joints, geoms and
+    /// whatever refers to them only.
+    #[serde(default)]
+    pub root: Option<String>,
 }
 
 /// Gains that replace the model's on every position servo (fixed gain, affine
@@ -336,7 +342,8 @@ impl Hand {
 
     /// Readies a hand's (or a scene's) spec before it compiles: sets the
     /// `[servo]` gains, and adds the site [`PALM_BODY_SITE`] at the palm body
-    /// when the description names a body.
+    /// when the description names a body (unless the spec has it: a scene
+    /// exported with this hand).
     pub fn prepare(&self, spec: &mut MjSpec) -> Result<(), SceneError> {
         if let Some(servo) = &self.description.servo {
             self.set_servo_gains(spec, servo.kp);
@@ -344,6 +351,10 @@ impl Hand {
         let Some(body) = &self.description.palm.body else {
             return Ok(());
         };
+        if spec.site(PALM_BODY_SITE).is_some() {
+            // Already readied: a scene exported with this hand.
+            return Ok(());
+        }
         let what = self.name();
         let site = spec
             .body_mut(body)
