@@ -21,6 +21,22 @@ pub const MAX_JSON_BYTES: u64 = 16 << 20;
 /// Largest list file (`bench grasp --objects`) read: 1 MiB.
 pub const MAX_LIST_BYTES: u64 = 1 << 20;
 
+/// Creates the folder `dir` and its parents ([`std::fs::create_dir_all`]); a
+/// path that exists and is not a folder is an error that says so (the standard
+/// library's says "File exists").
+pub fn create_folder(dir: &Path) -> std::io::Result<()> {
+    std::fs::create_dir_all(dir).map_err(|e| {
+        if dir.exists() && !dir.is_dir() {
+            std::io::Error::new(
+                std::io::ErrorKind::AlreadyExists,
+                "it exists and is not a folder",
+            )
+        } else {
+            e
+        }
+    })
+}
+
 /// Why a file could not be read or written.
 #[derive(Debug, thiserror::Error)]
 pub enum FileError {
@@ -300,6 +316,16 @@ mod tests {
             .collect();
         v.sort();
         v
+    }
+
+    #[test]
+    fn a_folder_is_created_and_a_file_in_its_place_named() {
+        let dir = TempDir::new("folder");
+        create_folder(&dir.0.join("a/b")).unwrap();
+        assert!(dir.0.join("a/b").is_dir());
+        std::fs::write(dir.0.join("f"), "").unwrap();
+        let e = create_folder(&dir.0.join("f")).unwrap_err();
+        assert_eq!(e.to_string(), "it exists and is not a folder");
     }
 
     #[test]

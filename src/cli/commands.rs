@@ -227,7 +227,7 @@ fn hand_describe_cmd(model: &std::path::Path, out: Option<&std::path::Path>) -> 
         _ => std::path::Path::new("."),
     };
     if let Some(parent) = out.and_then(|p| p.parent()) {
-        std::fs::create_dir_all(parent)
+        dexgrasp::files::create_folder(parent)
             .with_context(|| format!("creating {}", parent.display()))?;
     }
     let named = dexgrasp::files::relative_path(model, folder);
@@ -836,7 +836,8 @@ fn sweep_cmd(
     let rows = run_sweep(&scene, heights, &options)?;
     let table = sweep_markdown(&rows);
     if let Some(dir) = out {
-        std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+        dexgrasp::files::create_folder(dir)
+            .with_context(|| format!("creating {}", dir.display()))?;
         let json = serde_json::to_string_pretty(&rows)?;
         write_atomic(&dir.join("sweep.md"), |w| w.write_all(table.as_bytes()))?;
         write_atomic(&dir.join("sweep.json"), |w| w.write_all(json.as_bytes()))?;

@@ -466,7 +466,7 @@ fn grasp_unit(
             let row = GraspRow::of(u, o, i, spec.seed, &record, total_ms);
             if let (Some(dir), true) = (records, row.success) {
                 let folder = dir.join("records");
-                std::fs::create_dir_all(&folder).map_err(|e| DatasetError::io(&folder, e))?;
+                crate::files::create_folder(&folder).map_err(|e| DatasetError::io(&folder, e))?;
                 record
                     .write(&folder.join(format!("{}_{u:08}.grasp.json", record.label)))
                     .map_err(|e| DatasetError::Folder(e.to_string()))?;

@@ -53,7 +53,7 @@ impl Manifest {
     /// checks that it is this one: a folder of another seed, dataset or version
     /// is an error naming what differs, and nothing in it is touched.
     pub fn create_or_check(&self, dir: &Path) -> Result<(), DatasetError> {
-        std::fs::create_dir_all(dir).map_err(|e| DatasetError::io(dir, e))?;
+        crate::files::create_folder(dir).map_err(|e| DatasetError::io(dir, e))?;
         let path = Self::path(dir);
         if path.exists() {
             return self.check_against(&Self::read(dir)?);
@@ -169,7 +169,7 @@ pub fn write_parquet(
     meta: &[(String, String)],
 ) -> Result<(), DatasetError> {
     if let Some(parent) = path.parent() {
-        std::fs::create_dir_all(parent).map_err(|e| DatasetError::io(parent, e))?;
+        crate::files::create_folder(parent).map_err(|e| DatasetError::io(parent, e))?;
     }
     let props = WriterProperties::builder()
         .set_compression(Compression::SNAPPY)

@@ -144,7 +144,7 @@ pub fn run_demo(options: &DemoOptions) -> Result<DemoSummary, ExperimentError> {
         Some(robot) => robot.clone(),
         None => Robot::allegro()?,
     };
-    std::fs::create_dir_all(&options.out).map_err(|e| ExperimentError::io(&options.out, e))?;
+    crate::files::create_folder(&options.out).map_err(|e| ExperimentError::io(&options.out, e))?;
     let pebble = options.out.join("pebble.obj");
     crate::files::write_atomic(&pebble, |w| w.write_all(pebble_obj().as_bytes()))?;
     let specs = [

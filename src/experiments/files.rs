@@ -36,7 +36,7 @@ impl<'a> OutputDir<'a> {
         scene: &'a Scene,
         name: &'a str,
     ) -> Result<Self, ExperimentError> {
-        std::fs::create_dir_all(dir).map_err(|e| ExperimentError::io(dir, e))?;
+        crate::files::create_folder(dir).map_err(|e| ExperimentError::io(dir, e))?;
         crate::files::remove_previous(dir, name, OUTPUT_EXTENSIONS)?;
         Ok(Self {
             dir,

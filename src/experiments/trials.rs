@@ -351,7 +351,7 @@ pub fn run_trials_with(
     records: Option<&Path>,
 ) -> Result<TrialReport, ExperimentError> {
     if let Some(dir) = records {
-        std::fs::create_dir_all(dir).map_err(|e| ExperimentError::io(dir, e))?;
+        crate::files::create_folder(dir).map_err(|e| ExperimentError::io(dir, e))?;
     }
     let started = Instant::now();
     let bar = progress_bar(trials as u64, "trials");

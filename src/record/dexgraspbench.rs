@@ -229,7 +229,7 @@ pub fn export_records(
     let hand = FloatingHand::of(&described)?;
     let (model_file, config_file) = (hand_model_file(&hand), hand_config_file(described.name()));
     let folder = |p: &Path| {
-        std::fs::create_dir_all(p).map_err(|e| FileError::Io {
+        crate::files::create_folder(p).map_err(|e| FileError::Io {
             path: p.display().to_string(),
             source: e,
         })

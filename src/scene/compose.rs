@@ -304,8 +304,8 @@ pub(crate) fn hand_spec(description: &Hand) -> Result<(MjSpec, String, MjModel),
         return Err(SceneError::Hand {
             hand: description.name().to_string(),
             reason: format!(
-                "its model's world holds more than the hand ({world_bodies} bodies, {} geoms): give a file whose world holds only the hand's root body (a hand file, not a scene that includes it)",
-                model.body_geomnum()[0]
+                "its model's world holds more than the hand ({}): give a file whose world holds only the hand's root body (a hand file, not a scene that includes it)",
+                super::world_contents(&model)
             ),
         });
     }

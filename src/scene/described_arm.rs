@@ -267,8 +267,8 @@ impl DescribedArm {
             .count();
         if roots != 1 || model.body_geomnum()[0] > 0 {
             return Err(self.error(format!(
-                "its model's world holds more than the arm ({roots} bodies, {} geoms): give a file whose world holds only the arm's base body",
-                model.body_geomnum()[0]
+                "its model's world holds more than the arm ({}): give a file whose world holds only the arm's base body",
+                crate::scene::world_contents(&model)
             )));
         }
         let mount = self.mount_body(&model).map_err(|r| self.error(r))?;
@@ -318,7 +318,7 @@ impl DescribedArm {
             return Err(self.error(format!(
                 "`joints` must be every joint from the base to the mount, in order: {} (it lists {})",
                 chain.join(", "),
-                listed.join(", ")
+                if listed.is_empty() { "none".to_string() } else { listed.join(", ") }
             )));
         }
         Ok(())

@@ -584,6 +584,22 @@ pub(crate) fn toml_line(text: &str, span: Option<std::ops::Range<usize>>) -> usi
     })
 }
 
+/// What a model's world holds besides one root body, for errors: "2 bodies and
+/// 1 geom" (the bodies directly in the world, and the world's own geoms).
+pub(crate) fn world_contents(model: &MjModel) -> String {
+    let bodies = (1..model.ffi().nbody as usize)
+        .filter(|&b| model.body_parentid()[b] == 0)
+        .count();
+    let geoms = model.body_geomnum()[0] as usize;
+    let count =
+        |n: usize, one: &str, many: &str| format!("{n} {}", if n == 1 { one } else { many });
+    format!(
+        "{} and {}",
+        count(bodies, "body", "bodies"),
+        count(geoms, "geom", "geoms")
+    )
+}
+
 pub(crate) fn one_line(message: &str) -> String {
     message
         .lines()

@@ -118,10 +118,16 @@ impl std::fmt::Display for Failure {
                 rise * 1e3,
                 required * 1e3
             ),
+            Failure::NotLifted { rise, required, .. } if *rise <= -0.0005 => write!(
+                f,
+                "the object sank {:.0} mm (it tipped over or slipped down) instead of rising the {:.0} mm required",
+                -rise * 1e3,
+                required * 1e3
+            ),
             Failure::NotLifted { rise, required, .. } => write!(
                 f,
                 "the object rose {:.0} mm, not the {:.0} mm required",
-                rise * 1e3,
+                rise.max(0.0) * 1e3,
                 required * 1e3
             ),
             Failure::Slipped { slip, angle_deg } => write!(
@@ -431,6 +437,24 @@ mod tests {
                 }
                 .to_string(),
                 "rose 12 mm, not the 150 mm required",
+            ),
+            (
+                Failure::NotLifted {
+                    rise: -0.0001,
+                    top_rise: 0.0,
+                    required: 0.15,
+                }
+                .to_string(),
+                "the object rose 0 mm, not the 150 mm required",
+            ),
+            (
+                Failure::NotLifted {
+                    rise: -0.025,
+                    top_rise: 0.0,
+                    required: 0.15,
+                }
+                .to_string(),
+                "the object sank 25 mm (it tipped over or slipped down) instead of rising the 150 mm",
             ),
             (
                 Failure::NotLifted {
