@@ -150,9 +150,22 @@ impl Kinematics {
     /// ([`Kinematics::bounding_gap`] ≥ t), tried cheapest first: spheres,
     /// boxes, supports.
     pub fn apart(&self, a: GeomId, b: GeomId, t: f64) -> bool {
-        self.sphere_gap(a, b) >= t
-            || self.box_separation(a, b, t) >= t
-            || self.support_gap(a, b) >= t
+        self.separation(a, b, t).is_some()
+    }
+
+    /// The first of the bounds of [`Kinematics::apart`] that reaches `t`, tried
+    /// in the same order; `None` when none does.
+    pub fn separation(&self, a: GeomId, b: GeomId, t: f64) -> Option<f64> {
+        let sphere = self.sphere_gap(a, b);
+        if sphere >= t {
+            return Some(sphere);
+        }
+        let boxes = self.box_separation(a, b, t);
+        if boxes >= t {
+            return Some(boxes);
+        }
+        let support = self.support_gap(a, b);
+        (support >= t).then_some(support)
     }
 
     /// A lower bound on the distance between geoms `a` and `b` \[m\] from their
@@ -238,6 +251,13 @@ impl Kinematics {
             let m = self.data.geom_xmat()[g.0];
             Vec3::new(m[2], m[5], m[8])
         })
+    }
+
+    /// The world position of `local`, a point in geom `g`'s frame.
+    pub fn geom_point(&self, g: GeomId, local: &Vec3) -> Vec3 {
+        let m = self.data.geom_xmat()[g.0];
+        let r = nalgebra::Matrix3::new(m[0], m[1], m[2], m[3], m[4], m[5], m[6], m[7], m[8]);
+        Vec3::from(self.data.geom_xpos()[g.0]) + r * local
     }
 
     /// The geom's `geom_aabb` in the world frame.

@@ -49,6 +49,7 @@
 //! when closure is not reached it says why.
 
 mod hold;
+mod motion;
 mod objective;
 mod optimize;
 mod pregrasp;

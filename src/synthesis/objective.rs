@@ -5,6 +5,7 @@
 use nalgebra::{DMatrix, DVector};
 use serde::{Deserialize, Serialize};
 
+use super::motion::{GeomReach, PairSlack};
 use super::variables::Variables;
 use super::{SynthesisError, SynthesisSettings};
 use crate::math::Vec3;
@@ -122,6 +123,8 @@ pub(crate) struct HandGeometry {
     surface: Option<std::sync::Arc<ObjectSurface>>,
     /// The hand's collision pairs ([`Handles::hand_pairs`](crate::scene::Handles)).
     pairs: Vec<GeomPair>,
+    /// How far each geom can move with the joints ([`GeomReach`]), by geom id.
+    reach: Vec<GeomReach>,
 }
 
 impl HandGeometry {
@@ -155,6 +158,7 @@ impl HandGeometry {
             object_body: object.body,
             surface: scene.object().and_then(|o| o.surface.clone()),
             pairs: h.hand_pairs.clone(),
+            reach: GeomReach::of_model(model),
         })
     }
 
@@ -272,6 +276,7 @@ impl HandGeometry {
         kin: &mut Kinematics,
         settings: &SynthesisSettings,
         tips: &Tips,
+        slack: &mut PairSlack,
     ) -> Residuals {
         let wt = settings.beta.sqrt();
         let wp = (PENALTY_WEIGHT * settings.beta).sqrt();
@@ -281,7 +286,8 @@ impl HandGeometry {
             let d = t.distance;
             rows.push((wt * (d.distance - settings.gap), wt, d, t.geom, t.part));
         }
-        for p in &self.pairs {
+        slack.advance(&self.reach, kin.qpos(), self.pairs.len());
+        for (k, p) in self.pairs.iter().enumerate() {
             let threshold = match p.kind {
                 PairKind::HandTable => settings.table_clearance,
                 PairKind::LinkObject if self.untouchable.contains(&p.hand) => {
@@ -289,10 +295,17 @@ impl HandGeometry {
                 }
                 _ => -settings.penetration_allowance,
             };
-            if kin.apart(p.hand, p.other, threshold) {
+            // Clear of the floor: no residual, and no overlap for `deepest`.
+            let floor = threshold.max(0.0);
+            if slack.clear(k, p.hand.0, p.other.0) {
+                continue;
+            }
+            if let Some(gap) = kin.separation(p.hand, p.other, threshold) {
+                slack.set(k, gap - floor);
                 continue;
             }
             let d = kin.geom_distance(p.hand, p.other, PENALTY_RANGE);
+            slack.set(k, d.distance - floor);
             deepest = deepest.max(-d.distance);
             if d.distance < threshold {
                 rows.push((wp * (d.distance - threshold), wp, d, p.hand, p.other));
@@ -535,7 +548,7 @@ mod tests {
         let residuals = |kin: &mut Kinematics, q: &[f64]| {
             kin.set_qpos(q);
             let tips = geometry.tips(kin);
-            geometry.residuals(kin, settings, &tips)
+            geometry.residuals(kin, settings, &tips, &mut PairSlack::default())
         };
         let at = residuals(kin, q);
         let h = 1e-6;
@@ -661,7 +674,7 @@ mod tests {
         let mut kin = Kinematics::new(&scene);
         kin.set_qpos(&q);
         let tips = geometry.tips(&mut kin);
-        let at = geometry.residuals(&mut kin, &settings, &tips);
+        let at = geometry.residuals(&mut kin, &settings, &tips, &mut PairSlack::default());
         assert!(at.r.len() > 10, "{} rows", at.r.len());
         assert!(at.deepest > 0.01);
         assert_jacobian_matches_differences(&geometry, &mut kin, &q, &settings, None);

@@ -7,6 +7,7 @@ use std::time::Instant;
 
 use nalgebra::DVector;
 
+use super::motion::PairSlack;
 use super::objective::{HandGeometry, Residuals, Tips, Verdict};
 use super::pregrasp::{Approach, pregrasp};
 use super::{SynthesisError, SynthesisResult, SynthesisSettings};
@@ -58,6 +59,8 @@ struct Hand<'a> {
     directions: DirectionSet,
     /// For each variable, the digits it moves ([`HandGeometry::digits_moved`]).
     moves: Vec<Vec<usize>>,
+    /// The hand pairs' slack since the last evaluation ([`PairSlack`]).
+    slack: PairSlack,
 }
 
 impl Hand<'_> {
@@ -110,9 +113,9 @@ impl Hand<'_> {
         self.set(x);
         let tips = self.geometry.tips(&mut self.kinematics);
         let closure = self.closure_of(term, &tips);
-        let residuals = self
-            .geometry
-            .residuals(&mut self.kinematics, self.settings, &tips);
+        let residuals =
+            self.geometry
+                .residuals(&mut self.kinematics, self.settings, &tips, &mut self.slack);
         Evaluation {
             loss: 0.5 * residuals.r.norm_squared() + self.settings.gamma * closure,
             residuals,
@@ -352,6 +355,7 @@ fn synthesize_at(
         base: pre.qpos.clone(),
         directions: DirectionSet::new(settings.q_minus_directions)?,
         moves,
+        slack: PairSlack::default(),
     };
     let mut x = geometry.variables.read(&pre.qpos);
     let preshape = x.clone();
