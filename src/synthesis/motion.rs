@@ -129,12 +129,17 @@ impl PairSlack {
     /// one (+∞ at the first), subtracted from the pairs' slack as they are
     /// asked for ([`PairSlack::clear`]).
     pub fn advance(&mut self, reach: &[GeomReach], qpos: &[f64], pairs: usize) {
-        self.moved = match &self.last {
-            Some(last) => reach.iter().map(|r| r.motion(last, qpos)).collect(),
-            None => vec![f64::INFINITY; reach.len()],
-        };
+        self.moved.clear();
+        match &self.last {
+            Some(last) => self
+                .moved
+                .extend(reach.iter().map(|r| r.motion(last, qpos))),
+            None => self.moved.resize(reach.len(), f64::INFINITY),
+        }
         self.slack.resize(pairs, f64::NEG_INFINITY);
-        self.last = Some(qpos.to_vec());
+        let last = self.last.get_or_insert_with(Vec::new);
+        last.clear();
+        last.extend_from_slice(qpos);
     }
 
     /// Whether pair `k` of geoms `a`, `b` is still clear of its floor after
