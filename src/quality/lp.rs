@@ -32,7 +32,7 @@ pub enum LpOutcome {
     Unbounded,
     /// The pivot cap was hit (floating-point trouble).
     IterationLimit,
-    /// The answer misses A x = b or x ≥ 0 by more than [`FEASIBLE`]
+    /// The answer misses A x = b or x ≥ 0 by more than 1e-8
     /// (relative to 1 + ‖b‖∞): rounding has spoilt the tableau.
     Inaccurate,
 }
@@ -159,7 +159,7 @@ impl Tableau {
 /// minimises the sum of one artificial per row, phase 2 minimises cᵀx from
 /// its basis with the artificials out (a row left with its artificial basic
 /// at 0 is redundant). The entering column is the most negative reduced
-/// cost for a phase's first [`DANTZIG_PIVOTS`] pivots, then the first
+/// cost for a phase's first 100 pivots, then the first
 /// negative one (Bland's rule); the leaving row the least ratio, the lowest
 /// basic column on a tie.
 pub fn minimize(a: &DMatrix<f64>, b: &DVector<f64>, c: &DVector<f64>) -> LpOutcome {
