@@ -108,6 +108,11 @@ pub fn relative_path(target: &Path, from: &Path) -> std::path::PathBuf {
     path
 }
 
+/// `n` and the noun that fits it, for messages: "1 body", "2 bodies".
+pub fn counted(n: usize, one: &str, many: &str) -> String {
+    format!("{n} {}", if n == 1 { one } else { many })
+}
+
 /// `kind` with its indefinite article: "an arm description", "a mesh".
 fn article(kind: &str) -> String {
     match kind.starts_with(['a', 'e', 'i', 'o', 'u']) {

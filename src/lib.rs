@@ -1,6 +1,7 @@
 //! # dexgrasp
 //!
-//! Multi-fingered grasping in MuJoCo: an Allegro hand on a Sawyer arm.
+//! Multi-fingered grasping in MuJoCo: any hand described by data (ours: Allegro, 3 and 5
+//! digits), on an arm (ours: Sawyer, fr7) or floating; synthesis, validation, datasets.
 //!
 //! Data flows one way, and the modules follow it:
 //!

@@ -217,15 +217,41 @@ fn bad_requests_are_refused_and_nothing_written_is_lost() {
     assert_one_line_error(&run(&["--seed", "2"]), "its seed is 1, not 2");
     assert_one_line_error(
         &run(&["--seed", "1", "--shard", "0/2"]),
-        "split into 1 shards, not 2",
+        "split into 1 shard, not 2",
     );
     assert_eq!(files(&out), written, "a refused run touches nothing");
 
     std::fs::remove_file(out.join("shards/0-of-1/chunk-000000.parquet")).unwrap();
     assert_one_line_error(
         &dexgrasp(&["dataset", "merge", o]),
-        "chunks are missing (shard 0/1 chunk 0)",
+        "chunks is missing (shard 0/1 chunk 0)",
     );
+    // A chunk of another dataset in its place, or a broken file: named, on resume and on merge.
+    let other = dir.join("other");
+    let chunk = "shards/0-of-1/chunk-000000.parquet";
+    assert!(
+        dexgrasp(&[
+            "dataset",
+            "run",
+            "--object",
+            "ball",
+            "--grasps",
+            "2",
+            "--seed",
+            "2",
+            "--out",
+            other.to_str().unwrap(),
+        ])
+        .status
+        .success()
+    );
+    std::fs::copy(other.join(chunk), out.join(chunk)).unwrap();
+    let foreign = "a chunk of another dataset: its seed is 2, not 1";
+    assert_one_line_error(&dexgrasp(&["dataset", "merge", o]), foreign);
+    assert_one_line_error(&run(&["--seed", "1"]), foreign);
+    std::fs::write(out.join(chunk), b"PAR1 cut short").unwrap();
+    assert_one_line_error(&run(&["--seed", "1"]), "not a readable chunk");
+    std::fs::remove_file(out.join(chunk)).unwrap();
     assert_one_line_error(
         &dexgrasp(&["dataset", "merge", dir.to_str().unwrap()]),
         "not a dataset folder",

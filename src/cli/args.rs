@@ -7,7 +7,7 @@ use clap::{Args, Parser, Subcommand, ValueEnum};
 use dexgrasp::ik::IkSettings;
 use dexgrasp::synthesis::SynthesisSettings;
 
-/// Multi-fingered grasping in MuJoCo: an Allegro hand on a Sawyer arm.
+/// Multi-fingered grasping in MuJoCo: grasp synthesis, validation in physics and datasets, for any hand described by data, on an arm or floating.
 #[derive(Debug, Parser)]
 #[command(name = "dexgrasp", version, about)]
 pub struct Cli {

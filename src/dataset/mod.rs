@@ -349,8 +349,10 @@ pub fn run_shard_with(
     let started = Instant::now();
     if shard.count != spec.shards {
         return Err(DatasetError::Bad(format!(
-            "shard {}/{} of a dataset split into {} shards",
-            shard.index, shard.count, spec.shards
+            "shard {}/{} of a dataset split into {}",
+            shard.index,
+            shard.count,
+            crate::files::counted(spec.shards, "shard", "shards")
         )));
     }
     let objects = spec.check()?;
@@ -373,7 +375,9 @@ pub fn run_shard_with(
     // the thread that finishes a chunk's last unit writes the chunk.
     let mut pending = Vec::new();
     for (c, chunk) in chunks.iter().enumerate() {
-        if chunk_path(dir, shard, c).exists() {
+        let path = chunk_path(dir, shard, c);
+        if path.exists() {
+            manifest.check_chunk(&path)?;
             progress(done.fetch_add(chunk.len() as u64, Ordering::Relaxed) + chunk.len() as u64);
         } else {
             pending.push(Pending {
@@ -620,6 +624,7 @@ pub fn merge(dir: &Path) -> Result<MergeReport, DatasetError> {
                 missing.push(format!("shard {index}/{} chunk {c}", spec.shards));
                 continue;
             }
+            manifest.check_chunk(&path)?;
             let batch = read_parquet(&path, &schema)?;
             if store::units(&batch)? != chunk {
                 return Err(DatasetError::Folder(format!(
@@ -633,8 +638,9 @@ pub fn merge(dir: &Path) -> Result<MergeReport, DatasetError> {
     if !missing.is_empty() {
         let shown: Vec<&str> = missing.iter().take(10).map(String::as_str).collect();
         return Err(DatasetError::Incomplete(format!(
-            "{} of the dataset's chunks are missing ({}{}): run those shards again",
+            "{} of the dataset's chunks {} missing ({}{}): run those shards again",
             missing.len(),
+            if missing.len() == 1 { "is" } else { "are" },
             shown.join(", "),
             if missing.len() > 10 { ", …" } else { "" }
         )));

@@ -89,6 +89,46 @@ impl Manifest {
     }
 
     fn check_against(&self, existing: &Manifest) -> Result<(), DatasetError> {
+        match self.difference(existing) {
+            Some(why) => Err(DatasetError::Folder(format!(
+                "the output folder holds another dataset: {why} (use a new folder)"
+            ))),
+            None => Ok(()),
+        }
+    }
+
+    /// Checks that the chunk file at `path` was written for this dataset (its
+    /// `dexgrasp.dataset` metadata is this manifest): a chunk of another seed,
+    /// object list, robot or version, or a file that is not a readable chunk,
+    /// is an error naming it.
+    pub fn check_chunk(&self, path: &Path) -> Result<(), DatasetError> {
+        let bad = |why: String| {
+            DatasetError::Folder(format!(
+                "{}: {why} (remove it and run its shard again)",
+                path.display()
+            ))
+        };
+        let file = File::open(path).map_err(|e| DatasetError::io(path, e))?;
+        let reader = ParquetRecordBatchReaderBuilder::try_new(file)
+            .map_err(|e| bad(format!("not a readable chunk: {e}")))?;
+        let written = reader
+            .metadata()
+            .file_metadata()
+            .key_value_metadata()
+            .and_then(|kv| kv.iter().find(|k| k.key == "dexgrasp.dataset"))
+            .and_then(|k| k.value.as_deref())
+            .ok_or_else(|| bad("a Parquet file without dexgrasp's dataset metadata".into()))?;
+        let written: Manifest = serde_json::from_str(written)
+            .map_err(|e| bad(format!("its dataset metadata does not read: {e}")))?;
+        match self.difference(&written) {
+            Some(why) => Err(bad(format!("a chunk of another dataset: {why}"))),
+            None => Ok(()),
+        }
+    }
+
+    /// What differs between `existing` and this manifest, first the settings
+    /// a user sets; `None` when they are the same.
+    fn difference(&self, existing: &Manifest) -> Option<String> {
         let (a, b) = (&existing.spec, &self.spec);
         let differs = if existing.created_by != self.created_by {
             Some(format!(
@@ -106,8 +146,9 @@ impl Manifest {
             ))
         } else if a.shards != b.shards {
             Some(format!(
-                "it is split into {} shards, not {}",
-                a.shards, b.shards
+                "it is split into {}, not {}",
+                crate::files::counted(a.shards, "shard", "shards"),
+                b.shards
             ))
         } else if a.arm != b.arm {
             Some(format!(
@@ -140,12 +181,7 @@ impl Manifest {
         } else {
             None
         };
-        match differs {
-            Some(why) => Err(DatasetError::Folder(format!(
-                "the output folder holds another dataset: {why} (use a new folder)"
-            ))),
-            None => Ok(()),
-        }
+        differs
     }
 }
 

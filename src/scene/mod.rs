@@ -591,12 +591,11 @@ pub(crate) fn world_contents(model: &MjModel) -> String {
         .filter(|&b| model.body_parentid()[b] == 0)
         .count();
     let geoms = model.body_geomnum()[0] as usize;
-    let count =
-        |n: usize, one: &str, many: &str| format!("{n} {}", if n == 1 { one } else { many });
+    use crate::files::counted;
     format!(
         "{} and {}",
-        count(bodies, "body", "bodies"),
-        count(geoms, "geom", "geoms")
+        counted(bodies, "body", "bodies"),
+        counted(geoms, "geom", "geoms")
     )
 }
 

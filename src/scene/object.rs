@@ -704,7 +704,7 @@ fn params<const N: usize>(text: &str, keys: [&str; N]) -> Result<[f64; N], Scene
     let bad = |why: String| {
         SceneError::BadObject(format!("`{text}`: {why} (expected {})", keys.join(", ")))
     };
-    let mut values = [f64::NAN; N];
+    let mut values: [Option<f64>; N] = [None; N];
     for item in text.split(',').filter(|s| !s.is_empty()) {
         let (k, v) = item
             .split_once('=')
@@ -713,20 +713,23 @@ fn params<const N: usize>(text: &str, keys: [&str; N]) -> Result<[f64; N], Scene
             .iter()
             .position(|key| *key == k.trim())
             .ok_or_else(|| bad(format!("unknown key `{k}`")))?;
-        values[slot] = v
+        if values[slot].is_some() {
+            return Err(bad(format!("`{}` given twice", k.trim())));
+        }
+        let value: f64 = v
             .trim()
             .parse()
             .map_err(|_| bad(format!("`{v}` is not a number")))?;
+        if !value.is_finite() {
+            return Err(bad(format!("`{}` must be finite, got {value}", k.trim())));
+        }
+        values[slot] = Some(value);
     }
-    if let Some(k) = keys
-        .iter()
-        .zip(values)
-        .find(|(_, v)| v.is_nan())
-        .map(|(k, _)| k)
-    {
-        return Err(bad(format!("missing `{k}`")));
+    let mut out = [0.0; N];
+    for ((slot, value), key) in out.iter_mut().zip(values).zip(keys) {
+        *slot = value.ok_or_else(|| bad(format!("missing `{key}`")))?;
     }
-    Ok(values)
+    Ok(out)
 }
 
 /// Space-separated numbers for an MJCF attribute.
