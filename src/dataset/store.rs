@@ -130,7 +130,7 @@ impl Manifest {
     /// a user sets; `None` when they are the same.
     fn difference(&self, existing: &Manifest) -> Option<String> {
         let (a, b) = (&existing.spec, &self.spec);
-        let differs = if existing.created_by != self.created_by {
+        if existing.created_by != self.created_by {
             Some(format!(
                 "it was made by {}, this is {}",
                 existing.created_by, self.created_by
@@ -180,8 +180,7 @@ impl Manifest {
             Some(format!("its settings differ ({setting})"))
         } else {
             None
-        };
-        differs
+        }
     }
 }
 
