@@ -624,8 +624,8 @@ pub fn merge(dir: &Path) -> Result<MergeReport, DatasetError> {
                 missing.push(format!("shard {index}/{} chunk {c}", spec.shards));
                 continue;
             }
-            manifest.check_chunk(&path)?;
-            let batch = read_parquet(&path, &schema)?;
+            let file = manifest.check_chunk(&path)?;
+            let batch = store::read_rows(file, &path, &schema)?;
             if store::units(&batch)? != chunk {
                 return Err(DatasetError::Folder(format!(
                     "{}: its rows are not the units of that chunk",

@@ -100,8 +100,8 @@ impl Manifest {
     /// Checks that the chunk file at `path` was written for this dataset (its
     /// `dexgrasp.dataset` metadata is this manifest): a chunk of another seed,
     /// object list, robot or version, or a file that is not a readable chunk,
-    /// is an error naming it.
-    pub fn check_chunk(&self, path: &Path) -> Result<(), DatasetError> {
+    /// is an error naming it. The file is left open for [`read_rows`].
+    pub fn check_chunk(&self, path: &Path) -> Result<ParquetFile, DatasetError> {
         let bad = |why: String| {
             DatasetError::Folder(format!(
                 "{}: {why} (remove it and run its shard again)",
@@ -122,7 +122,7 @@ impl Manifest {
             .map_err(|e| bad(format!("its dataset metadata does not read: {e}")))?;
         match self.difference(&written) {
             Some(why) => Err(bad(format!("a chunk of another dataset: {why}"))),
-            None => Ok(()),
+            None => Ok(reader),
         }
     }
 
@@ -241,11 +241,22 @@ pub fn write_parquet(
 /// Every row of the Parquet file at `path`, as one batch of `schema`.
 pub fn read_parquet(path: &Path, schema: &SchemaRef) -> Result<RecordBatch, DatasetError> {
     let file = File::open(path).map_err(|e| DatasetError::io(path, e))?;
-    let bad = |e: &dyn std::fmt::Display| DatasetError::Folder(format!("{}: {e}", path.display()));
     let reader = ParquetRecordBatchReaderBuilder::try_new(file)
-        .map_err(|e| bad(&e))?
-        .build()
-        .map_err(|e| bad(&e))?;
+        .map_err(|e| DatasetError::Folder(format!("{}: {e}", path.display())))?;
+    read_rows(reader, path, schema)
+}
+
+/// An open Parquet file, its footer read.
+pub type ParquetFile = ParquetRecordBatchReaderBuilder<File>;
+
+/// The rows of the open Parquet file at `path`, checked against `schema`.
+pub fn read_rows(
+    file: ParquetFile,
+    path: &Path,
+    schema: &SchemaRef,
+) -> Result<RecordBatch, DatasetError> {
+    let bad = |e: &dyn std::fmt::Display| DatasetError::Folder(format!("{}: {e}", path.display()));
+    let reader = file.build().map_err(|e| bad(&e))?;
     let batches = reader.collect::<Result<Vec<_>, _>>().map_err(|e| bad(&e))?;
     let batch = arrow_select::concat::concat_batches(schema, &batches).map_err(|e| bad(&e))?;
     if batch.schema().fields() != schema.fields() {

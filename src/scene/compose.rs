@@ -334,21 +334,24 @@ pub(crate) fn hand_spec(description: &Hand) -> Result<(MjSpec, String, MjModel),
 /// actuators, tendons, sensors, contact pairs and excludes that refer to it;
 /// the bodies above it are left out.
 fn rerooted(mut spec: MjSpec, body: &str, description: &Hand) -> Result<MjSpec, SceneError> {
-    let bodies: Vec<String> = spec
-        .body_iter()
-        .map(|b| b.name().to_string())
-        .filter(|n| !n.is_empty() && n != "world")
-        .collect();
     let hand_error = |reason: String| SceneError::Hand {
         hand: description.name().to_string(),
         reason,
     };
-    let Some(child) = spec.body_mut(body).filter(|_| body != "world") else {
+    if body == "world" || spec.body(body).is_none() {
+        let bodies: Vec<&str> = spec
+            .body_iter()
+            .map(|b| b.name())
+            .filter(|n| !n.is_empty() && *n != "world")
+            .collect();
         return Err(hand_error(format!(
             "root: no body `{body}` in the model (its bodies: {})",
             bodies.join(", ")
         )));
-    };
+    }
+    let child = spec
+        .body_mut(body)
+        .ok_or_else(|| hand_error(format!("root: no body `{body}`")))?;
     let mut fresh = parse("<mujoco/>", "the hand's root")?;
     fresh
         .world_body_mut()
