@@ -166,7 +166,8 @@ fn a_users_hand_that_is_missing_floats_freely_or_sits_inside_the_arm_is_one_clea
 
 /// Our three-digit hand behind a wrist of its own (a hinge between the file's
 /// root body and the palm, with its servo), as Shadow-like hand files have it:
-/// the wrist is a hand joint, on the Sawyer and floating, and records carry it.
+/// the wrist is a hand joint, on the Sawyer and floating, records carry it,
+/// and the open hand keeps it at the grasp's value.
 #[test]
 fn a_hand_with_a_wrist_of_its_own_composes_and_grasps() {
     let dir = temp_dir("wrist");
@@ -203,6 +204,11 @@ fn a_hand_with_a_wrist_of_its_own_composes_and_grasps() {
         assert_eq!(h.hand_joints.len(), 9);
         let record = balls_recorded(&hand, arm, &dir);
         assert_eq!(record.joints.hand[0], "wrist_flex");
+        // The open hand opens the digits; the wrist that placed the palm
+        // stays where the grasp has it (not at its open value, 0).
+        assert_ne!(record.grasp[0], 0.0, "{arm}");
+        assert_eq!(record.pregrasp[0], record.grasp[0], "{arm}");
+        assert_ne!(record.pregrasp[1..], record.grasp[1..], "{arm}");
     }
     std::fs::remove_dir_all(&dir).ok();
 }

@@ -359,6 +359,7 @@ fn synthesize_at(
     };
     let mut x = geometry.variables.read(&pre.qpos);
     let preshape = x.clone();
+    let in_digits = geometry.variables.in_digits(scene.handles());
     let mut term = Closure::None;
     let mut lambda = 1e-3;
     let mut history = Vec::new();
@@ -423,6 +424,7 @@ fn synthesize_at(
         }
         history.push(now.loss);
     }
+    let preshape = digits_opened(&preshape, &x, &in_digits);
     let (opening, pregrasp_clearance) = open_hand(&mut hand, &preshape, &x);
     hand.set(&x);
     let tips = geometry.tips(&mut hand.kinematics);
@@ -542,9 +544,27 @@ impl Progress {
     }
 }
 
+/// The open hand's target for the grasp `grasp`: the digits' variables at
+/// the pre-shape, every other (a wrist, which placed the palm) at its grasp
+/// value, so that the close does not swing the palm into the object. With
+/// the wrist at its open value the Shadow lifted 22.5 % of 40 floating
+/// cubes, with it at the grasp's 60 % (`docs/benchmarks.md`, "Hands").
+fn digits_opened(
+    preshape: &DVector<f64>,
+    grasp: &DVector<f64>,
+    in_digits: &[bool],
+) -> DVector<f64> {
+    let open = preshape.iter().zip(grasp.iter()).zip(in_digits);
+    DVector::from_iterator(
+        grasp.len(),
+        open.map(|((&open, &grasp), &digit)| if digit { open } else { grasp }),
+    )
+}
+
 /// Openings α tried for the open hand at the pre-grasp, q_open = q_grasp +
-/// α·(q_preshape − q_grasp): the full pre-shape first, then less open hands
-/// for objects so flat that the open fingers would reach into the table.
+/// α·(q_preshape − q_grasp), q_preshape from [`digits_opened`]: the full
+/// pre-shape first, then less open hands for objects so flat that the open
+/// fingers would reach into the table.
 const OPENINGS: [f64; 5] = [1.0, 0.8, 0.6, 0.4, 0.2];
 
 /// The widest opening whose hand clears the object and the table (least

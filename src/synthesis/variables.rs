@@ -54,6 +54,19 @@ impl Variables {
         )
     }
 
+    /// Whether each variable moves a digit: its joint, or one that follows it,
+    /// is one of the `handles`' digits' joints (false for a wrist).
+    pub fn in_digits(&self, handles: &Handles) -> Vec<bool> {
+        let digit_joints: Vec<_> = handles
+            .digits
+            .iter()
+            .flat_map(|d| d.joints.iter().copied())
+            .collect();
+        (0..self.len())
+            .map(|c| self.written(c).any(|j| digit_joints.contains(&j.id)))
+            .collect()
+    }
+
     /// The variables read from a configuration `qpos` (nq).
     pub fn read(&self, qpos: &[f64]) -> DVector<f64> {
         DVector::from_iterator(self.len(), self.joints().map(|j| qpos[j.qpos_adr]))

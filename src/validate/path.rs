@@ -14,13 +14,26 @@ use crate::scene::{Data, Kinematics, Scene};
 /// A straight path of the palm site from p_a to p_b at a fixed orientation R:
 /// the arm's joint values \[rad\] at the waypoints p_a + (k/N)(p_b − p_a),
 /// k = 0 … N, N = ⌈‖p_b − p_a‖ / spacing⌉ (at least 1), each with the palm
-/// turned as R.
+/// turned as R where the arm reaches it so; where it does not (a palm
+/// position error above [`TURN_TOLERANCE`]), the palm may turn: the
+/// orientation's weight drops to [`TURN_WEIGHT`], and the solution that
+/// reaches nearer is kept.
 pub(super) struct PalmPath {
     waypoints: Vec<Vec<f64>>,
     end: Vec<f64>,
     length: f64,
     ik_max_error: f64,
 }
+
+/// Palm position error \[m\] above which a waypoint is solved again with the
+/// palm free to turn ([`PalmPath`]).
+const TURN_TOLERANCE: f64 = 0.001;
+/// Weight w_o [1/rad] of the palm's orientation in such a waypoint (w_p = 1
+/// [1/m]): 1 rad of turn costs as much as 1 cm of position error. With the
+/// orientation held, the Sawyer raised the 0.9 kg Shadow's palm 152 mm of
+/// the 200 mm lift in some cube grasps (4.1 cm short; `docs/benchmarks.md`,
+/// "Hands").
+const TURN_WEIGHT: f64 = 0.01;
 
 impl PalmPath {
     /// Plans from the configuration `start` (size nq): p_a and R are the palm
@@ -53,7 +66,17 @@ impl PalmPath {
         for k in 1..=n {
             let p = from + (to - from) * (k as f64 / n as f64);
             let target = SiteTarget::position(h.palm, "palm", p).with_orientation(turn);
-            let result = solver.solve(&[target], JointSelection::Arm, &previous)?;
+            let mut result = solver.solve(&[target.clone()], JointSelection::Arm, &previous)?;
+            if result.max_position_error() > TURN_TOLERANCE {
+                let turning = SiteTarget {
+                    orientation_weight: TURN_WEIGHT,
+                    ..target
+                };
+                let turned = solver.solve(&[turning], JointSelection::Arm, &previous)?;
+                if turned.max_position_error() < result.max_position_error() {
+                    result = turned;
+                }
+            }
             ik_max_error = ik_max_error.max(result.max_position_error());
             waypoints.push(arm_of(&result.qpos));
             previous = result.qpos;
@@ -174,5 +197,33 @@ mod tests {
             .map(|j| path.end()[j.qpos_adr])
             .collect();
         assert_eq!(arm, end);
+    }
+
+    /// Where the arm cannot reach a waypoint with the palm turned as at the
+    /// start, the palm turns and the waypoint is reached.
+    #[test]
+    fn a_path_beyond_the_arms_reach_at_a_fixed_orientation_turns_the_palm() {
+        let scene = Scene::build(&ObjectSpec::builtin("ball").unwrap()).unwrap();
+        let h = scene.handles();
+        let start = scene.start().qpos.clone();
+        let mut kinematics = Kinematics::new(&scene);
+        kinematics.set_qpos(&start);
+        let p0 = kinematics.site_position(h.palm);
+        let r0 = UnitQuaternion::from_rotation_matrix(&kinematics.site_rotation(h.palm));
+        let mut solver = IkSolver::new(&scene, IkSettings::tracking()).unwrap();
+        // 0.9 m above the start: the palm, held facing down, stops 2.3 cm short.
+        let to = p0 + Vec3::new(0.0, 0.0, 0.9);
+        let held = SiteTarget::position(h.palm, "palm", to).with_orientation(r0);
+        let fixed = solver.solve(&[held], JointSelection::Arm, &start).unwrap();
+        assert!(
+            fixed.max_position_error() > 0.01,
+            "{}",
+            fixed.max_position_error()
+        );
+        let path = PalmPath::straight(&scene, &mut solver, &start, to, 0.01).unwrap();
+        assert!(path.ik_max_error() < 1e-3, "{}", path.ik_max_error());
+        kinematics.set_qpos(path.end());
+        let r = UnitQuaternion::from_rotation_matrix(&kinematics.site_rotation(h.palm));
+        assert!(r0.angle_to(&r) > 0.05, "{}", r0.angle_to(&r));
     }
 }
