@@ -66,7 +66,11 @@ impl PalmPath {
         for k in 1..=n {
             let p = from + (to - from) * (k as f64 / n as f64);
             let target = SiteTarget::position(h.palm, "palm", p).with_orientation(turn);
-            let mut result = solver.solve(&[target.clone()], JointSelection::Arm, &previous)?;
+            let mut result = solver.solve(
+                std::slice::from_ref(&target),
+                JointSelection::Arm,
+                &previous,
+            )?;
             if result.max_position_error() > TURN_TOLERANCE {
                 let turning = SiteTarget {
                     orientation_weight: TURN_WEIGHT,
