@@ -1,7 +1,7 @@
 //! Sets of geoms and the contacts between them: which geoms belong to the hand
 //! or the robot, and how deep two sets interpenetrate.
 
-use mujoco_rs::prelude::MjModel;
+use mujoco_rs::prelude::{MjModel, MjtObjBase};
 
 use super::{BodyId, Data, GeomId, Handles};
 
@@ -115,6 +115,13 @@ impl GeomSet {
     }
 }
 
+/// A geom's name in `model`, or `geom {id}` when it has none.
+pub fn geom_name(model: &MjModel, geom: GeomId) -> String {
+    model
+        .id_to_name(MjtObjBase::mjOBJ_GEOM, geom.0)
+        .map_or_else(|| format!("geom {}", geom.0), str::to_string)
+}
+
 /// The contacts between two geom sets in the current state.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ContactDepth {
@@ -124,7 +131,14 @@ pub struct ContactDepth {
     /// MuJoCo's signed contact distance (negative when the geoms overlap); 0
     /// without contacts.
     pub penetration: f64,
+    /// The two geoms of the deepest of those contacts, `a`'s first.
+    pub deepest: Option<[GeomId; 2]>,
 }
+
+/// Deepest overlap of the robot with the world \[m\] that a start may have: the
+/// robot at the pre-grasp (arm placed, hand open) overlapping anything else
+/// by more fails in synthesis and in validation.
+pub const ROBOT_OVERLAP_TOLERANCE: f64 = 1e-4;
 
 /// The contacts in `data` (as of its last `mj_forward` or `mj_step`) with one
 /// geom in `a` and the other in `b`.
@@ -135,15 +149,22 @@ pub fn contact_depth(data: &Data, a: &GeomSet, b: &GeomSet) -> ContactDepth {
     data.contact()
         .iter()
         .filter(|c| c.geom1 >= 0 && c.geom2 >= 0)
-        .filter(|c| across(GeomId(c.geom1 as usize), GeomId(c.geom2 as usize)))
+        .map(|c| (GeomId(c.geom1 as usize), GeomId(c.geom2 as usize), -c.dist))
+        .filter(|&(g1, g2, _)| across(g1, g2))
         .fold(
             ContactDepth {
                 contacts: 0,
                 penetration: 0.0,
+                deepest: None,
             },
-            |acc, c| ContactDepth {
-                contacts: acc.contacts + 1,
-                penetration: acc.penetration.max(-c.dist),
+            |acc, (g1, g2, depth)| {
+                let pair = if a.contains(g1) { [g1, g2] } else { [g2, g1] };
+                let deeper = acc.deepest.is_none() || depth > acc.penetration;
+                ContactDepth {
+                    contacts: acc.contacts + 1,
+                    penetration: acc.penetration.max(depth),
+                    deepest: if deeper { Some(pair) } else { acc.deepest },
+                }
             },
         )
 }

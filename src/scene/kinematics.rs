@@ -3,7 +3,10 @@
 use mujoco_rs::prelude::{MjData, MjtGeomBase};
 use nalgebra::Rotation3;
 
-use super::{BodyId, Data, GeomId, JointId, RobotJoint, Scene, Shape, SiteId};
+use super::{
+    BodyId, ContactDepth, Data, GeomId, GeomSet, JointId, RobotJoint, Scene, Shape, SiteId,
+    contact_depth,
+};
 use crate::math::{Vec3, rotation_from_xmat};
 
 /// The signed distance between two geoms and the nearest points on each.
@@ -394,6 +397,17 @@ impl Kinematics {
         BodyId(self.data.model().geom_bodyid()[geom.0] as usize)
     }
 
+    /// The robot's overlap with everything else at `qpos` (size `nq`), from
+    /// MuJoCo's own collision detection (`mj_fwdPosition`), as validation
+    /// measures it before the close ([`ROBOT_OVERLAP_TOLERANCE`]).
+    ///
+    /// [`ROBOT_OVERLAP_TOLERANCE`]: super::ROBOT_OVERLAP_TOLERANCE
+    pub fn robot_overlap(&mut self, qpos: &[f64], robot: &GeomSet) -> ContactDepth {
+        self.data.qpos_mut().copy_from_slice(qpos);
+        self.data.fwd_position();
+        contact_depth(&self.data, robot, &robot.complement())
+    }
+
     /// Translational Jacobian (3 × nv, row-major, world frame) of a point \[m\]
     /// fixed to `body` (`mj_jac`): ṗ = J q̇.
     pub fn point_jacobian(&self, point: &Vec3, body: BodyId) -> Vec<f64> {
@@ -406,7 +420,7 @@ impl Kinematics {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::scene::ObjectSpec;
+    use crate::scene::{ObjectSpec, geom_name};
 
     /// The object's width h(u) + h(−u) along a world direction, and h(u) − u·c.
     fn object_support(spec: &str, yaw: f64, u: Vec3) -> (f64, f64) {
@@ -462,6 +476,25 @@ mod tests {
         }
         assert_eq!(boxes, 2 * h.hand_geoms.len());
         assert!(supports > 0);
+    }
+
+    /// The robot at the start overlaps nothing; its shoulder bent down puts
+    /// an arm link into the pedestal, and the deepest pair names both.
+    #[test]
+    fn the_robot_overlap_finds_an_arm_link_in_the_world() {
+        let scene = Scene::build(&ObjectSpec::builtin("ball").unwrap()).unwrap();
+        let (model, h) = (scene.model(), scene.handles());
+        let robot = GeomSet::robot(model, h);
+        let mut kin = Kinematics::new(&scene);
+        let mut q = scene.start().qpos.clone();
+        let clear = kin.robot_overlap(&q, &robot);
+        assert!(clear.penetration < super::super::ROBOT_OVERLAP_TOLERANCE);
+        q[h.joint_by_name("right_j1").unwrap().qpos_adr] = 0.9;
+        let bent = kin.robot_overlap(&q, &robot);
+        assert!(bent.penetration > 0.1, "{bent:?}");
+        let [a, b] = bent.deepest.unwrap();
+        let names = (geom_name(model, a), geom_name(model, b));
+        assert_eq!(names, ("right_l4_collision".into(), "pedestal".into()));
     }
 
     #[test]

@@ -50,7 +50,7 @@ pub use compose::{
     DEXGRASPBENCH_HAND_SOLIMP, DEXGRASPBENCH_HAND_SOLREF, DEXGRASPBENCH_OBJECT_MASS,
     HAND_FREE_JOINT, HAND_MOCAP, HAND_MODELS, SAWYER_MJCF, START_KEY, TRI3_MJCF,
 };
-pub use contacts::{ContactDepth, GeomSet, contact_depth};
+pub use contacts::{ContactDepth, GeomSet, ROBOT_OVERLAP_TOLERANCE, contact_depth, geom_name};
 pub use container::ContainerSpec;
 pub use decompose::{
     CONVEX_RATIO, Decomposition, DecompositionSettings, MAX_COARSENINGS, MAX_PARTS,

@@ -124,7 +124,7 @@ impl GeomPair {
                 .id_to_name(kind, id)
                 .map_or_else(|| format!("{what} {id}"), str::to_string)
         };
-        let geom = |g: GeomId| name(MjtObjBase::mjOBJ_GEOM, g.0, "geom");
+        let geom = |g: GeomId| super::geom_name(model, g);
         let body = |g: GeomId| {
             name(
                 MjtObjBase::mjOBJ_BODY,

@@ -12,7 +12,7 @@ use super::objective::{HandGeometry, Residuals, Tips, Verdict};
 use super::pregrasp::{Approach, pregrasp};
 use super::{SynthesisError, SynthesisResult, SynthesisSettings};
 use crate::quality::{DirectionSet, min_norm_point, q_minus};
-use crate::scene::{Kinematics, Scene};
+use crate::scene::{GeomSet, Kinematics, ROBOT_OVERLAP_TOLERANCE, Scene, geom_name};
 
 /// Largest change of one joint in one step \[rad\].
 const MAX_STEP: f64 = 0.2;
@@ -426,6 +426,16 @@ fn synthesize_at(
     }
     let preshape = digits_opened(&preshape, &x, &in_digits);
     let (opening, pregrasp_clearance) = open_hand(&mut hand, &preshape, &x);
+    let open_qpos = {
+        let mut q = pre.qpos.clone();
+        geometry
+            .variables
+            .write(&(&x + (&preshape - &x) * opening), &mut q);
+        q
+    };
+    let robot = GeomSet::robot(scene.model(), scene.handles());
+    let overlap = hand.kinematics.robot_overlap(&open_qpos, &robot);
+    let robot_clear = overlap.penetration <= ROBOT_OVERLAP_TOLERANCE;
     hand.set(&x);
     let tips = geometry.tips(&mut hand.kinematics);
     let verdict = geometry.verdict(&hand.kinematics, settings, &tips)?;
@@ -444,6 +454,7 @@ fn synthesize_at(
     let success = closed
         && pre.converged
         && pregrasp_clearance >= 0.0
+        && robot_clear
         && verdict
             .as_ref()
             .is_some_and(|v| v.q_minus.is_some_and(|q| q < 0.0))
@@ -454,6 +465,14 @@ fn synthesize_at(
             return format!(
                 "the open hand at the pre-grasp overlaps the object or the table by {:.1} mm",
                 -pregrasp_clearance * 1e3
+            );
+        }
+        if let Some([a, b]) = overlap.deepest.filter(|_| pre.converged && !robot_clear) {
+            return format!(
+                "the robot at the pre-grasp overlaps the world: {} and {} by {:.1} mm",
+                geom_name(scene.model(), a),
+                geom_name(scene.model(), b),
+                overlap.penetration * 1e3
             );
         }
         if let Some(p) = deepest.filter(|p| pre.converged && p.depth > settings.pair_tolerance) {

@@ -14,13 +14,9 @@ use super::surface::check_surface;
 use super::timeline::{FrameCallback, Timeline, minimum_jerk, steps_of};
 use super::{ValidationError, ValidationSettings};
 use crate::scene::{
-    ContactDepth, Data, Drive, GeomSet, Handles, ObjectHandles, ObjectSurface, Scene,
-    SimulationState, contact_depth,
+    ContactDepth, Data, Drive, GeomSet, Handles, ObjectHandles, ObjectSurface,
+    ROBOT_OVERLAP_TOLERANCE, Scene, SimulationState, contact_depth,
 };
-
-/// Robot–world overlap \[m\] above which the pre-grasp counts as a collision
-/// (a resting touch has a contact distance of about 0).
-const PREGRASP_TOLERANCE: f64 = 1e-4;
 
 /// Validates `grasp` in physics from the scene's start state; see
 /// [`validate_grasp_recorded`], which this calls without a frame callback.
@@ -283,7 +279,7 @@ impl<'a> Validation<'a> {
     fn pregrasp_collision(&self, data: &Data) -> Option<Failure> {
         let robot = GeomSet::robot(self.scene.model(), self.scene.handles());
         let overlap = contact_depth(data, &robot, &robot.complement());
-        (overlap.penetration > PREGRASP_TOLERANCE).then_some(Failure::PreGraspCollision {
+        (overlap.penetration > ROBOT_OVERLAP_TOLERANCE).then_some(Failure::PreGraspCollision {
             penetration: overlap.penetration,
         })
     }
