@@ -1,4 +1,5 @@
-//! Rotations and small geometric helpers over nalgebra.
+//! Rotations and small geometric helpers over nalgebra, and the project's
+//! content hash.
 //!
 //! Conventions: quaternions are `(w, x, y, z)` as in MuJoCo; rotation matrices
 //! are row-major `[f64; 9]` when they come from MuJoCo (`xmat`); lengths in metres,
@@ -59,6 +60,15 @@ pub fn check_range(name: &str, value: f64, (lo, hi): (f64, f64), unit: &str) -> 
     } else {
         Err(format!("{name} = {value} is outside [{lo}, {hi}]{unit}"))
     }
+}
+
+/// The 64-bit FNV-1a hash of `bytes`: h₀ = 0xcbf29ce484222325, hₖ₊₁ =
+/// (hₖ ⊕ b) · 0x100000001b3 (mod 2⁶⁴). Stable across builds and machines;
+/// the key of hand descriptions, object specs and compiled scenes.
+pub fn fnv1a64(bytes: &[u8]) -> u64 {
+    bytes.iter().fold(0xcbf2_9ce4_8422_2325_u64, |h, &b| {
+        (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3)
+    })
 }
 
 #[cfg(test)]

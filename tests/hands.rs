@@ -99,6 +99,9 @@ fn balls_recorded(hand: &Hand, arm: Arm, dir: &Path) -> GraspRecord {
     record
 }
 
+/// A user's hand file composed on the Sawyer and floating: its mesh found
+/// through `meshdir`, exports that load anywhere, records that replay, and a
+/// replay after the file changed that says the scene is not the record's.
 #[test]
 fn a_users_hand_file_composes_grasps_and_replays_on_the_arm_and_floating() {
     let dir = temp_dir("users");
@@ -113,8 +116,14 @@ fn a_users_hand_file_composes_grasps_and_replays_on_the_arm_and_floating() {
         scene.export(&export).unwrap();
         let loaded = Scene::load_with(&export, &hand).unwrap();
         assert_eq!(loaded.model().ffi().nmesh, scene.model().ffi().nmesh);
-        balls_recorded(&hand, arm, &dir);
+        let record = balls_recorded(&hand, arm, &dir);
+        assert_eq!(replay(&record).unwrap().same_scene, Some(true), "{arm}");
     }
+    // The user edits the hand's mesh after recording: the replay says the
+    // scene is not the record's.
+    let record = GraspRecord::read(&dir.join("records_floating/ball_0000.grasp.json")).unwrap();
+    std::fs::write(dir.join("model/meshes/knuckle.obj"), cube_obj(0.007)).unwrap();
+    assert_eq!(replay(&record).unwrap().same_scene, Some(false));
     std::fs::remove_dir_all(&dir).ok();
 }
 

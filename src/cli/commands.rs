@@ -975,6 +975,12 @@ fn replay_cmd(path: &std::path::Path, protocol: Protocol, as_json: bool) -> anyh
                 _ => "DIFFERENT verdict",
             }
         );
+        if replay.same_scene == Some(false) {
+            println!(
+                "{}: the rebuilt scene differs from the record's (a model file, the object or dexgrasp changed since it was written)",
+                replay.label
+            );
+        }
     }
     if let (false, Some(report)) = (as_json, &theirs) {
         let verdict = match &report.failure {

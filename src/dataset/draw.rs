@@ -146,9 +146,7 @@ impl Draw {
 /// A stable 64-bit key of an object spec (FNV-1a of its text), so that an
 /// object's draws depend on the object, not on its place in the list.
 pub fn object_key(spec: &str) -> u64 {
-    spec.bytes().fold(0xcbf2_9ce4_8422_2325, |h, b| {
-        (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3)
-    })
+    crate::math::fnv1a64(spec.as_bytes())
 }
 
 #[cfg(test)]

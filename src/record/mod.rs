@@ -232,6 +232,10 @@ pub struct GraspRecord {
     pub trial: Option<TrialKey>,
     /// The scene's model.
     pub scene: SceneSource,
+    /// [`Scene::model_hash`] of the scene it was made in; absent in records
+    /// written before it existed. Replay compares it with the rebuilt scene's.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub scene_hash: Option<String>,
     /// The object, for composed scenes (a loaded scene holds its own).
     pub object: Option<ObjectRecord>,
     /// The hand description; `None` in records written before it existed
@@ -285,6 +289,7 @@ impl GraspRecord {
             label: scene.object().map_or("object".into(), |o| o.label.clone()),
             trial: None,
             scene: scene.source().clone(),
+            scene_hash: scene.model_hash(),
             object: scene.object().map(ObjectRecord::of),
             hand: Some(HandRecord::of(scene.hand())),
             joints: JointNames::of(h),

@@ -52,6 +52,13 @@ pub struct Replay {
     pub agrees: bool,
     /// The whole reports are equal, every number (wall-clock times aside).
     pub identical: bool,
+    /// The rebuilt scene's [`Scene::model_hash`] is the record's `scene_hash`:
+    /// false when a model file, the object or dexgrasp's own models changed
+    /// since (then a different verdict is no surprise); `None` for a record
+    /// without one.
+    ///
+    /// [`Scene::model_hash`]: crate::scene::Scene::model_hash
+    pub same_scene: Option<bool>,
     /// The replay's outcome (trajectory left out).
     pub outcome: Outcome,
 }
@@ -65,6 +72,10 @@ pub fn replay(record: &GraspRecord) -> Result<Replay, RecordError> {
         )
     })?;
     let scene = record.scene()?;
+    let same_scene = record
+        .scene_hash
+        .as_ref()
+        .map(|h| scene.model_hash().as_ref() == Some(h));
     let grasp = record.to_grasp();
     let outcome = match original {
         Outcome::Grasp { settings, .. } => Outcome::Grasp {
@@ -82,6 +93,7 @@ pub fn replay(record: &GraspRecord) -> Result<Replay, RecordError> {
         label: record.label.clone(),
         agrees: before == after,
         identical: without_wall_time(original) == without_wall_time(&outcome),
+        same_scene,
         original: before,
         replayed: after,
         outcome,

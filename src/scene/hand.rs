@@ -334,10 +334,7 @@ impl Hand {
 
     /// The text's 64-bit FNV-1a hash, 16 hex digits.
     pub fn hash(&self) -> String {
-        let h = self.text.bytes().fold(0xcbf2_9ce4_8422_2325_u64, |h, b| {
-            (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3)
-        });
-        format!("{h:016x}")
+        format!("{:016x}", crate::math::fnv1a64(self.text.as_bytes()))
     }
 
     /// Readies a hand's (or a scene's) spec before it compiles: sets the

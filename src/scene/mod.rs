@@ -481,6 +481,16 @@ impl Scene {
         &self.model
     }
 
+    /// [`fnv1a64`](crate::math::fnv1a64) of the compiled model as MuJoCo
+    /// saves it (MJB, `mj_saveModel`), 16 hex digits: the same for the same
+    /// scene, different when a model file, an object or dexgrasp's own models
+    /// changed. `None` when MuJoCo cannot save it.
+    pub fn model_hash(&self) -> Option<String> {
+        let mut buffer = vec![0u8; self.model.size()];
+        self.model.save_to_buffer(&mut buffer).ok()?;
+        Some(format!("{:016x}", crate::math::fnv1a64(&buffer)))
+    }
+
     /// The named handles.
     pub fn handles(&self) -> &Handles {
         &self.handles
