@@ -77,6 +77,11 @@ fn bad_input_gives_one_line_errors() {
         &dexgrasp(&["scene", "--pose", "1,2"]),
         "--pose takes 3 numbers",
     );
+    // A cube put 14 cm into the table, which MuJoCo would shoot out.
+    assert_one_line_error(
+        &dexgrasp(&["grasp", "--object", "cube", "--pose", "1.0,-0.2,0.8"]),
+        "the object as placed overlaps `table` by 140.0 mm",
+    );
     let usage = dexgrasp(&["scene", "--no-such-flag"]);
     assert_eq!(usage.status.code(), Some(2));
     assert_eq!(

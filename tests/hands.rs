@@ -119,6 +119,17 @@ fn a_users_hand_file_composes_grasps_and_replays_on_the_arm_and_floating() {
         let record = balls_recorded(&hand, arm, &dir);
         assert_eq!(replay(&record).unwrap().same_scene, Some(true), "{arm}");
     }
+    // The same files in another folder make the same scene.
+    let elsewhere = temp_dir("users_elsewhere");
+    let moved = Hand::read(&users_hand(&elsewhere)).unwrap();
+    let hash = |hand: &Hand| {
+        Scene::build_on(&ball, hand, Arm::Floating)
+            .unwrap()
+            .model_hash()
+    };
+    assert_eq!(hash(&moved), hash(&hand));
+    assert!(hash(&hand).is_some());
+    std::fs::remove_dir_all(&elsewhere).ok();
     // The user edits the hand's mesh after recording: the replay says the
     // scene is not the record's.
     let record = GraspRecord::read(&dir.join("records_floating/ball_0000.grasp.json")).unwrap();

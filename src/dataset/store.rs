@@ -100,7 +100,7 @@ impl Manifest {
     /// Checks that the chunk file at `path` was written for this dataset (its
     /// `dexgrasp.dataset` metadata is this manifest): a chunk of another seed,
     /// object list, robot or version, or a file that is not a readable chunk,
-    /// is an error naming it. The file is left open for [`read_rows`].
+    /// is an error naming it. The file is left open for reading its rows.
     pub fn check_chunk(&self, path: &Path) -> Result<ParquetFile, DatasetError> {
         let bad = |why: String| {
             DatasetError::Folder(format!(

@@ -411,12 +411,40 @@ impl GraspRecord {
         let format = value.get("format").and_then(|f| f.as_str());
         let version = value.get("version").and_then(|v| v.as_u64());
         if format != Some(RECORD_FORMAT) || version != Some(u64::from(RECORD_VERSION)) {
+            let shown = |v: Option<String>| v.unwrap_or_else(|| "none".into());
             return Err(malformed(format!(
-                "format {format:?} version {version:?}: this build reads `{RECORD_FORMAT}` version {RECORD_VERSION}"
+                "format {}, version {}: this build reads `{RECORD_FORMAT}` version {RECORD_VERSION}",
+                shown(format.map(|f| format!("`{f}`"))),
+                shown(version.map(|v| v.to_string()))
             )));
         }
-        serde_json::from_value(value).map_err(|e| malformed(e.to_string()))
+        let record: Self = serde_json::from_str(&text).map_err(|e| {
+            let field = field_at(&text, e.line(), e.column())
+                .map_or(String::new(), |f| format!(" (field `{f}`)"));
+            malformed(format!("{e}{field}"))
+        })?;
+        if let Some(hash) = record
+            .scene_hash
+            .as_ref()
+            .filter(|h| h.len() != 16 || !h.bytes().all(|b| b.is_ascii_hexdigit()))
+        {
+            return Err(malformed(format!(
+                "`scene_hash` {hash:?} is not 16 hex digits"
+            )));
+        }
+        Ok(record)
     }
+}
+
+/// The key of the JSON field whose value holds the 1-based `line` and
+/// `column` of `text`: the last `"key":` on that line before the column (each
+/// field of a pretty-printed record has its own line).
+fn field_at(text: &str, line: usize, column: usize) -> Option<String> {
+    let line = text.lines().nth(line.checked_sub(1)?)?;
+    let before = line.get(..column.min(line.len()))?;
+    let colon = before.rfind("\":")?;
+    let start = before[..colon].rfind('"')?;
+    Some(before[start + 1..colon].to_string())
 }
 
 impl Outcome {

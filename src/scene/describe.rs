@@ -657,6 +657,9 @@ mod tests {
         std::fs::remove_dir_all(&dir).ok();
     }
 
+    /// tri3's draft has its description's digits, palm and squeezed joints;
+    /// the squeeze's amount was reviewed (0.15 rad, measured, against the
+    /// draft's 0.1).
     #[test]
     fn our_three_digit_hand_is_drafted_as_described() {
         let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/models/tri3.xml");
@@ -664,10 +667,12 @@ mod tests {
             Hand::parse(&describe_hand(&path, "x.xml").unwrap().text, "tri3 draft").unwrap();
         let ours = Hand::builtin("tri3").unwrap();
         let (d, o) = (drafted.description(), ours.description());
-        assert_eq!(
-            (&d.digits, &d.palm, &d.squeeze),
-            (&o.digits, &o.palm, &o.squeeze)
-        );
+        assert_eq!((&d.digits, &d.palm), (&o.digits, &o.palm));
+        let keys =
+            |m: &std::collections::BTreeMap<String, f64>| m.keys().cloned().collect::<Vec<_>>();
+        assert_eq!(keys(&d.squeeze), keys(&o.squeeze));
+        assert!(d.squeeze.values().all(|&v| v == 0.1), "{:?}", d.squeeze);
+        assert!(o.squeeze.values().all(|&v| v == 0.15), "{:?}", o.squeeze);
     }
 
     /// penta5's draft names its digits, palm and squeeze as ours, and no

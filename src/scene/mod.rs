@@ -482,12 +482,23 @@ impl Scene {
     }
 
     /// [`fnv1a64`](crate::math::fnv1a64) of the compiled model as MuJoCo
-    /// saves it (MJB, `mj_saveModel`), 16 hex digits: the same for the same
-    /// scene, different when a model file, an object or dexgrasp's own models
-    /// changed. `None` when MuJoCo cannot save it.
+    /// saves it (MJB, `mj_saveModel`) with its asset file paths blanked, 16
+    /// hex digits: the same for the same scene wherever its files lie,
+    /// different when a model file's content, an object or dexgrasp's own
+    /// models changed. `None` when MuJoCo cannot save it.
     pub fn model_hash(&self) -> Option<String> {
-        let mut buffer = vec![0u8; self.model.size()];
-        self.model.save_to_buffer(&mut buffer).ok()?;
+        let mut model = MjModel::clone(&self.model);
+        // SAFETY: a copy we own, only saved and then freed. With `npaths` 0
+        // `mj_saveModel` and `mj_sizeModel` leave the paths out, and `nbuffer`
+        // (which counts them) is not used by either; freeing the copy frees
+        // its one `buffer` whatever the sizes say.
+        unsafe {
+            let m = model.ffi_mut();
+            m.npaths = 0;
+            m.nbuffer = 0;
+        }
+        let mut buffer = vec![0u8; model.size()];
+        model.save_to_buffer(&mut buffer).ok()?;
         Some(format!("{:016x}", crate::math::fnv1a64(&buffer)))
     }
 

@@ -88,7 +88,7 @@ impl std::fmt::Display for Failure {
         match self {
             Failure::PreGraspCollision { penetration } => write!(
                 f,
-                "the open hand overlaps the world at the pre-grasp by {:.1} mm",
+                "the robot (arm or open hand) overlaps the world at the pre-grasp by {:.1} mm",
                 penetration * 1e3
             ),
             Failure::Penetration { penetration, limit } => write!(

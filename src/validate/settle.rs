@@ -4,7 +4,7 @@
 
 use super::rest::{RestWatch, check_steps, object_speed};
 use super::{SimulationError, step_checked};
-use crate::scene::{ObjectSpec, Scene};
+use crate::scene::{GeomSet, ObjectSpec, Scene, contact_depth, geom_name};
 
 /// Longest settling \[s\].
 const MAX_SETTLE: f64 = 2.0;
@@ -14,6 +14,9 @@ const REST_SPEED: f64 = 0.005;
 const REST_DURATION: f64 = 0.1;
 /// Displacement of the centre below which an object rests as placed \[m\].
 const MOVED: f64 = 0.0005;
+/// Deepest overlap of the placed object with the world that settling accepts
+/// \[m\]: a resting object's contacts are within a fraction of a millimetre.
+pub(crate) const MAX_START_OVERLAP: f64 = 0.005;
 
 /// The scene's object at the pose where it comes to rest on the table: the
 /// start state stepped (servos holding the start) until the object is slower
@@ -21,12 +24,22 @@ const MOVED: f64 = 0.0005;
 /// the object's centre moved less than 0.5 mm (it rests as placed, and keeps
 /// its pose exactly), or it left the accepted positions (±10 m: it fell off
 /// the world, and the grasp's own verdict will say so). Mass, friction and
-/// parts are kept.
+/// parts are kept. An object placed into the world (overlapping the table or
+/// another geom by more than 5 mm, which MuJoCo would shoot out) is
+/// [`SimulationError::ObjectOverlaps`].
 pub fn settled_object(scene: &Scene) -> Result<Option<ObjectSpec>, SimulationError> {
     let (Some(spec), Some(object)) = (scene.object(), scene.handles().object.as_ref()) else {
         return Ok(None);
     };
     let mut data = scene.start_data();
+    let parts = GeomSet::object(scene.model(), object);
+    let overlap = contact_depth(&data, &parts, &parts.complement());
+    if let (true, Some([_, other])) = (overlap.penetration > MAX_START_OVERLAP, overlap.deepest) {
+        return Err(SimulationError::ObjectOverlaps {
+            depth: overlap.penetration,
+            other: geom_name(scene.model(), other),
+        });
+    }
     let start = data.xpos()[object.body.0];
     let dt = data.model().opt().timestep;
     let mut watch = RestWatch::new(REST_SPEED, REST_DURATION);

@@ -43,6 +43,18 @@ pub enum SimulationError {
         /// Simulated time \[s\].
         time: f64,
     },
+    /// The object, as placed, overlaps the world (it was put into the table).
+    #[error(
+        "the object as placed overlaps `{other}` by {:.1} mm (more than {:.0} mm): put it on the table, not into it",
+        depth * 1e3,
+        crate::validate::settle::MAX_START_OVERLAP * 1e3
+    )]
+    ObjectOverlaps {
+        /// The deepest overlap \[m\].
+        depth: f64,
+        /// The geom it overlaps most.
+        other: String,
+    },
 }
 
 /// Advances `data` by `steps` time steps (`mj_step`), failing as soon as a
