@@ -25,15 +25,18 @@ pub(crate) const MAX_START_OVERLAP: f64 = 0.005;
 /// its pose exactly), or it left the accepted positions (±10 m: it fell off
 /// the world, and the grasp's own verdict will say so). Mass, friction and
 /// parts are kept. An object placed into the world (overlapping the table or
-/// another geom by more than 5 mm, which MuJoCo would shoot out) is
-/// [`SimulationError::ObjectOverlaps`].
+/// another geom not of the robot by more than 5 mm, which MuJoCo would shoot
+/// out) is [`SimulationError::ObjectOverlaps`]; one in the robot's way is the
+/// synthesis's to fail.
 pub fn settled_object(scene: &Scene) -> Result<Option<ObjectSpec>, SimulationError> {
     let (Some(spec), Some(object)) = (scene.object(), scene.handles().object.as_ref()) else {
         return Ok(None);
     };
     let mut data = scene.start_data();
     let parts = GeomSet::object(scene.model(), object);
-    let overlap = contact_depth(&data, &parts, &parts.complement());
+    let robot = GeomSet::robot(scene.model(), scene.handles());
+    let world = parts.union(&robot).complement();
+    let overlap = contact_depth(&data, &parts, &world);
     if let (true, Some([_, other])) = (overlap.penetration > MAX_START_OVERLAP, overlap.deepest) {
         return Err(SimulationError::ObjectOverlaps {
             depth: overlap.penetration,
