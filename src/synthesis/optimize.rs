@@ -426,11 +426,10 @@ fn synthesize_at(
     }
     let preshape = digits_opened(&preshape, &x, &in_digits);
     let (opening, pregrasp_clearance) = open_hand(&mut hand, &preshape, &x);
+    let open_x = &x + (&preshape - &x) * opening;
     let open_qpos = {
         let mut q = pre.qpos.clone();
-        geometry
-            .variables
-            .write(&(&x + (&preshape - &x) * opening), &mut q);
+        geometry.variables.write(&open_x, &mut q);
         q
     };
     let robot = GeomSet::robot(scene.model(), scene.handles());
@@ -527,7 +526,7 @@ fn synthesize_at(
             .collect(),
         arm: h.arm_joints.iter().map(|j| qpos[j.qpos_adr]).collect(),
         hand: h.hand_joints.iter().map(|j| qpos[j.qpos_adr]).collect(),
-        hand_open: geometry.variables.hand(&(&x + (&preshape - &x) * opening)),
+        hand_open: geometry.variables.hand(&open_x),
         opening,
         qpos,
         pregrasp: pre,
@@ -565,9 +564,8 @@ impl Progress {
 
 /// The open hand's target for the grasp `grasp`: the digits' variables at
 /// the pre-shape, every other (a wrist, which placed the palm) at its grasp
-/// value, so that the close does not swing the palm into the object. With
-/// the wrist at its open value the Shadow lifted 22.5 % of 40 floating
-/// cubes, with it at the grasp's 60 % (`docs/benchmarks.md`, "Hands").
+/// value, so that the close does not swing the palm into the object
+/// (measured on the Shadow: `docs/benchmarks.md`, "A third-party hand").
 fn digits_opened(
     preshape: &DVector<f64>,
     grasp: &DVector<f64>,

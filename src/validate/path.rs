@@ -29,10 +29,8 @@ pub(super) struct PalmPath {
 /// palm free to turn ([`PalmPath`]).
 const TURN_TOLERANCE: f64 = 0.001;
 /// Weight w_o [1/rad] of the palm's orientation in such a waypoint (w_p = 1
-/// [1/m]): 1 rad of turn costs as much as 1 cm of position error. With the
-/// orientation held, the Sawyer raised the 0.9 kg Shadow's palm 152 mm of
-/// the 200 mm lift in some cube grasps (4.1 cm short; `docs/benchmarks.md`,
-/// "Hands").
+/// [1/m]): 1 rad of turn costs as much as 1 cm of position error (measured
+/// on the Shadow's lifts: `docs/benchmarks.md`, "A third-party hand").
 const TURN_WEIGHT: f64 = 0.01;
 
 impl PalmPath {
