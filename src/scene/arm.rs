@@ -18,7 +18,7 @@ use super::compose::ARM_BASE;
 use super::described_arm::{ArmRecord, BUILTIN_ARMS, DescribedArm};
 use super::hand::PalmSpec;
 use super::object::{TABLE_SPOT_XY, TABLE_TOP_Z, fmt_list};
-use super::{GeomId, GeomSet, Hand, Scene, SceneError, SceneSource};
+use super::{GeomSet, Hand, Scene, SceneError, SceneSource, contact_depth, geom_name};
 use crate::math::{Vec3, wxyz};
 
 /// The course's start posture of the Sawyer, joints `right_j0` … `right_j6` \[rad\].
@@ -223,29 +223,19 @@ pub(crate) fn check_mount(scene: &Scene) -> Result<(), SceneError> {
     let hand = GeomSet::hand(model, handles);
     let arm = GeomSet::robot(model, handles).difference(&hand);
     let data = scene.start_data();
-    let name = |g: i32| {
-        model
-            .id_to_name(MjtObjBase::mjOBJ_GEOM, g as usize)
-            .map_or(format!("#{g}"), str::to_string)
-    };
-    let deepest = data
-        .contact()
-        .iter()
-        .filter(|c| c.geom1 >= 0 && c.geom2 >= 0 && -c.dist > MAX_MOUNT_OVERLAP)
-        .filter(|c| {
-            let (a, b) = (GeomId(c.geom1 as usize), GeomId(c.geom2 as usize));
-            (hand.contains(a) && arm.contains(b)) || (hand.contains(b) && arm.contains(a))
-        })
-        .max_by(|a, b| (-a.dist).total_cmp(&-b.dist));
-    match deepest {
+    let overlap = contact_depth(&data, &hand, &arm);
+    match overlap
+        .deepest
+        .filter(|_| overlap.penetration > MAX_MOUNT_OVERLAP)
+    {
         None => Ok(()),
-        Some(c) => Err(SceneError::Hand {
+        Some([in_hand, in_arm]) => Err(SceneError::Hand {
             hand: scene.hand().name().to_string(),
             reason: format!(
                 "at its mount the hand is inside the arm: geoms `{}` and `{}` overlap by {:.1} mm at the start posture (at most {:.0} mm); mount it elsewhere or float it (--arm floating)",
-                name(c.geom1),
-                name(c.geom2),
-                -c.dist * 1e3,
+                geom_name(model, in_hand),
+                geom_name(model, in_arm),
+                overlap.penetration * 1e3,
                 MAX_MOUNT_OVERLAP * 1e3
             ),
         }),

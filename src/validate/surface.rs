@@ -1,12 +1,11 @@
 //! The check against fake contacts: a hand touching one of the object's convex
 //! parts where the part bridges a concavity touches nothing real.
 
-use mujoco_rs::prelude::MjtObjBase;
 use nalgebra::Vector3;
 
 use super::report::{SurfaceCheck, SurfaceContact};
 use crate::math::rotation_from_xmat;
-use crate::scene::{Data, GeomId, GeomSet, ObjectHandles, ObjectSurface};
+use crate::scene::{Data, GeomId, GeomSet, ObjectHandles, ObjectSurface, geom_name};
 
 /// The hand–object contacts in `data` (as of its last step), each with the
 /// distance of its point, taken into the object's frame, to `surface` \[m\]:
@@ -35,9 +34,7 @@ pub(super) fn check_surface(
             }
             let local = r.transpose() * (Vector3::from(c.pos) - x);
             Some(SurfaceContact {
-                geom: model
-                    .id_to_name(MjtObjBase::mjOBJ_GEOM, hand_geom as usize)
-                    .map_or_else(|| format!("geom {hand_geom}"), str::to_string),
+                geom: geom_name(model, GeomId(hand_geom as usize)),
                 distance: surface.distance(local.into()),
             })
         })
