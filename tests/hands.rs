@@ -132,8 +132,18 @@ fn a_users_hand_file_composes_grasps_and_replays_on_the_arm_and_floating() {
     std::fs::remove_dir_all(&elsewhere).ok();
     // The user edits the hand's mesh after recording: the replay says the
     // scene is not the record's.
+    // (MuJoCo caches a mesh by its file's modification time, at whole-second
+    // resolution: an edit within the second that wrote it would be missed by
+    // this process, so the edit's time is set a minute on, as a user's is.)
     let record = GraspRecord::read(&dir.join("records_floating/ball_0000.grasp.json")).unwrap();
-    std::fs::write(dir.join("model/meshes/knuckle.obj"), cube_obj(0.007)).unwrap();
+    let mesh = dir.join("model/meshes/knuckle.obj");
+    std::fs::write(&mesh, cube_obj(0.007)).unwrap();
+    let later = std::time::SystemTime::now() + std::time::Duration::from_secs(60);
+    std::fs::File::options()
+        .write(true)
+        .open(&mesh)
+        .and_then(|f| f.set_modified(later))
+        .unwrap();
     assert_eq!(replay(&record).unwrap().same_scene, Some(false));
     std::fs::remove_dir_all(&dir).ok();
 }
