@@ -132,9 +132,10 @@ fn a_users_hand_file_composes_grasps_and_replays_on_the_arm_and_floating() {
     std::fs::remove_dir_all(&elsewhere).ok();
     // The user edits the hand's mesh after recording: the replay says the
     // scene is not the record's.
-    // (MuJoCo caches a mesh by its file's modification time, at whole-second
-    // resolution: an edit within the second that wrote it would be missed by
-    // this process, so the edit's time is set a minute on, as a user's is.)
+    // (MuJoCo's asset cache keeps a file's mesh under its name and timestamp,
+    // so an edit that leaves the timestamp as it was can go unseen in this
+    // process: the edit's modification time is set a minute on, as a user's
+    // later edit would be. Without it a fresh clone's CI once saw no change.)
     let record = GraspRecord::read(&dir.join("records_floating/ball_0000.grasp.json")).unwrap();
     let mesh = dir.join("model/meshes/knuckle.obj");
     std::fs::write(&mesh, cube_obj(0.007)).unwrap();
